@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.18)
+project(tumbler VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Portable, deterministic floating point: no FMA contraction, no -march=native
+# by default, so a run continues bit-identically on any x86-64 machine.
+option(TUMBLER_NATIVE "Build for this CPU (-march=native); results may differ from the portable build" OFF)
+option(TUMBLER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Werror -ffp-contract=off -fno-math-errno)
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+if(TUMBLER_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(TUMBLER_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+# What a checkpoint records about the build that wrote it.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" TB_BT)
+set(TB_BUILD_FLAGS "${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_${TB_BT}} -ffp-contract=off -fno-math-errno")
+if(TUMBLER_NATIVE)
+  string(APPEND TB_BUILD_FLAGS " -march=native")
+endif()
+if(TUMBLER_SANITIZE)
+  string(APPEND TB_BUILD_FLAGS " -fsanitize=address,undefined")
+endif()
+
+file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.c)
+list(REMOVE_ITEM ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/engine/main.c)
+add_library(tumbler_engine STATIC ${ENGINE_SOURCES})
+target_include_directories(tumbler_engine PUBLIC ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(tumbler_engine PRIVATE
+  TB_VERSION="${PROJECT_VERSION}" TB_BUILD_FLAGS="${TB_BUILD_FLAGS}")
+target_link_libraries(tumbler_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
+  PkgConfig::ZSTD PkgConfig::XXHASH ${HDF5_C_LIBRARIES} m)
+
+add_executable(tumbler ${CMAKE_SOURCE_DIR}/engine/main.c)
+target_link_libraries(tumbler PRIVATE tumbler_engine)
+
+enable_testing()
+add_subdirectory(tests)

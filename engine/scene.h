@@ -1,0 +1,72 @@
+/* A scene: the validated contents of a scene file (INI, see docs/scene.md).
+ * Everything the engine needs to build the initial state and to advance it;
+ * the physics part is hashed so that a run refuses a changed model. */
+#ifndef TB_SCENE_H
+#define TB_SCENE_H
+
+#include <stdint.h>
+
+#include "error.h"
+
+#define TB_MAX_SPECIES 8
+#define TB_NAME_MAX 32
+#define TB_PATH_MAX 4096
+
+typedef struct tb_species {
+    char name[TB_NAME_MAX];
+    double diameter;     /* nominal (largest) diameter d_c */
+    double spread;       /* actual diameters uniform in [d_c - spread, d_c] */
+    double gamma_s;      /* transverse damping with its own kind */
+    double mu;           /* friction coefficient with its own kind */
+    double volume_share; /* share of the solid volume (normalised to sum 1) */
+} tb_species;
+
+typedef struct tb_scene {
+    char path[TB_PATH_MAX];   /* the file it was read from (for messages) */
+
+    /* [drum] */
+    double length, diameter;  /* L, D */
+    double omega;             /* rotation rate about +z */
+    double gravity;           /* g, along -y */
+    int wall_rough;           /* 1: Eq. 2 at the curved wall; 0: Eq. 1 only */
+    int end_plates_rough;     /* 1: Eq. 2 at the end plates (co-rotating) */
+
+    /* [contact] */
+    double kn, gamma_n, kg;
+    double history_reset;     /* |u| beyond this resets u to zero (0.1) */
+
+    /* [species NAME], in file order; [pair A B] overrides */
+    int nspecies;
+    tb_species species[TB_MAX_SPECIES];
+    double gamma_s_pair[TB_MAX_SPECIES][TB_MAX_SPECIES];
+    double mu_pair[TB_MAX_SPECIES][TB_MAX_SPECIES];
+
+    /* [fill]: a lattice (lattice_density > 0) or a CSV file */
+    double lattice_density;
+    uint64_t seed;
+    double initial_speed;
+    double grow_time;         /* lattice start: diameters grow over this time */
+    char particles_csv[TB_PATH_MAX]; /* resolved against the scene's folder */
+
+    /* [run] */
+    int dt_auto;              /* 1: dt chosen from the scene (see dt) */
+    double dt;                /* the time step in use (auto resolved) */
+    int64_t revolutions;      /* the run's target */
+} tb_scene;
+
+/* Reads and validates `path`. On failure nothing is kept and err names the
+ * file, the line and the key. */
+int tb_scene_load(const char *path, tb_scene *sc, tb_error *err);
+
+/* Index of species `name`, or -1. */
+int tb_scene_species_index(const tb_scene *sc, const char *name);
+
+/* Collision time of the lightest pair, and the time step `dt = auto` gives. */
+double tb_scene_contact_time(const tb_scene *sc);
+double tb_scene_auto_dt(const tb_scene *sc);
+
+/* A hash (hex, 32 chars + NUL) over what decides the physics: everything but
+ * [run] revolutions and whatever only says what to record. */
+void tb_scene_physics_hash(const tb_scene *sc, char hex[33]);
+
+#endif

@@ -1,0 +1,90 @@
+/* The one simulation state. Everything that decides the future of a run is
+ * in here and in the checkpoint (see docs/checkpoint.md); everything else
+ * (neighbour lists, cells, per-pair force slots, diagnostics) is derived and
+ * rebuilt after a restart without changing a single bit of the trajectory. */
+#ifndef TB_SIM_H
+#define TB_SIM_H
+
+#include <stdint.h>
+
+#include "scene.h"
+
+typedef struct { double x, y, z; } tb_vec3;
+
+/* Neighbour list of pairs i < j (by particle index) within d_ij + skin,
+ * sorted by (i, j). Each entry carries the contact history u_ij of MODEL.md;
+ * entries not in contact hold u = 0 (history resets on separation). */
+typedef struct tb_pairlist {
+    int64_t n, cap;
+    int32_t *i, *j;
+    tb_vec3 *u;          /* transverse history u_ij (NULL when not kept) */
+    /* per-pair results of the force pass, gathered per particle afterwards */
+    tb_vec3 *f;          /* total force on i (minus on j) */
+    tb_vec3 *nxft;       /* n x f_t: torque on i is -a_i (n x f_t), on j -a_j (n x f_t) */
+    double *diss;        /* power dissipated in this contact (>= 0 mostly) */
+    double *overlap;     /* overlap / d_ij, 0 when apart */
+    /* per-particle gather index (CSR, partner-id order): for particle p the
+     * entries gstart[p] .. gstart[p+1]-1 of gpair hold signed pair slots:
+     * k+1 when p is the pair's i, -(k+1) when p is its j. */
+    int64_t *gstart;
+    int64_t *gpair;
+    int64_t gcap;
+} tb_pairlist;
+
+typedef struct tb_sim {
+    tb_scene scene;
+
+    /* particles, indexed 0..n-1; id is the permanent label */
+    int64_t n;
+    int32_t *id;
+    int32_t *species;
+    double *diameter;     /* final (actual) diameter */
+    double *dcontact;     /* diameter used in contacts: grows during settling */
+    double *mass, *inv_mass, *inv_inertia;
+    tb_vec3 *pos, *vel, *omega;   /* omega: angular velocity */
+    tb_vec3 *force, *torque;      /* at the current step (needed by Verlet) */
+    tb_vec3 *wall_u;              /* history with the curved wall (or NULL) */
+    tb_vec3 *plate_u[2];          /* histories with the plates z=0, z=L (or NULL) */
+
+    /* time */
+    int64_t step;
+    double dt;
+    double grow_scale0;           /* diameters start at this fraction (lattice) */
+    int64_t grow_steps;           /* and reach 1 at this step */
+
+    /* random numbers (xoshiro256**), used only at creation today but kept */
+    uint64_t rng[4];
+
+    /* switches derived from the scene (what the hot loop may leave out) */
+    int has_transverse;   /* some gamma_s or mu*k_g term can be non-zero */
+    int has_history;      /* k_g > 0 and some mu > 0: u is kept */
+
+    /* derived structures */
+    double skin;
+    tb_pairlist pairs;
+    tb_vec3 *pos_at_build;        /* positions at the last list build */
+    double dmax;                  /* largest final diameter */
+    int nthreads_used;            /* threads that really ran the last parallel pass */
+
+    /* energy balance, accumulated since the start of this invocation */
+    double work_wall;     /* work done on the particles by the moving wall */
+    double work_growth;   /* elastic work done by growing the diameters */
+    double dissipated;    /* damping + sliding + dropped spring energy */
+    double max_overlap;   /* largest overlap / d_ij seen */
+} tb_sim;
+
+typedef struct tb_energy {
+    double kinetic, rotational, potential, elastic;
+} tb_energy;
+
+/* Lifecycle */
+int tb_sim_create(tb_sim *s, const tb_scene *sc, int64_t n, tb_error *err); /* allocates */
+void tb_sim_free(tb_sim *s);
+
+/* The step at which revolution k ends: ceil(k T / dt), a function of k alone. */
+int64_t tb_sim_rev_end_step(const tb_sim *s, int64_t k);
+/* Completed revolutions at the current step. */
+int64_t tb_sim_revs_done(const tb_sim *s);
+double tb_sim_time(const tb_sim *s);
+
+#endif
