@@ -1,0 +1,15 @@
+/* The initial state: a lattice fill (MODEL.md "Initial state") or particles
+ * read from a CSV file (species,d,x,y,z,vx,vy,vz,wx,wy,wz). */
+#ifndef TB_FILL_H
+#define TB_FILL_H
+
+#include "sim.h"
+
+/* Creates s (tb_sim_create) and places the particles the scene asks for.
+ * Sets id (0..n-1), species, diameter, dcontact, masses, pos, vel, omega,
+ * rng, grow_scale0 and grow_steps; forces and histories are zero. Refuses an
+ * empty drum, a fill that cannot fit, bad CSV rows (file:line), particles
+ * outside the drum and coincident particles, writing nothing. */
+int tb_fill(tb_sim *s, const tb_scene *sc, tb_error *err);
+
+#endif

@@ -1,0 +1,11 @@
+/* The zstd HDF5 filter under its registered id 32015 (cd_values[0] = level),
+ * registered in-process, so that h5py with hdf5plugin reads our files. */
+#ifndef TB_H5ZSTD_H
+#define TB_H5ZSTD_H
+
+#define TB_H5Z_FILTER_ZSTD 32015
+
+/* Registers the filter once; returns 0 or a negative value. */
+int tb_h5zstd_register(void);
+
+#endif
