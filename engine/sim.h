@@ -62,7 +62,16 @@ typedef struct tb_sim {
     /* derived structures */
     double skin;
     tb_pairlist pairs;
+    tb_pairlist pairs_prev;       /* the previous list, reused at each build */
     tb_vec3 *pos_at_build;        /* positions at the last list build */
+    int64_t builds;               /* neighbour-list builds this invocation */
+    /* cell grid over the drum's bounding box */
+    int ncell[3];
+    double cell_size, cell_origin[3];
+    int32_t *cell_start, *cell_items, *cell_of;
+    int64_t *pair_count;          /* per-particle scratch for list builds */
+    /* per-particle diagnostics of the last force pass */
+    double *p_diss, *p_work, *p_overlap;
     double dmax;                  /* largest final diameter */
     int nthreads_used;            /* threads that really ran the last parallel pass */
 

@@ -1,0 +1,63 @@
+#include "advance.h"
+
+#include <time.h>
+
+#include "energy.h"
+#include "verlet.h"
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double energy_total(tb_energy e)
+{
+    return e.kinetic + e.rotational + e.potential + e.elastic;
+}
+
+int tb_advance(tb_sim *s, int64_t to_step, tb_advance_report *rep, tb_error *err)
+{
+    double t0 = now_seconds();
+    rep->step0 = s->step;
+    rep->e0 = tb_energy_compute(s);
+    s->work_wall = s->work_growth = s->dissipated = 0.0;
+    s->max_overlap = 0.0;
+    int64_t builds0 = s->builds;
+    int rc = TB_OK;
+    while (s->step < to_step) {
+        rc = tb_verlet_step(s, err);
+        if (rc) break;
+    }
+    rep->step1 = s->step;
+    rep->e1 = tb_energy_compute(s);
+    rep->wall_seconds = now_seconds() - t0;
+    double steps = (double)(rep->step1 - rep->step0);
+    rep->particle_steps_per_second =
+        rep->wall_seconds > 0.0 ? steps * (double)s->n / rep->wall_seconds : 0.0;
+    rep->max_overlap = s->max_overlap;
+    rep->work_wall = s->work_wall;
+    rep->work_growth = s->work_growth;
+    rep->dissipated = s->dissipated;
+    rep->scale = tb_energy_scale(s);
+    rep->residual = (energy_total(rep->e1) - energy_total(rep->e0) - s->work_wall -
+                     s->work_growth + s->dissipated) / rep->scale;
+    rep->threads = s->nthreads_used;
+    rep->builds = s->builds - builds0;
+    return rc;
+}
+
+void tb_advance_print(const tb_advance_report *rep, FILE *out)
+{
+    fprintf(out,
+            "done: steps %lld..%lld, wall %.3f s, %.4g particle-steps/s, threads %d, "
+            "max overlap %.4g d, energy residual %.3e (dE %.6g, wall work %.6g, dissipated "
+            "%.6g, growth %.6g; scale N m g D = %.6g), list builds %lld\n",
+            (long long)rep->step0, (long long)rep->step1, rep->wall_seconds,
+            rep->particle_steps_per_second, rep->threads, rep->max_overlap, rep->residual,
+            (rep->e1.kinetic + rep->e1.rotational + rep->e1.potential + rep->e1.elastic) -
+                (rep->e0.kinetic + rep->e0.rotational + rep->e0.potential + rep->e0.elastic),
+            rep->work_wall, rep->dissipated, rep->work_growth, rep->scale,
+            (long long)rep->builds);
+}

@@ -1,0 +1,63 @@
+#include "energy.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "forces.h"
+#include "vec3.h"
+#include "wall.h"
+
+/* Elastic energy of pair k at the current positions. */
+static double pair_elastic(const tb_sim *s, int64_t k)
+{
+    const tb_pairlist *pl = &s->pairs;
+    int32_t i = pl->i[k], j = pl->j[k];
+    tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
+    double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
+    double r2 = v3_dot(r, r);
+    double e = 0.0;
+    if (r2 < dij * dij) {
+        double delta = dij - sqrt(r2);
+        e = 0.5 * s->scene.kn * delta * delta;
+    }
+    if (pl->u) e += 0.5 * s->scene.kg * v3_dot(pl->u[k], pl->u[k]);
+    return e;
+}
+
+tb_energy tb_energy_compute(const tb_sim *s)
+{
+    tb_energy e = {0, 0, 0, 0};
+    int64_t n = s->n;
+    double *tmp = malloc(((size_t)n + 1) * 4 * sizeof *tmp);
+    if (!tmp) return e;   /* diagnostics only: report zeros rather than fail */
+    double *ke = tmp, *re = tmp + n, *pe = tmp + 2 * n, *el = tmp + 3 * n;
+    const tb_pairlist *pl = &s->pairs;
+#pragma omp parallel for schedule(static)
+    for (int64_t p = 0; p < n; p++) {
+        tb_vec3 v = s->vel[p], w = s->omega[p];
+        double I = 1.0 / s->inv_inertia[p];
+        ke[p] = 0.5 * s->mass[p] * v3_dot(v, v);
+        re[p] = 0.5 * I * v3_dot(w, w);
+        pe[p] = s->mass[p] * s->scene.gravity * s->pos[p].y;
+        double epair = 0.0;
+        /* each pair counted at its i */
+        for (int64_t q = pl->gstart[p]; q < pl->gstart[p + 1]; q++)
+            if (pl->gpair[q] > 0) epair += pair_elastic(s, pl->gpair[q] - 1);
+        el[p] = epair + tb_wall_elastic_energy(s, p);
+    }
+    e.kinetic = tb_det_sum(ke, n);
+    e.rotational = tb_det_sum(re, n);
+    e.potential = tb_det_sum(pe, n);
+    e.elastic = tb_det_sum(el, n);
+    free(tmp);
+    return e;
+}
+
+double tb_energy_scale(const tb_sim *s)
+{
+    double msum = 0.0;
+    for (int64_t p = 0; p < s->n; p++) msum += s->mass[p];
+    double g = s->scene.gravity > 0.0 ? s->scene.gravity : 1.0;
+    /* N m_mean g D = M g D; without gravity, take g = 1 so the scale stays > 0 */
+    return msum * g * s->scene.diameter;
+}

@@ -1,0 +1,158 @@
+#include "forces.h"
+
+#include <math.h>
+#include <omp.h>
+
+#include "wall.h"
+
+tb_contact_params tb_forces_params(const tb_sim *s)
+{
+    tb_contact_params cp;
+    cp.kn = s->scene.kn;
+    cp.gamma_n = s->scene.gamma_n;
+    cp.kg = s->scene.kg;
+    cp.reset2 = s->scene.history_reset * s->scene.history_reset;
+    cp.dt = s->dt;
+    return cp;
+}
+
+/* Pair k: Eq. 1 and Eq. 2 for particles i < j, result stored in slot k.
+ * transverse/history are constants at each call site, so the compiler
+ * drops what a scene does not need. */
+static inline void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
+                              int transverse, int history)
+{
+    tb_pairlist *pl = &s->pairs;
+    int32_t i = pl->i[k], j = pl->j[k];
+    tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
+    double r2 = v3_dot(r, r);
+    double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
+    if (r2 >= dij * dij) {
+        double dropped = 0.0;
+        if (history) {
+            tb_vec3 u = pl->u[k];
+            /* history resets on separation; its spring energy is lost */
+            dropped = 0.5 * cp->kg * v3_dot(u, u);
+            pl->u[k] = v3(0.0, 0.0, 0.0);
+        }
+        pl->f[k] = v3(0.0, 0.0, 0.0);
+        pl->nxft[k] = v3(0.0, 0.0, 0.0);
+        pl->diss[k] = dropped;
+        pl->overlap[k] = 0.0;
+        return;
+    }
+    double rij = sqrt(r2);
+    tb_vec3 n = v3_scale(r, 1.0 / rij);
+    double delta = dij - rij;
+    tb_vec3 v = v3_sub(s->vel[i], s->vel[j]);
+    double vn = v3_dot(n, v);
+    tb_vec3 w = v;
+    double gs = 0.0, mu = 0.0;
+    if (transverse) {
+        double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
+        tb_vec3 spin = v3_add(v3_scale(s->omega[i], ai), v3_scale(s->omega[j], aj));
+        w = v3_sub(v, v3_cross(spin, n));
+        int ci = s->species[i], cj = s->species[j];
+        gs = s->scene.gamma_s_pair[ci][cj];
+        mu = s->scene.mu_pair[ci][cj];
+    }
+    tb_contact_result res = tb_contact_eval(cp, gs, mu, n, delta, vn, w,
+                                            history ? &pl->u[k] : NULL, transverse);
+    pl->f[k] = res.f;
+    pl->nxft[k] = v3_cross(n, res.ft);
+    pl->diss[k] = res.diss;
+    pl->overlap[k] = delta / dij;
+}
+
+static void pair_pass(tb_sim *s, const tb_contact_params *cp)
+{
+    int64_t m = s->pairs.n;
+    if (s->has_history) {
+#pragma omp for schedule(static)
+        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, 1, 1);
+    } else if (s->has_transverse) {
+#pragma omp for schedule(static)
+        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, 1, 0);
+    } else {
+#pragma omp for schedule(static)
+        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, 0, 0);
+    }
+}
+
+/* Per particle: pair forces in partner-id order, then the boundaries, then
+ * gravity; the same order whatever the threads or the list. */
+static void gather_pass(tb_sim *s, const tb_contact_params *cp)
+{
+    const tb_pairlist *pl = &s->pairs;
+    double g = s->scene.gravity;
+#pragma omp for schedule(static)
+    for (int64_t p = 0; p < s->n; p++) {
+        tb_vec3 f = {0.0, 0.0, 0.0}, t = {0.0, 0.0, 0.0};
+        double ap = 0.5 * s->dcontact[p];
+        double diss = 0.0, over = 0.0;
+        for (int64_t e = pl->gstart[p]; e < pl->gstart[p + 1]; e++) {
+            int64_t sk = pl->gpair[e];
+            if (sk > 0) {
+                int64_t k = sk - 1;
+                f = v3_add(f, pl->f[k]);
+                /* each pair's dissipation and overlap counted once, at its i */
+                diss += pl->diss[k];
+                if (pl->overlap[k] > over) over = pl->overlap[k];
+            } else {
+                int64_t k = -sk - 1;
+                f = v3_sub(f, pl->f[k]);
+            }
+            /* tau = -a (n x f_t) on both particles of the pair */
+            t = v3_sub(t, v3_scale(pl->nxft[sk > 0 ? sk - 1 : -sk - 1], ap));
+        }
+        tb_wall_result wr = tb_wall_forces(s, cp, p);
+        f = v3_add(f, wr.f);
+        t = v3_add(t, wr.torque);
+        f.y -= s->mass[p] * g;
+        s->force[p] = f;
+        s->torque[p] = t;
+        s->p_diss[p] = diss + wr.diss;
+        s->p_work[p] = wr.work;
+        s->p_overlap[p] = over > wr.overlap ? over : wr.overlap;
+    }
+}
+
+void tb_forces_compute(tb_sim *s)
+{
+    tb_contact_params cp = tb_forces_params(s);
+#pragma omp parallel
+    {
+#pragma omp single
+        s->nthreads_used = omp_get_num_threads();
+        pair_pass(s, &cp);   /* implicit barrier at the end of each omp for */
+        gather_pass(s, &cp);
+    }
+    s->dissipated += tb_det_sum(s->p_diss, s->n);
+    s->work_wall += tb_det_sum(s->p_work, s->n);
+    double over = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : over)
+    for (int64_t p = 0; p < s->n; p++)
+        if (s->p_overlap[p] > over) over = s->p_overlap[p];
+    if (over > s->max_overlap) s->max_overlap = over;
+}
+
+double tb_det_sum(const double *x, int64_t n)
+{
+    enum { BLOCK = 4096 };
+    int64_t nb = (n + BLOCK - 1) / BLOCK;
+    double total = 0.0;
+    /* blocks are summed in parallel, block sums in order: fixed rounding */
+    double partial[64];
+    for (int64_t b0 = 0; b0 < nb; b0 += 64) {
+        int64_t bn = nb - b0 < 64 ? nb - b0 : 64;
+#pragma omp parallel for schedule(static)
+        for (int64_t b = 0; b < bn; b++) {
+            int64_t lo = (b0 + b) * BLOCK, hi = lo + BLOCK < n ? lo + BLOCK : n;
+            double acc = 0.0;
+            for (int64_t q = lo; q < hi; q++) acc += x[q];
+            partial[b] = acc;
+        }
+        for (int64_t b = 0; b < bn; b++) total += partial[b];
+    }
+    return total;
+}

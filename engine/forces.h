@@ -1,0 +1,16 @@
+/* The force pass of one step: every pair once (Eq. 1, Eq. 2, history), then
+ * per particle the gather in partner-id order, the boundaries and gravity.
+ * Leaves force/torque for the second half-kick and adds this step's
+ * dissipated energy and boundary work to the sim's accumulators. */
+#ifndef TB_FORCES_H
+#define TB_FORCES_H
+
+#include "contact.h"
+
+tb_contact_params tb_forces_params(const tb_sim *s);
+void tb_forces_compute(tb_sim *s);
+
+/* Deterministic sum: fixed blocks whatever the thread count. */
+double tb_det_sum(const double *x, int64_t n);
+
+#endif

@@ -1,0 +1,379 @@
+/* tumbler: the command line. init builds a run from a scene, advance moves
+ * it on from its newest checkpoint, info and export read it. */
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <dirent.h>
+#include <unistd.h>
+
+#include "advance.h"
+#include "checkpoint.h"
+#include "energy.h"
+#include "fill.h"
+#include "scene.h"
+#include "state_hash.h"
+#include "verlet.h"
+
+/* Exit statuses (docs/cli.md). */
+enum {
+    EXIT_USAGE = 1,
+    EXIT_INPUT = 2,     /* bad scene, CSV or checkpoint */
+    EXIT_IO = 3,        /* a file could not be written or read */
+    EXIT_BLOWUP = 4,    /* numerical blow-up: state not written */
+    EXIT_BUSY = 75      /* another invocation holds the run (EX_TEMPFAIL) */
+};
+
+static int exit_code(int rc)
+{
+    switch (rc) {
+    case TB_OK: return 0;
+    case TB_EINVAL: return EXIT_INPUT;
+    case TB_EBLOWUP: return EXIT_BLOWUP;
+    case TB_EBUSY: return EXIT_BUSY;
+    default: return EXIT_IO;
+    }
+}
+
+static int report(int rc, const tb_error *err)
+{
+    if (rc) fprintf(stderr, "tumbler: %s\n", err->msg);
+    return exit_code(rc);
+}
+
+static const char *usage_main =
+    "usage: tumbler COMMAND [options]\n"
+    "  init SCENE RUNDIR       create RUNDIR with the scene and its step-0 checkpoint\n"
+    "  advance RUNDIR ...      advance the run from its newest checkpoint\n"
+    "  info RUNDIR             print the newest checkpoint's state and state hash\n"
+    "  export RUNDIR --csv F   write the newest checkpoint's particles as a fill CSV\n"
+    "Each command takes --help. Exit status: 0 success, 1 usage, 2 bad input,\n"
+    "3 I/O error, 4 numerical blow-up, 75 run busy.\n";
+
+static const char *usage_init =
+    "usage: tumbler init SCENE RUNDIR\n"
+    "Validates SCENE, builds the initial state, creates RUNDIR (which must not\n"
+    "exist or be empty) holding scene.ini (a copy of SCENE) and\n"
+    "checkpoints/ckpt-000000000000.h5. Prints N per species, dt and the\n"
+    "collision time. Nothing is written if the scene is refused.\n";
+
+static const char *usage_advance =
+    "usage: tumbler advance RUNDIR (--to-rev K | --revs N | --to-step S | --steps N)\n"
+    "                       [--threads T]\n"
+    "Advances from the newest checkpoint and writes the next one.\n"
+    "  --to-rev K    to the end of revolution K (absolute): step ceil(K T / dt)\n"
+    "  --revs N      to the end of revolution (completed revolutions + N)\n"
+    "  --to-step S   to step S (absolute)\n"
+    "  --steps N     N more steps\n"
+    "  --threads T   OpenMP threads (results are identical for any T)\n"
+    "Reads RUNDIR/scene.ini: its target and recording may change during a run,\n"
+    "its physics may not. Ends with one line: wall time, particle-steps/s,\n"
+    "largest overlap, energy-balance residual.\n";
+
+static const char *usage_info =
+    "usage: tumbler info RUNDIR\n"
+    "Prints step, time, revolutions done, N per species, dt, the energies and\n"
+    "state-hash: a hash of everything that decides the run's future.\n";
+
+static const char *usage_export =
+    "usage: tumbler export RUNDIR --csv FILE\n"
+    "Writes the newest checkpoint's particles in the fill CSV format\n"
+    "(species,d,x,y,z,vx,vy,vz,wx,wy,wz), exactly (%.17g).\n";
+
+static int wants_help(int argc, char **argv)
+{
+    for (int a = 0; a < argc; a++)
+        if (!strcmp(argv[a], "--help") || !strcmp(argv[a], "-h")) return 1;
+    return 0;
+}
+
+static int parse_int64(const char *text, int64_t *out)
+{
+    char *end;
+    errno = 0;
+    long long v = strtoll(text, &end, 10);
+    if (errno || end == text || *end || v < 0) return 0;
+    *out = v;
+    return 1;
+}
+
+static int copy_file(const char *from, const char *to, tb_error *err)
+{
+    FILE *in = fopen(from, "rb");
+    if (!in) return tb_fail(err, TB_EIO, "%s: cannot read: %s", from, strerror(errno));
+    FILE *out = fopen(to, "wb");
+    if (!out) {
+        fclose(in);
+        return tb_fail(err, TB_EIO, "%s: cannot write: %s", to, strerror(errno));
+    }
+    char buf[65536];
+    size_t got;
+    int ok = 1;
+    while ((got = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, got, out) != got) ok = 0;
+    if (ferror(in)) ok = 0;
+    if (fflush(out) || fsync(fileno(out))) ok = 0;
+    fclose(in);
+    if (fclose(out)) ok = 0;
+    if (!ok) return tb_fail(err, TB_EIO, "%s: write failed: %s", to, strerror(errno));
+    return TB_OK;
+}
+
+/* RUNDIR may not exist, or be an empty folder. */
+static int check_new_rundir(const char *rundir, tb_error *err)
+{
+    DIR *d = opendir(rundir);
+    if (!d) {
+        if (errno == ENOENT) return TB_OK;
+        return tb_fail(err, TB_EIO, "%s: cannot use as a run folder: %s", rundir, strerror(errno));
+    }
+    struct dirent *e;
+    int empty = 1;
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) empty = 0;
+    closedir(d);
+    if (!empty)
+        return tb_fail(err, TB_EINVAL, "%s: exists and is not empty; refusing to overwrite a run",
+                       rundir);
+    return TB_OK;
+}
+
+static void print_species_counts(const tb_sim *s, FILE *out)
+{
+    int64_t count[TB_MAX_SPECIES] = {0};
+    for (int64_t p = 0; p < s->n; p++) count[s->species[p]]++;
+    fprintf(out, "N: %lld", (long long)s->n);
+    for (int c = 0; c < s->scene.nspecies; c++)
+        fprintf(out, "  %s %lld", s->scene.species[c].name, (long long)count[c]);
+    fputc('\n', out);
+}
+
+static int cmd_init(int argc, char **argv)
+{
+    if (wants_help(argc, argv)) { fputs(usage_init, stdout); return 0; }
+    if (argc != 2) { fputs(usage_init, stderr); return EXIT_USAGE; }
+    const char *scene_path = argv[0], *rundir = argv[1];
+    tb_error err = {{0}};
+    tb_scene sc;
+    tb_sim s;
+    int rc = tb_scene_load(scene_path, &sc, &err);
+    if (!rc) rc = check_new_rundir(rundir, &err);
+    if (rc) return report(rc, &err);
+    rc = tb_fill(&s, &sc, &err);
+    if (rc) return report(rc, &err);
+    rc = tb_verlet_prepare(&s, &err);
+    if (!rc) tb_verlet_initial_forces(&s);
+    if (!rc && mkdir(rundir, 0777) && errno != EEXIST)
+        rc = tb_fail(&err, TB_EIO, "%s: cannot create: %s", rundir, strerror(errno));
+    char dst[TB_PATH_MAX + 32];
+    snprintf(dst, sizeof dst, "%s/scene.ini", rundir);
+    if (!rc) rc = copy_file(scene_path, dst, &err);
+    char ck[TB_PATH_MAX + 64];
+    if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
+    if (!rc) {
+        print_species_counts(&s, stdout);
+        printf("dt: %.6g%s  collision time t_c: %.6g  (dt = t_c / %.1f)\n", s.dt,
+               sc.dt_auto ? " (auto)" : "", tb_scene_contact_time(&sc),
+               tb_scene_contact_time(&sc) / s.dt);
+        if (s.grow_steps > 0)
+            printf("settling: diameters grow from %.3f of their size to full size over "
+                   "steps 0..%lld, so the lattice start has no overlaps\n",
+                   s.grow_scale0, (long long)s.grow_steps);
+        if (sc.omega > 0.0)
+            printf("revolution: %.6g time units = %lld steps; target %lld revolutions\n",
+                   2.0 * M_PI / sc.omega, (long long)tb_sim_rev_end_step(&s, 1),
+                   (long long)sc.revolutions);
+        printf("wrote %s\n", ck);
+    }
+    tb_sim_free(&s);
+    return report(rc, &err);
+}
+
+/* Loads RUNDIR/scene.ini and the newest good checkpoint. */
+static int open_run(const char *rundir, tb_scene *sc, tb_sim *s, char *ck, size_t cklen,
+                    tb_error *err)
+{
+    char path[TB_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/scene.ini", rundir);
+    int rc = tb_scene_load(path, sc, err);
+    if (rc) return rc;
+    return tb_checkpoint_read_latest(s, rundir, sc, ck, cklen, err);
+}
+
+static int lock_run(const char *rundir, int *fd_out, tb_error *err)
+{
+    char path[TB_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/lock", rundir);
+    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) return tb_fail(err, TB_EIO, "%s: cannot open the lock file: %s", path, strerror(errno));
+    if (flock(fd, LOCK_EX | LOCK_NB)) {
+        int e = errno;
+        close(fd);
+        if (e == EWOULDBLOCK)
+            return tb_fail(err, TB_EBUSY, "%s: busy: another invocation is advancing this run", rundir);
+        return tb_fail(err, TB_EIO, "%s: cannot lock: %s", path, strerror(e));
+    }
+    *fd_out = fd;   /* released by the kernel when this process ends */
+    return TB_OK;
+}
+
+static int cmd_advance(int argc, char **argv)
+{
+    if (wants_help(argc, argv)) { fputs(usage_advance, stdout); return 0; }
+    if (argc < 1) { fputs(usage_advance, stderr); return EXIT_USAGE; }
+    const char *rundir = argv[0];
+    enum { NONE, TO_REV, REVS, TO_STEP, STEPS } mode = NONE;
+    int64_t value = 0, threads = 0;
+    for (int a = 1; a < argc; a++) {
+        const char *opt = argv[a];
+        int is_target = !strcmp(opt, "--to-rev") || !strcmp(opt, "--revs") ||
+                        !strcmp(opt, "--to-step") || !strcmp(opt, "--steps");
+        if (!is_target && strcmp(opt, "--threads")) {
+            fprintf(stderr, "tumbler advance: unknown option %s\n", opt);
+            return EXIT_USAGE;
+        }
+        int64_t v;
+        if (a + 1 >= argc || !parse_int64(argv[a + 1], &v)) {
+            fprintf(stderr, "tumbler advance: %s needs a non-negative integer\n", opt);
+            return EXIT_USAGE;
+        }
+        a++;
+        if (!strcmp(opt, "--threads")) {
+            if (v < 1) { fprintf(stderr, "tumbler advance: --threads must be >= 1\n"); return EXIT_USAGE; }
+            threads = v;
+            continue;
+        }
+        if (mode != NONE) {
+            fprintf(stderr, "tumbler advance: give one of --to-rev, --revs, --to-step, --steps\n");
+            return EXIT_USAGE;
+        }
+        mode = !strcmp(opt, "--to-rev") ? TO_REV : !strcmp(opt, "--revs") ? REVS
+             : !strcmp(opt, "--to-step") ? TO_STEP : STEPS;
+        value = v;
+    }
+    if (mode == NONE) { fputs(usage_advance, stderr); return EXIT_USAGE; }
+    if (threads > 0) omp_set_num_threads((int)threads);
+
+    tb_error err = {{0}};
+    int lockfd = -1;
+    int rc = lock_run(rundir, &lockfd, &err);
+    if (rc) return report(rc, &err);
+    tb_scene sc;
+    tb_sim s;
+    char ck[TB_PATH_MAX + 64];
+    rc = open_run(rundir, &sc, &s, ck, sizeof ck, &err);
+    if (rc) { close(lockfd); return report(rc, &err); }
+
+    int64_t target = s.step;
+    if ((mode == TO_REV || mode == REVS) && !(sc.omega > 0.0)) {
+        rc = tb_fail(&err, TB_EINVAL, "%s/scene.ini: [drum] omega is 0: revolutions are "
+                     "undefined; use --to-step or --steps", rundir);
+    } else if (mode == TO_REV) {
+        target = tb_sim_rev_end_step(&s, value);
+    } else if (mode == REVS) {
+        target = tb_sim_rev_end_step(&s, tb_sim_revs_done(&s) + value);
+    } else if (mode == TO_STEP) {
+        target = value;
+    } else {
+        target = s.step + value;
+    }
+    if (!rc && target < s.step) {
+        printf("nothing to do: the run is at step %lld, past the requested step %lld\n",
+               (long long)s.step, (long long)target);
+        target = s.step;
+    }
+    tb_advance_report rep = {0};
+    if (!rc) rc = tb_verlet_prepare(&s, &err);
+    if (!rc && target > s.step) {
+        printf("advancing %s from step %lld (%s) to step %lld\n", rundir, (long long)s.step, ck,
+               (long long)target);
+        fflush(stdout);
+        rc = tb_advance(&s, target, &rep, &err);
+        if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
+        if (!rc) printf("wrote %s\n", ck);
+        tb_advance_print(&rep, rc ? stderr : stdout);
+    }
+    tb_sim_free(&s);
+    close(lockfd);
+    return report(rc, &err);
+}
+
+static int cmd_info(int argc, char **argv)
+{
+    if (wants_help(argc, argv)) { fputs(usage_info, stdout); return 0; }
+    if (argc != 1) { fputs(usage_info, stderr); return EXIT_USAGE; }
+    tb_error err = {{0}};
+    tb_scene sc;
+    tb_sim s;
+    char ck[TB_PATH_MAX + 64];
+    int rc = open_run(argv[0], &sc, &s, ck, sizeof ck, &err);
+    if (rc) return report(rc, &err);
+    rc = tb_verlet_prepare(&s, &err);
+    if (!rc) {
+        tb_energy e = tb_energy_compute(&s);
+        char hash[33];
+        tb_state_hash(&s, hash);
+        printf("checkpoint: %s\n", ck);
+        printf("step: %lld\ntime: %.10g\n", (long long)s.step, tb_sim_time(&s));
+        if (sc.omega > 0.0)
+            printf("revolutions: %lld of %lld\n", (long long)tb_sim_revs_done(&s),
+                   (long long)sc.revolutions);
+        else
+            printf("revolutions: 0 (omega = 0)\n");
+        print_species_counts(&s, stdout);
+        printf("dt: %.10g\n", s.dt);
+        printf("energy: kinetic %.10g rotational %.10g potential %.10g elastic %.10g\n",
+               e.kinetic, e.rotational, e.potential, e.elastic);
+        printf("state-hash: %s\n", hash);
+    }
+    tb_sim_free(&s);
+    return report(rc, &err);
+}
+
+static int cmd_export(int argc, char **argv)
+{
+    if (wants_help(argc, argv)) { fputs(usage_export, stdout); return 0; }
+    if (argc != 3 || strcmp(argv[1], "--csv")) { fputs(usage_export, stderr); return EXIT_USAGE; }
+    tb_error err = {{0}};
+    tb_scene sc;
+    tb_sim s;
+    char ck[TB_PATH_MAX + 64];
+    int rc = open_run(argv[0], &sc, &s, ck, sizeof ck, &err);
+    if (rc) return report(rc, &err);
+    FILE *out = fopen(argv[2], "w");
+    if (!out) {
+        rc = tb_fail(&err, TB_EIO, "%s: cannot write: %s", argv[2], strerror(errno));
+    } else {
+        fprintf(out, "species,d,x,y,z,vx,vy,vz,wx,wy,wz\n");
+        for (int64_t p = 0; p < s.n; p++)
+            fprintf(out, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                    sc.species[s.species[p]].name, s.diameter[p], s.pos[p].x, s.pos[p].y,
+                    s.pos[p].z, s.vel[p].x, s.vel[p].y, s.vel[p].z, s.omega[p].x, s.omega[p].y,
+                    s.omega[p].z);
+        if (fclose(out)) rc = tb_fail(&err, TB_EIO, "%s: write failed: %s", argv[2], strerror(errno));
+    }
+    tb_sim_free(&s);
+    return report(rc, &err);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        fputs(usage_main, argc < 2 ? stderr : stdout);
+        return argc < 2 ? EXIT_USAGE : 0;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "init")) return cmd_init(argc - 2, argv + 2);
+    if (!strcmp(cmd, "advance")) return cmd_advance(argc - 2, argv + 2);
+    if (!strcmp(cmd, "info")) return cmd_info(argc - 2, argv + 2);
+    if (!strcmp(cmd, "export")) return cmd_export(argc - 2, argv + 2);
+    fprintf(stderr, "tumbler: unknown command '%s'\n%s", cmd, usage_main);
+    return EXIT_USAGE;
+}

@@ -1,0 +1,141 @@
+#include "verlet.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "energy.h"
+#include "forces.h"
+#include "neighbor.h"
+
+/* [choice] skin 0.3 (about a quarter of a small diameter): rebuilds every
+ * ~17 steps at the paper's speeds. */
+#define TB_SKIN 0.3
+
+double tb_growth_scale(const tb_sim *s, int64_t step)
+{
+    if (s->grow_steps <= 0 || step >= s->grow_steps) return 1.0;
+    return s->grow_scale0 + (1.0 - s->grow_scale0) * ((double)step / (double)s->grow_steps);
+}
+
+static void set_contact_diameters(tb_sim *s)
+{
+    double g = tb_growth_scale(s, s->step);
+#pragma omp parallel for schedule(static)
+    for (int64_t p = 0; p < s->n; p++)
+        s->dcontact[p] = g == 1.0 ? s->diameter[p] : s->diameter[p] * g;
+}
+
+int tb_verlet_prepare(tb_sim *s, tb_error *err)
+{
+    size_t n = (size_t)s->n + 1;
+    free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    s->p_diss = calloc(n, sizeof(double));
+    s->p_work = calloc(n, sizeof(double));
+    s->p_overlap = calloc(n, sizeof(double));
+    if (!s->p_diss || !s->p_work || !s->p_overlap)
+        return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
+    set_contact_diameters(s);
+    int rc = tb_neighbor_init(s, TB_SKIN, err);
+    if (rc) return rc;
+    return tb_neighbor_build(s, err);
+}
+
+void tb_verlet_initial_forces(tb_sim *s)
+{
+    tb_forces_compute(s);
+}
+
+static void half_kick(tb_sim *s)
+{
+    double h = 0.5 * s->dt;
+#pragma omp parallel for schedule(static)
+    for (int64_t p = 0; p < s->n; p++) {
+        double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
+        s->vel[p].x += hm * s->force[p].x;
+        s->vel[p].y += hm * s->force[p].y;
+        s->vel[p].z += hm * s->force[p].z;
+        s->omega[p].x += hi * s->torque[p].x;
+        s->omega[p].y += hi * s->torque[p].y;
+        s->omega[p].z += hi * s->torque[p].z;
+    }
+}
+
+static void drift(tb_sim *s)
+{
+    double dt = s->dt;
+#pragma omp parallel for schedule(static)
+    for (int64_t p = 0; p < s->n; p++) {
+        s->pos[p].x += dt * s->vel[p].x;
+        s->pos[p].y += dt * s->vel[p].y;
+        s->pos[p].z += dt * s->vel[p].z;
+    }
+}
+
+/* The settling growth: new contact diameters at this step, and the elastic
+ * energy that growing them put into the contacts (a work term of the
+ * balance, exact rather than integrated). */
+static void grow(tb_sim *s)
+{
+    double before = tb_energy_compute(s).elastic;
+    set_contact_diameters(s);
+    double after = tb_energy_compute(s).elastic;
+    s->work_growth += after - before;
+}
+
+/* The first particle (lowest index, so the report does not depend on the
+ * threads) whose state is not finite or that has left the drum. */
+static int64_t first_bad_particle(const tb_sim *s, const char **what)
+{
+    double R = 0.5 * s->scene.diameter, L = s->scene.length;
+    int64_t bad = s->n;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+    for (int64_t p = 0; p < s->n; p++) {
+        tb_vec3 r = s->pos[p], v = s->vel[p], w = s->omega[p];
+        double sum = r.x + r.y + r.z + v.x + v.y + v.z + w.x + w.y + w.z;
+        double rho2 = r.x * r.x + r.y * r.y;
+        double a = s->diameter[p];
+        if (!isfinite(sum) || rho2 > (R + a) * (R + a) || r.z < -a || r.z > L + a)
+            if (p < bad) bad = p;
+    }
+    if (bad < s->n) {
+        tb_vec3 r = s->pos[bad];
+        double rho2 = r.x * r.x + r.y * r.y;
+        *what = isfinite(rho2 + r.z) ? "position outside the drum" : "non-finite position/velocity/spin";
+    }
+    return bad;
+}
+
+int tb_verlet_step(tb_sim *s, tb_error *err)
+{
+    half_kick(s);
+    drift(s);
+    s->step++;
+    double half_skin = 0.5 * s->skin;
+    if (tb_neighbor_max_disp2(s) > half_skin * half_skin) {
+        int rc = tb_neighbor_build(s, err);
+        if (rc) return rc;
+    }
+    if (s->step <= s->grow_steps) grow(s);
+    double before = s->max_overlap;
+    s->max_overlap = 0.0;
+    tb_forces_compute(s);
+    double step_overlap = s->max_overlap;
+    if (before > s->max_overlap) s->max_overlap = before;
+    half_kick(s);
+
+    const char *what = NULL;
+    int64_t bad = first_bad_particle(s, &what);
+    if (bad < s->n)
+        return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: %s "
+                       "(x %.6g %.6g %.6g)", (long long)s->step, s->id[bad], what,
+                       s->pos[bad].x, s->pos[bad].y, s->pos[bad].z);
+    if (step_overlap > TB_BLOWUP_OVERLAP) {
+        int64_t worst = 0;
+        for (int64_t p = 1; p < s->n; p++)
+            if (s->p_overlap[p] > s->p_overlap[worst]) worst = p;
+        return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: overlap %.3g of the "
+                       "diameter at particle id %d (limit %.2g)", (long long)s->step,
+                       step_overlap, s->id[worst], TB_BLOWUP_OVERLAP);
+    }
+    return TB_OK;
+}
