@@ -4,6 +4,8 @@
 #ifndef TB_CHECKPOINT_H
 #define TB_CHECKPOINT_H
 
+#include <stddef.h>
+
 #include "sim.h"
 
 #define TB_CHECKPOINT_FORMAT 1

@@ -32,7 +32,7 @@ tb_energy tb_energy_compute(const tb_sim *s)
     if (!tmp) return e;   /* diagnostics only: report zeros rather than fail */
     double *ke = tmp, *re = tmp + n, *pe = tmp + 2 * n, *el = tmp + 3 * n;
     const tb_pairlist *pl = &s->pairs;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < n; p++) {
         tb_vec3 v = s->vel[p], w = s->omega[p];
         double I = 1.0 / s->inv_inertia[p];

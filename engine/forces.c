@@ -120,7 +120,7 @@ static void gather_pass(tb_sim *s, const tb_contact_params *cp)
 void tb_forces_compute(tb_sim *s)
 {
     tb_contact_params cp = tb_forces_params(s);
-#pragma omp parallel
+#pragma omp parallel if (s->n > TB_PARALLEL_MIN)
     {
 #pragma omp single
         s->nthreads_used = omp_get_num_threads();
@@ -130,7 +130,7 @@ void tb_forces_compute(tb_sim *s)
     s->dissipated += tb_det_sum(s->p_diss, s->n);
     s->work_wall += tb_det_sum(s->p_work, s->n);
     double over = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : over)
+#pragma omp parallel for schedule(static) reduction(max : over) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++)
         if (s->p_overlap[p] > over) over = s->p_overlap[p];
     if (over > s->max_overlap) s->max_overlap = over;
@@ -145,7 +145,7 @@ double tb_det_sum(const double *x, int64_t n)
     double partial[64];
     for (int64_t b0 = 0; b0 < nb; b0 += 64) {
         int64_t bn = nb - b0 < 64 ? nb - b0 : 64;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 16 * BLOCK)
         for (int64_t b = 0; b < bn; b++) {
             int64_t lo = (b0 + b) * BLOCK, hi = lo + BLOCK < n ? lo + BLOCK : n;
             double acc = 0.0;

@@ -284,8 +284,8 @@ static int cmd_advance(int argc, char **argv)
     } else {
         target = s.step + value;
     }
-    if (!rc && target < s.step) {
-        printf("nothing to do: the run is at step %lld, past the requested step %lld\n",
+    if (!rc && target <= s.step) {
+        printf("nothing to do: the run is at step %lld, the request ends at step %lld\n",
                (long long)s.step, (long long)target);
         target = s.step;
     }

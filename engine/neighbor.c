@@ -131,7 +131,7 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     tb_pairlist *old = &s->pairs_prev, *pl = &s->pairs;
 
     int64_t *count = s->pair_count;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
     for (int64_t i = 0; i < n; i++) count[i] = scan_partners(s, i, NULL);
     int64_t total = 0;
     for (int64_t i = 0; i < n; i++) { int64_t c = count[i]; count[i] = total; total += c; }
@@ -144,7 +144,7 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     if (!ostart) return tb_fail(err, TB_ENOMEM, "out of memory building the neighbour list");
     list_starts(old, n, ostart);
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
     for (int64_t i = 0; i < n; i++) {
         int64_t b = count[i];
         int64_t m = scan_partners(s, i, pl->j + b);
@@ -191,7 +191,7 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
 double tb_neighbor_max_disp2(const tb_sim *s)
 {
     double m = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : m)
+#pragma omp parallel for schedule(static) reduction(max : m) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++) {
         double dx = s->pos[p].x - s->pos_at_build[p].x, dy = s->pos[p].y - s->pos_at_build[p].y,
                dz = s->pos[p].z - s->pos_at_build[p].z;

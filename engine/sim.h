@@ -11,6 +11,11 @@
 
 typedef struct { double x, y, z; } tb_vec3;
 
+/* Loops over fewer particles than this run on one thread: for a handful of
+ * particles the threads cost more than they bring. Results do not depend on
+ * it (nor on the thread count). */
+#define TB_PARALLEL_MIN 256
+
 /* Neighbour list of pairs i < j (by particle index) within d_ij + skin,
  * sorted by (i, j). Each entry carries the contact history u_ij of MODEL.md;
  * entries not in contact hold u = 0 (history resets on separation). */

@@ -20,7 +20,7 @@ double tb_growth_scale(const tb_sim *s, int64_t step)
 static void set_contact_diameters(tb_sim *s)
 {
     double g = tb_growth_scale(s, s->step);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++)
         s->dcontact[p] = g == 1.0 ? s->diameter[p] : s->diameter[p] * g;
 }
@@ -48,7 +48,7 @@ void tb_verlet_initial_forces(tb_sim *s)
 static void half_kick(tb_sim *s)
 {
     double h = 0.5 * s->dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++) {
         double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
         s->vel[p].x += hm * s->force[p].x;
@@ -63,7 +63,7 @@ static void half_kick(tb_sim *s)
 static void drift(tb_sim *s)
 {
     double dt = s->dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++) {
         s->pos[p].x += dt * s->vel[p].x;
         s->pos[p].y += dt * s->vel[p].y;
@@ -88,7 +88,7 @@ static int64_t first_bad_particle(const tb_sim *s, const char **what)
 {
     double R = 0.5 * s->scene.diameter, L = s->scene.length;
     int64_t bad = s->n;
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN) reduction(min : bad)
     for (int64_t p = 0; p < s->n; p++) {
         tb_vec3 r = s->pos[p], v = s->vel[p], w = s->omega[p];
         double sum = r.x + r.y + r.z + v.x + v.y + v.z + w.x + w.y + w.z;

@@ -7,8 +7,11 @@
 #include "sim.h"
 
 /* Largest overlap (fraction of d_ij) the engine accepts before it calls the
- * state a numerical blow-up. */
-#define TB_BLOWUP_OVERLAP 0.5
+ * state a numerical blow-up: beyond it two centres nearly coincide and the
+ * contact normal loses its meaning. The model's soft k_n legitimately gives
+ * large overlaps where a collapsing lattice hits the wall (run C's start
+ * reaches about 0.6 there), so the guard sits well above those. */
+#define TB_BLOWUP_OVERLAP 0.9
 
 /* Prepares the derived structures at the start of an invocation: cell grid,
  * neighbour list (histories carried from s->pairs), contact diameters. */

@@ -1,0 +1,38 @@
+#!/bin/sh
+# Particle-steps per second of a scene after its bed has settled, on 1 and 2
+# threads (and more if the machine has them).
+#   sh bench/engine_rate.sh [SCENE [SETTLE_REVS [STEPS [REPEATS]]]]
+# defaults: runs/A.scene, 1 revolution of settling, 2000 steps, 3 repeats.
+# The settled state is kept in bench/out/ (not committed) and reused.
+set -eu
+top=$(cd "$(dirname "$0")/.." && pwd)
+scene=${1:-"$top/runs/A.scene"}
+settle=${2:-1}
+steps=${3:-2000}
+repeats=${4:-3}
+tumbler="$top/build/tumbler"
+[ -x "$tumbler" ] || sh "$top/scripts/build"
+name=$(basename "$scene" .scene)
+out="$top/bench/out/$name-settled"
+mkdir -p "$top/bench/out"
+if [ ! -d "$out/checkpoints" ]; then
+    rm -rf "$out"
+    "$tumbler" init "$scene" "$out"
+fi
+"$tumbler" advance "$out" --to-rev "$settle" | tail -n 1
+echo "machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)"
+echo "scene: $scene, settled to revolution $settle; $steps steps per measurement, median of $repeats"
+for threads in 1 2; do
+    rates=""
+    for r in $(seq "$repeats"); do
+        w="$top/bench/out/$name-t$threads"
+        rm -rf "$w"
+        cp -r "$out" "$w"
+        line=$("$tumbler" advance "$w" --steps "$steps" --threads "$threads" | tail -n 1)
+        rate=$(echo "$line" | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p')
+        rates="$rates $rate"
+        rm -rf "$w"
+    done
+    median=$(printf '%s\n' $rates | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+    echo "threads $threads: median $median particle-steps/s (runs:$rates)"
+done

@@ -1,0 +1,681 @@
+/* Scene files: INI (libinih) -> a validated tb_scene. The format and every
+ * key are documented in docs/scene.md; the key tables below are the single
+ * place that says which keys exist, their types, bounds and defaults.
+ *
+ * libinih gives the handler no line numbers, so we feed it lines through our
+ * own reader, which counts them and also sees every section header (inih
+ * reports a section only when a key follows, and never an empty one). */
+#include "scene.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+#include <xxhash.h>
+
+/* ---- the key tables ---------------------------------------------------- */
+
+enum kind { SEC_DRUM, SEC_CONTACT, SEC_SPECIES, SEC_PAIR, SEC_FILL, SEC_RUN };
+
+enum vtype {
+    V_NUM,     /* a finite double */
+    V_UINT64,  /* an unsigned 64-bit integer (decimal digits only) */
+    V_COUNT,   /* a non-negative int64 (decimal digits only) */
+    V_WORD,    /* rough | smooth, stored as 1 | 0 */
+    V_PATH,    /* a file name */
+    V_DT       /* auto | a number > 0 */
+};
+
+enum bound { B_NONE, B_POS, B_NONNEG };
+
+typedef struct key_spec {
+    const char *name;
+    enum vtype type;
+    enum bound bound;
+    int required;   /* must be given ([fill]'s needs depend on its form) */
+    double dflt;    /* value when absent (numbers and words) */
+} key_spec;
+
+enum { DRUM_LENGTH, DRUM_DIAMETER, DRUM_OMEGA, DRUM_GRAVITY, DRUM_WALL, DRUM_END_PLATES };
+static const key_spec drum_keys[] = {
+    {"length", V_NUM, B_POS, 1, 0},
+    {"diameter", V_NUM, B_POS, 1, 0},
+    {"omega", V_NUM, B_NONNEG, 1, 0},
+    {"gravity", V_NUM, B_NONNEG, 1, 0},
+    {"wall", V_WORD, B_NONE, 0, 1},        /* rough (MODEL.md) */
+    {"end_plates", V_WORD, B_NONE, 0, 0},  /* smooth (MODEL.md) */
+    {NULL, 0, 0, 0, 0}};
+
+enum { CONTACT_KN, CONTACT_GAMMA_N, CONTACT_KG, CONTACT_HISTORY_RESET };
+static const key_spec contact_keys[] = {
+    {"kn", V_NUM, B_POS, 1, 0},
+    {"gamma_n", V_NUM, B_NONNEG, 1, 0},
+    {"kg", V_NUM, B_NONNEG, 1, 0},
+    {"history_reset", V_NUM, B_POS, 0, 0.1},
+    {NULL, 0, 0, 0, 0}};
+
+enum { SPECIES_DIAMETER, SPECIES_SPREAD, SPECIES_GAMMA_S, SPECIES_MU, SPECIES_VOLUME_SHARE };
+static const key_spec species_keys[] = {
+    {"diameter", V_NUM, B_POS, 1, 0},
+    {"spread", V_NUM, B_NONNEG, 0, 0.2},
+    {"gamma_s", V_NUM, B_NONNEG, 1, 0},
+    {"mu", V_NUM, B_NONNEG, 1, 0},
+    {"volume_share", V_NUM, B_POS, 0, 1.0},
+    {NULL, 0, 0, 0, 0}};
+
+enum { PAIR_GAMMA_S, PAIR_MU };
+static const key_spec pair_keys[] = {
+    {"gamma_s", V_NUM, B_NONNEG, 0, 0},
+    {"mu", V_NUM, B_NONNEG, 0, 0},
+    {NULL, 0, 0, 0, 0}};
+
+enum { FILL_LATTICE_DENSITY, FILL_SEED, FILL_INITIAL_SPEED, FILL_GROW_TIME, FILL_PARTICLES };
+static const key_spec fill_keys[] = {
+    {"lattice_density", V_NUM, B_POS, 0, 0},
+    {"seed", V_UINT64, B_NONE, 0, 0},
+    {"initial_speed", V_NUM, B_NONNEG, 0, 0.5},
+    {"grow_time", V_NUM, B_NONNEG, 0, 2.0},
+    {"particles", V_PATH, B_NONE, 0, 0},
+    {NULL, 0, 0, 0, 0}};
+
+enum { RUN_DT, RUN_REVOLUTIONS };
+static const key_spec run_keys[] = {
+    {"dt", V_DT, B_POS, 1, 0},
+    {"revolutions", V_COUNT, B_NONE, 1, 0},
+    {NULL, 0, 0, 0, 0}};
+
+static const key_spec *const keys_of[] = {
+    [SEC_DRUM] = drum_keys, [SEC_CONTACT] = contact_keys,
+    [SEC_SPECIES] = species_keys, [SEC_PAIR] = pair_keys,
+    [SEC_FILL] = fill_keys, [SEC_RUN] = run_keys};
+
+/* ---- parse state ------------------------------------------------------- */
+
+#define MAX_KEYS 8
+/* drum, contact, fill, run, 8 species, 28 unlike pairs, and a margin so that
+ * a file with too many pairs is refused for what is wrong with them */
+#define MAX_SECTIONS 64
+
+typedef struct section {
+    enum kind kind;
+    int line;                      /* of the header */
+    char label[3 * TB_NAME_MAX + 16]; /* "[species b]", for messages */
+    char name[2][TB_NAME_MAX];     /* species NAME, or pair A B */
+    int line_of[MAX_KEYS];         /* line where each key was given, 0: absent */
+    double num[MAX_KEYS];          /* V_NUM, V_WORD (1/0), V_DT (0: auto) */
+    uint64_t uint[MAX_KEYS];       /* V_UINT64, V_COUNT */
+} section;
+
+typedef struct ctx {
+    const char *path;
+    const char *buf;               /* the whole file */
+    size_t len, pos;               /* and the reader's position in it */
+    int line;                      /* the line the reader handed out last */
+    section sec[MAX_SECTIONS];
+    int nsec;
+    section *cur;                  /* the section being read, NULL before any */
+    char particles[TB_PATH_MAX];   /* [fill] particles, as written */
+    int failed, err_line;          /* the first error found, and its line */
+    int code;
+    tb_error *err;
+} ctx;
+
+/* Records the first error: "path:line: [section] key: message" (key may be
+ * NULL, line 0 means the file as a whole). Returns 0 for inih's handler. */
+__attribute__((format(printf, 5, 6)))
+static int fail_at(ctx *c, int line, const section *s, const char *key, const char *fmt, ...)
+{
+    if (c->failed) return 0;
+    char what[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    char where[64] = "";
+    if (line > 0) snprintf(where, sizeof where, "%d:", line);
+    if (s && key)
+        tb_fail(c->err, TB_EINVAL, "%s:%s %s %s: %s", c->path, where, s->label, key, what);
+    else if (s)
+        tb_fail(c->err, TB_EINVAL, "%s:%s %s: %s", c->path, where, s->label, what);
+    else
+        tb_fail(c->err, TB_EINVAL, "%s:%s %s", c->path, where, what);
+    c->failed = 1;
+    c->err_line = line;
+    c->code = TB_EINVAL;
+    return 0;
+}
+
+/* ---- section headers ---------------------------------------------------- */
+
+static int valid_name(const char *s)
+{
+    if (!*s || strlen(s) >= TB_NAME_MAX) return 0;
+    for (; *s; s++)
+        if (!isalnum((unsigned char)*s) && *s != '_') return 0;
+    return 1;
+}
+
+static section *find_section(ctx *c, enum kind kind)
+{
+    for (int k = 0; k < c->nsec; k++)
+        if (c->sec[k].kind == kind) return &c->sec[k];
+    return NULL;
+}
+
+/* Opens the section named by the text between '[' and ']'. */
+static void open_section(ctx *c, char *text)
+{
+    char *tok[4], *save = NULL;
+    int ntok = 0;
+    for (char *t = strtok_r(text, " \t", &save); t; t = strtok_r(NULL, " \t", &save)) {
+        if (ntok == 4) break;
+        tok[ntok++] = t;
+    }
+    c->cur = NULL;
+    section tmp = {.line = c->line};
+    static const struct { const char *word; enum kind kind; int ntok; const char *form; } forms[] = {
+        {"drum", SEC_DRUM, 1, "[drum]"}, {"contact", SEC_CONTACT, 1, "[contact]"},
+        {"species", SEC_SPECIES, 2, "[species NAME]"}, {"pair", SEC_PAIR, 3, "[pair A B]"},
+        {"fill", SEC_FILL, 1, "[fill]"}, {"run", SEC_RUN, 1, "[run]"}};
+    int f = -1;
+    for (int k = 0; ntok > 0 && k < (int)(sizeof forms / sizeof forms[0]); k++)
+        if (!strcmp(tok[0], forms[k].word)) f = k;
+    /* the label as written, normalised to single spaces */
+    size_t at = 0;
+    tmp.label[at++] = '[';
+    for (int k = 0; k < ntok; k++) {
+        int w = snprintf(tmp.label + at, sizeof tmp.label - at, "%s%.*s", k ? " " : "",
+                         TB_NAME_MAX, tok[k]);
+        if (w > 0) at += (size_t)w;
+        if (at >= sizeof tmp.label - 2) { at = sizeof tmp.label - 2; break; }
+    }
+    tmp.label[at++] = ']';
+    tmp.label[at] = '\0';
+    if (f < 0) {
+        fail_at(c, c->line, &tmp, NULL, "unknown section (expected [drum], [contact], "
+                "[species NAME], [pair A B], [fill] or [run])");
+        return;
+    }
+    if (ntok != forms[f].ntok) {
+        fail_at(c, c->line, &tmp, NULL, "expected %s", forms[f].form);
+        return;
+    }
+    tmp.kind = forms[f].kind;
+    for (int k = 1; k < ntok; k++) {
+        if (!valid_name(tok[k])) {
+            fail_at(c, c->line, &tmp, NULL, "species name \"%s\": 1 to %d letters, digits or _ expected",
+                    tok[k], TB_NAME_MAX - 1);
+            return;
+        }
+        strcpy(tmp.name[k - 1], tok[k]);
+    }
+    int nspecies = 0;
+    for (int k = 0; k < c->nsec; k++) {
+        const section *o = &c->sec[k];
+        if (o->kind != tmp.kind) continue;
+        if (tmp.kind == SEC_SPECIES) {
+            nspecies++;
+            if (!strcmp(o->name[0], tmp.name[0]))
+                { fail_at(c, c->line, &tmp, NULL, "duplicate species (first on line %d)", o->line); return; }
+        } else if (tmp.kind == SEC_PAIR) {
+            int same = (!strcmp(o->name[0], tmp.name[0]) && !strcmp(o->name[1], tmp.name[1]))
+                    || (!strcmp(o->name[0], tmp.name[1]) && !strcmp(o->name[1], tmp.name[0]));
+            if (same) { fail_at(c, c->line, &tmp, NULL, "duplicate pair (first on line %d)", o->line); return; }
+        } else {
+            fail_at(c, c->line, &tmp, NULL, "duplicate section (first on line %d)", o->line);
+            return;
+        }
+    }
+    if (tmp.kind == SEC_SPECIES && nspecies == TB_MAX_SPECIES) {
+        fail_at(c, c->line, &tmp, NULL, "more than %d species", TB_MAX_SPECIES);
+        return;
+    }
+    if (tmp.kind == SEC_PAIR && !strcmp(tmp.name[0], tmp.name[1])) {
+        fail_at(c, c->line, &tmp, NULL, "a pair of unlike species expected (set gamma_s and mu "
+                "of a species in [species %s])", tmp.name[0]);
+        return;
+    }
+    if (c->nsec == MAX_SECTIONS) {
+        fail_at(c, c->line, &tmp, NULL, "too many sections (at most %d)", MAX_SECTIONS);
+        return;
+    }
+    const key_spec *spec = keys_of[tmp.kind];
+    for (int k = 0; spec[k].name; k++) tmp.num[k] = spec[k].dflt;
+    c->sec[c->nsec] = tmp;
+    c->cur = &c->sec[c->nsec++];
+}
+
+/* ---- the reader: one line at a time, counted ---------------------------- */
+
+static char *read_line(char *str, int num, void *stream)
+{
+    ctx *c = stream;
+    if (c->failed || c->pos >= c->len) return NULL;  /* stop at the first error */
+    const char *start = c->buf + c->pos;
+    const char *nl = memchr(start, '\n', c->len - c->pos);
+    size_t n = nl ? (size_t)(nl - start) : c->len - c->pos;
+    c->pos += n + (nl ? 1 : 0);
+    c->line++;
+    if (c->line == 1 && n >= 3 && !memcmp(start, "\xEF\xBB\xBF", 3)) { start += 3; n -= 3; }
+    if (memchr(start, '\0', n)) { fail_at(c, c->line, NULL, NULL, "NUL byte in line"); return NULL; }
+    /* Leading blanks are dropped so that inih never takes an indented line
+     * for the continuation of the previous value. */
+    while (n > 0 && (*start == ' ' || *start == '\t')) { start++; n--; }
+    while (n > 0 && (start[n - 1] == '\r' || start[n - 1] == ' ' || start[n - 1] == '\t')) n--;
+    if (n + 1 > (size_t)num) {
+        fail_at(c, c->line, NULL, NULL, "line longer than %d characters", num - 1);
+        return NULL;
+    }
+    memcpy(str, start, n);
+    str[n] = '\0';
+    if (str[0] == '[') {
+        char *close = strchr(str, ']');
+        if (!close) { fail_at(c, c->line, NULL, NULL, "section header without ']'"); return NULL; }
+        const char *rest = close + 1;
+        while (*rest == ' ' || *rest == '\t') rest++;
+        if (*rest && *rest != ';' && *rest != '#') {
+            fail_at(c, c->line, NULL, NULL, "text after the section header: \"%s\"", rest);
+            return NULL;
+        }
+        char inside[256];
+        size_t m = (size_t)(close - str - 1);
+        if (m >= sizeof inside) m = sizeof inside - 1;
+        memcpy(inside, str + 1, m);
+        inside[m] = '\0';
+        open_section(c, inside);
+        if (c->failed) return NULL;
+    }
+    return str;
+}
+
+/* ---- values --------------------------------------------------------------- */
+
+/* strtod with full checking: the whole text, finite, in range. Returns NULL
+ * or what is wrong. (The engine never calls setlocale: '.' is the point.) */
+static const char *parse_number(const char *v, double *out)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(v, &end);
+    if (end == v || *end != '\0') return "number expected";
+    if (isnan(x) || isinf(x)) return errno == ERANGE ? "out of range" : "finite number expected";
+    if (errno == ERANGE) return "out of range";
+    *out = x == 0.0 ? 0.0 : x;   /* no -0: the hash sees one zero */
+    return NULL;
+}
+
+static const char *parse_unsigned(const char *v, uint64_t max, uint64_t *out)
+{
+    for (const char *p = v; *p; p++)
+        if (!isdigit((unsigned char)*p)) return "non-negative integer expected";
+    errno = 0;
+    char *end;
+    unsigned long long x = strtoull(v, &end, 10);
+    if (errno == ERANGE || x > max) return "out of range";
+    *out = (uint64_t)x;
+    return NULL;
+}
+
+static int handle_key(void *user, const char *sect, const char *key, const char *value)
+{
+    (void)sect;   /* the reader has opened the section already */
+    ctx *c = user;
+    if (c->failed) return 0;
+    section *s = c->cur;
+    if (!s) return fail_at(c, c->line, NULL, NULL, "%s: key outside any section", key);
+    const key_spec *spec = keys_of[s->kind];
+    int k = 0;
+    while (spec[k].name && strcmp(spec[k].name, key)) k++;
+    if (!spec[k].name) {
+        char list[256] = "";
+        for (int q = 0; spec[q].name; q++) {
+            strcat(list, q ? ", " : "");
+            strcat(list, spec[q].name);
+        }
+        return fail_at(c, c->line, s, key, "unknown key (known: %s)", list);
+    }
+    if (s->line_of[k])
+        return fail_at(c, c->line, s, key, "duplicate key (first on line %d)", s->line_of[k]);
+    if (!*value) return fail_at(c, c->line, s, key, "missing value");
+
+    const char *bad = NULL;
+    switch (spec[k].type) {
+    case V_NUM:
+        bad = parse_number(value, &s->num[k]);
+        break;
+    case V_DT:
+        if (!strcmp(value, "auto")) { s->num[k] = 0.0; break; }
+        bad = parse_number(value, &s->num[k]);
+        if (bad) bad = "auto or a number expected";
+        break;
+    case V_UINT64:
+        bad = parse_unsigned(value, UINT64_MAX, &s->uint[k]);
+        break;
+    case V_COUNT:
+        bad = parse_unsigned(value, INT64_MAX, &s->uint[k]);
+        break;
+    case V_WORD:
+        if (!strcmp(value, "rough")) s->num[k] = 1.0;
+        else if (!strcmp(value, "smooth")) s->num[k] = 0.0;
+        else bad = "rough or smooth expected";
+        break;
+    case V_PATH:
+        if (strlen(value) >= sizeof c->particles) bad = "path too long";
+        else strcpy(c->particles, value);
+        break;
+    }
+    if (bad) return fail_at(c, c->line, s, key, "%s, got \"%s\"", bad, value);
+    double x = s->num[k];
+    int is_auto = spec[k].type == V_DT && !strcmp(value, "auto");
+    if ((spec[k].type == V_NUM || spec[k].type == V_DT) && !is_auto) {
+        if (spec[k].bound == B_POS && !(x > 0.0))
+            return fail_at(c, c->line, s, key, "must be > 0, got %s", value);
+        if (spec[k].bound == B_NONNEG && !(x >= 0.0))
+            return fail_at(c, c->line, s, key, "must be >= 0, got %s", value);
+    }
+    s->line_of[k] = c->line;
+    return 1;
+}
+
+/* ---- whole-file checks and assembly ---------------------------------------- */
+
+static int need_section(ctx *c, enum kind kind, const char *label, section **out)
+{
+    *out = find_section(c, kind);
+    if (!*out) return fail_at(c, 0, NULL, NULL, "missing section %s", label);
+    return 1;
+}
+
+static int need_keys(ctx *c, const section *s)
+{
+    const key_spec *spec = keys_of[s->kind];
+    for (int k = 0; spec[k].name; k++)
+        if (spec[k].required && !s->line_of[k])
+            return fail_at(c, s->line, s, spec[k].name, "missing (required)");
+    return 1;
+}
+
+/* [fill]: a lattice (lattice_density, seed, initial_speed, grow_time) or a CSV
+ * file (particles, and optionally seed: default 0). */
+static int build_fill(ctx *c, const section *f, tb_scene *sc)
+{
+    const int *at = f->line_of;
+    if (at[FILL_LATTICE_DENSITY] && at[FILL_PARTICLES]) {
+        int later = at[FILL_PARTICLES] > at[FILL_LATTICE_DENSITY] ? FILL_PARTICLES : FILL_LATTICE_DENSITY;
+        return fail_at(c, at[later], f, fill_keys[later].name,
+                       "give either lattice_density or particles, not both");
+    }
+    if (!at[FILL_LATTICE_DENSITY] && !at[FILL_PARTICLES])
+        return fail_at(c, f->line, f, NULL, "lattice_density (a lattice fill) or particles "
+                       "(a CSV file) required");
+    sc->seed = f->uint[FILL_SEED];
+    if (at[FILL_LATTICE_DENSITY]) {
+        if (!at[FILL_SEED]) return fail_at(c, f->line, f, "seed", "missing (required with lattice_density)");
+        sc->lattice_density = f->num[FILL_LATTICE_DENSITY];
+        sc->initial_speed = f->num[FILL_INITIAL_SPEED];
+        sc->grow_time = f->num[FILL_GROW_TIME];
+        return 1;
+    }
+    /* the CSV gives velocities and final diameters: these would be ignored */
+    if (at[FILL_INITIAL_SPEED])
+        return fail_at(c, at[FILL_INITIAL_SPEED], f, "initial_speed", "only with lattice_density");
+    if (at[FILL_GROW_TIME])
+        return fail_at(c, at[FILL_GROW_TIME], f, "grow_time", "only with lattice_density");
+    sc->lattice_density = 0.0;
+    sc->initial_speed = 0.0;
+    sc->grow_time = 0.0;
+    /* relative to the scene's folder */
+    const char *slash = strrchr(c->path, '/');
+    int dirlen = (c->particles[0] == '/' || !slash) ? 0 : (int)(slash - c->path + 1);
+    int w = snprintf(sc->particles_csv, sizeof sc->particles_csv, "%.*s%s", dirlen, c->path, c->particles);
+    if (w < 0 || (size_t)w >= sizeof sc->particles_csv)
+        return fail_at(c, at[FILL_PARTICLES], f, "particles", "resolved path too long");
+    return 1;
+}
+
+static int build_species(ctx *c, tb_scene *sc)
+{
+    double total_share = 0.0;
+    for (int k = 0; k < c->nsec; k++) {
+        const section *s = &c->sec[k];
+        if (s->kind != SEC_SPECIES) continue;
+        if (!need_keys(c, s)) return 0;
+        tb_species *sp = &sc->species[sc->nspecies++];
+        strcpy(sp->name, s->name[0]);
+        sp->diameter = s->num[SPECIES_DIAMETER];
+        sp->spread = s->num[SPECIES_SPREAD];
+        sp->gamma_s = s->num[SPECIES_GAMMA_S];
+        sp->mu = s->num[SPECIES_MU];
+        sp->volume_share = s->num[SPECIES_VOLUME_SHARE];
+        if (!(sp->spread < sp->diameter)) {
+            if (s->line_of[SPECIES_SPREAD])
+                return fail_at(c, s->line_of[SPECIES_SPREAD], s, "spread",
+                               "must be < diameter (%.10g), got %.10g", sp->diameter, sp->spread);
+            return fail_at(c, s->line_of[SPECIES_DIAMETER], s, "diameter",
+                           "must be > spread (default %.10g), got %.10g", sp->spread, sp->diameter);
+        }
+        total_share += sp->volume_share;
+    }
+    if (sc->nspecies == 0) return fail_at(c, 0, NULL, NULL, "no [species NAME] section (1 to %d needed)",
+                                          TB_MAX_SPECIES);
+    for (int a = 0; a < sc->nspecies; a++) sc->species[a].volume_share /= total_share;
+
+    /* unlike pairs take the lower of the two values unless [pair] says */
+    for (int a = 0; a < sc->nspecies; a++)
+        for (int b = 0; b < sc->nspecies; b++) {
+            const tb_species *A = &sc->species[a], *B = &sc->species[b];
+            sc->gamma_s_pair[a][b] = fmin(A->gamma_s, B->gamma_s);
+            sc->mu_pair[a][b] = fmin(A->mu, B->mu);
+        }
+    for (int k = 0; k < c->nsec; k++) {
+        const section *s = &c->sec[k];
+        if (s->kind != SEC_PAIR) continue;
+        int a = tb_scene_species_index(sc, s->name[0]);
+        int b = tb_scene_species_index(sc, s->name[1]);
+        if (a < 0 || b < 0)
+            return fail_at(c, s->line, s, NULL, "unknown species %s", a < 0 ? s->name[0] : s->name[1]);
+        if (s->line_of[PAIR_GAMMA_S])
+            sc->gamma_s_pair[a][b] = sc->gamma_s_pair[b][a] = s->num[PAIR_GAMMA_S];
+        if (s->line_of[PAIR_MU])
+            sc->mu_pair[a][b] = sc->mu_pair[b][a] = s->num[PAIR_MU];
+    }
+    return 1;
+}
+
+static int build_scene(ctx *c, tb_scene *sc)
+{
+    section *drum, *contact, *fill, *run;
+    if (!need_section(c, SEC_DRUM, "[drum]", &drum) || !need_keys(c, drum)) return 0;
+    if (!need_section(c, SEC_CONTACT, "[contact]", &contact) || !need_keys(c, contact)) return 0;
+    if (!build_species(c, sc)) return 0;
+    if (!need_section(c, SEC_FILL, "[fill]", &fill) || !build_fill(c, fill, sc)) return 0;
+    if (!need_section(c, SEC_RUN, "[run]", &run) || !need_keys(c, run)) return 0;
+
+    sc->length = drum->num[DRUM_LENGTH];
+    sc->diameter = drum->num[DRUM_DIAMETER];
+    sc->omega = drum->num[DRUM_OMEGA];
+    sc->gravity = drum->num[DRUM_GRAVITY];
+    sc->wall_rough = drum->num[DRUM_WALL] != 0.0;
+    sc->end_plates_rough = drum->num[DRUM_END_PLATES] != 0.0;
+
+    sc->kn = contact->num[CONTACT_KN];
+    sc->gamma_n = contact->num[CONTACT_GAMMA_N];
+    sc->kg = contact->num[CONTACT_KG];
+    sc->history_reset = contact->num[CONTACT_HISTORY_RESET];
+
+    sc->revolutions = (int64_t)run->uint[RUN_REVOLUTIONS];
+    sc->dt_auto = run->num[RUN_DT] == 0.0;
+    sc->dt = sc->dt_auto ? tb_scene_auto_dt(sc) : run->num[RUN_DT];
+    return 1;
+}
+
+static int read_file(const char *path, char **buf, size_t *len, tb_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return tb_fail(err, TB_EIO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 4096, n = 0;
+    char *b = malloc(cap);
+    while (b) {
+        n += fread(b + n, 1, cap - n, f);
+        if (n < cap) break;
+        char *nb = realloc(b, cap *= 2);
+        if (!nb) { free(b); b = NULL; }
+        else b = nb;
+    }
+    int bad = !b ? TB_ENOMEM : ferror(f) ? TB_EIO : TB_OK;
+    fclose(f);
+    if (bad) {
+        free(b);
+        return tb_fail(err, bad, "%s: cannot read%s", path, bad == TB_ENOMEM ? ": out of memory" : "");
+    }
+    *buf = b;
+    *len = n;
+    return TB_OK;
+}
+
+int tb_scene_load(const char *path, tb_scene *out, tb_error *err)
+{
+    if (strlen(path) >= TB_PATH_MAX) return tb_fail(err, TB_EINVAL, "%.64s...: path too long", path);
+    char *buf = NULL;
+    size_t len = 0;
+    int rc = read_file(path, &buf, &len, err);
+    if (rc) return rc;
+
+    ctx *c = calloc(1, sizeof *c);
+    tb_scene *sc = calloc(1, sizeof *sc);
+    if (!c || !sc) {
+        free(c); free(sc); free(buf);
+        return tb_fail(err, TB_ENOMEM, "%s: out of memory", path);
+    }
+    c->path = path;
+    c->buf = buf;
+    c->len = len;
+    c->err = err;
+    strcpy(sc->path, path);
+
+    int syntax = ini_parse_stream(read_line, c, handle_key, c);
+    /* inih returns the first line it could not parse or whose handler
+     * failed; ours are reported with their own message */
+    if (syntax > 0 && (!c->failed || syntax < c->err_line)) {
+        c->failed = 0;
+        fail_at(c, syntax, NULL, NULL, "expected \"key = value\", a [section] or a comment");
+    }
+    if (!c->failed) build_scene(c, sc);
+    rc = c->failed ? c->code : TB_OK;
+    if (rc == TB_OK) *out = *sc;
+    free(c); free(sc); free(buf);
+    return rc;
+}
+
+int tb_scene_species_index(const tb_scene *sc, const char *name)
+{
+    for (int a = 0; a < sc->nspecies; a++)
+        if (!strcmp(sc->species[a].name, name)) return a;
+    return -1;
+}
+
+/* ---- time scales ----------------------------------------------------------- */
+
+/* The smallest diameter any particle can have: d_c - spread, over species. */
+static double smallest_diameter(const tb_scene *sc)
+{
+    double d = INFINITY;
+    for (int a = 0; a < sc->nspecies; a++)
+        d = fmin(d, sc->species[a].diameter - sc->species[a].spread);
+    return d;
+}
+
+/* MODEL.md "Time step": two of the lightest particles (m = d^3), m_eff = m/2.
+ * Overdamped contacts (no oscillation) get the undamped time scale
+ * pi sqrt(m_eff / k_n) instead, which is then an upper bound. */
+double tb_scene_contact_time(const tb_scene *sc)
+{
+    double d = smallest_diameter(sc);
+    double m_eff = 0.5 * d * d * d;
+    double beta = sc->gamma_n / (2.0 * m_eff);
+    double radicand = sc->kn / m_eff - beta * beta;
+    if (radicand <= 0.0) return M_PI * sqrt(m_eff / sc->kn);
+    return M_PI / sqrt(radicand);
+}
+
+/* PROVISIONAL, until the accuracy study picks the default: dt = t_c / 30
+ * (0.00209 for the paper's parameters), but no more than a tenth of the
+ * stability bound 2/omega_t of the transverse spring, omega_t = sqrt(7 k_g/m)
+ * for the lightest particle (0.0030 for the paper). */
+double tb_scene_auto_dt(const tb_scene *sc)
+{
+    double dt = tb_scene_contact_time(sc) / 30.0;
+    if (sc->kg > 0.0) {
+        double d = smallest_diameter(sc);
+        double omega_t = sqrt(7.0 * sc->kg / (d * d * d));
+        dt = fmin(dt, 0.1 * 2.0 / omega_t);
+    }
+    return dt;
+}
+
+/* ---- physics hash ---------------------------------------------------------- */
+
+typedef struct bytes {
+    unsigned char b[4096];   /* 8 species need under 2 kB */
+    size_t n;
+} bytes;
+
+static void put_u64(bytes *o, uint64_t x)
+{
+    for (int k = 0; k < 8; k++) o->b[o->n++] = (unsigned char)(x >> (8 * k));  /* little-endian */
+}
+
+static void put_f64(bytes *o, double x)
+{
+    uint64_t u;
+    if (x == 0.0) x = 0.0;   /* one zero */
+    memcpy(&u, &x, sizeof u);
+    put_u64(o, u);
+}
+
+static void put_str(bytes *o, const char *s)
+{
+    size_t n = strlen(s);
+    put_u64(o, n);
+    memcpy(o->b + o->n, s, n);
+    o->n += n;
+}
+
+/* A canonical byte string of everything that decides the trajectory, in a
+ * fixed order (version tag first so that a layout change changes every hash).
+ * Not hashed: revolutions, the CSV's path, the file's own path. */
+void tb_scene_physics_hash(const tb_scene *sc, char hex[33])
+{
+    bytes o = {.n = 0};
+    bytes *b = &o;
+    put_str(b, "tumbler scene physics v1");
+    put_f64(b, sc->length); put_f64(b, sc->diameter);
+    put_f64(b, sc->omega); put_f64(b, sc->gravity);
+    put_u64(b, (uint64_t)sc->wall_rough); put_u64(b, (uint64_t)sc->end_plates_rough);
+    put_f64(b, sc->kn); put_f64(b, sc->gamma_n); put_f64(b, sc->kg); put_f64(b, sc->history_reset);
+    put_u64(b, (uint64_t)sc->nspecies);
+    for (int a = 0; a < sc->nspecies; a++) {
+        const tb_species *sp = &sc->species[a];
+        put_str(b, sp->name);
+        put_f64(b, sp->diameter); put_f64(b, sp->spread);
+        put_f64(b, sp->gamma_s); put_f64(b, sp->mu); put_f64(b, sp->volume_share);
+    }
+    for (int a = 0; a < sc->nspecies; a++)
+        for (int c = 0; c < sc->nspecies; c++) put_f64(b, sc->gamma_s_pair[a][c]);
+    for (int a = 0; a < sc->nspecies; a++)
+        for (int c = 0; c < sc->nspecies; c++) put_f64(b, sc->mu_pair[a][c]);
+    put_u64(b, sc->lattice_density > 0.0 ? 0 : 1);   /* the fill's form */
+    put_f64(b, sc->lattice_density); put_u64(b, sc->seed);
+    put_f64(b, sc->initial_speed); put_f64(b, sc->grow_time);
+    put_f64(b, sc->dt);
+
+    XXH128_canonical_t canon;
+    XXH128_canonicalFromHash(&canon, XXH3_128bits(b->b, b->n));
+    for (int k = 0; k < 16; k++) snprintf(hex + 2 * k, 3, "%02x", canon.digest[k]);
+}
