@@ -17,18 +17,45 @@ static double energy_total(tb_energy e)
     return e.kinetic + e.rotational + e.potential + e.elastic;
 }
 
-int tb_advance(tb_sim *s, int64_t to_step, tb_advance_report *rep, tb_error *err)
+tb_advance_opts tb_advance_to(int64_t to_step)
+{
+    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL};
+    return o;
+}
+
+int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, tb_error *err)
 {
     double t0 = now_seconds();
+    double last_checkpoint = t0;
     rep->step0 = s->step;
+    rep->stopped = TB_STOP_NONE;
+    rep->intermediate_checkpoints = 0;
     rep->e0 = tb_energy_compute(s);
     s->work_wall = s->work_growth = s->dissipated = 0.0;
     s->max_overlap = 0.0;
     int64_t builds0 = s->builds;
     int rc = TB_OK;
-    while (s->step < to_step) {
+    while (s->step < opts->to_step) {
         rc = tb_verlet_step(s, err);
         if (rc) break;
+        if (opts->stop && *opts->stop) {
+            rep->stopped = TB_STOP_SIGNAL;
+            break;
+        }
+        if (opts->max_wall > 0.0 || opts->checkpoint_every > 0.0) {
+            double t = now_seconds();
+            if (opts->max_wall > 0.0 && t - t0 >= opts->max_wall - opts->write_margin) {
+                rep->stopped = TB_STOP_WALL;
+                break;
+            }
+            if (opts->checkpoint && opts->checkpoint_every > 0.0 &&
+                t - last_checkpoint >= opts->checkpoint_every && s->step < opts->to_step) {
+                rc = opts->checkpoint(s, opts->ctx, err);
+                if (rc) break;
+                rep->intermediate_checkpoints++;
+                last_checkpoint = now_seconds();
+            }
+        }
     }
     rep->step1 = s->step;
     rep->e1 = tb_energy_compute(s);

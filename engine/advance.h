@@ -3,9 +3,25 @@
 #ifndef TB_ADVANCE_H
 #define TB_ADVANCE_H
 
+#include <signal.h>
 #include <stdio.h>
 
 #include "sim.h"
+
+/* Writes an intermediate checkpoint (and whatever must precede it). */
+typedef int (*tb_checkpoint_fn)(tb_sim *s, void *ctx, tb_error *err);
+
+typedef struct tb_advance_opts {
+    int64_t to_step;
+    double max_wall;              /* stop early after this many seconds (0: no limit) */
+    double write_margin;          /* seconds kept free before max_wall for the last write */
+    double checkpoint_every;      /* wall seconds between intermediate checkpoints (0: none) */
+    volatile sig_atomic_t *stop;  /* set asynchronously (signals): stop after this step */
+    tb_checkpoint_fn checkpoint;  /* for intermediate checkpoints (NULL: none) */
+    void *ctx;
+} tb_advance_opts;
+
+enum { TB_STOP_NONE = 0, TB_STOP_SIGNAL = 1, TB_STOP_WALL = 2 };
 
 typedef struct tb_advance_report {
     int64_t step0, step1;
@@ -18,11 +34,18 @@ typedef struct tb_advance_report {
     double scale;                /* N m_mean g D */
     int threads;
     int64_t builds;
+    int stopped;                 /* TB_STOP_*: why it ended before to_step */
+    int intermediate_checkpoints;
 } tb_advance_report;
 
-/* Advances s (prepared with tb_verlet_prepare) to step `to_step`. On a
- * failure s holds the state of the failing step: never checkpoint it. */
-int tb_advance(tb_sim *s, int64_t to_step, tb_advance_report *rep, tb_error *err);
+/* Advances s (prepared with tb_verlet_prepare) towards opts->to_step, one
+ * whole step at a time, stopping early (rep->stopped) on *opts->stop or at
+ * max_wall. On a failure s holds the state of the failing step: never
+ * checkpoint it. */
+int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, tb_error *err);
+
+/* The options that just run to a step. */
+tb_advance_opts tb_advance_to(int64_t to_step);
 
 /* The closing line: cost and quality of the invocation. */
 void tb_advance_print(const tb_advance_report *rep, FILE *out);

@@ -7,9 +7,11 @@
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/file.h>
+#include <time.h>
 #include <sys/stat.h>
 #include <dirent.h>
 #include <unistd.h>
@@ -28,6 +30,7 @@ enum {
     EXIT_INPUT = 2,     /* bad scene, CSV or checkpoint */
     EXIT_IO = 3,        /* a file could not be written or read */
     EXIT_BLOWUP = 4,    /* numerical blow-up: state not written */
+    EXIT_STOPPED = 5,   /* stopped early (signal, --max-wall), checkpoint written: nothing lost */
     EXIT_BUSY = 75      /* another invocation holds the run (EX_TEMPFAIL) */
 };
 
@@ -55,7 +58,7 @@ static const char *usage_main =
     "  info RUNDIR             print the newest checkpoint's state and state hash\n"
     "  export RUNDIR --csv F   write the newest checkpoint's particles as a fill CSV\n"
     "Each command takes --help. Exit status: 0 success, 1 usage, 2 bad input,\n"
-    "3 I/O error, 4 numerical blow-up, 75 run busy.\n";
+    "3 I/O error, 4 numerical blow-up, 5 stopped early (nothing lost), 75 run busy.\n";
 
 static const char *usage_init =
     "usage: tumbler init SCENE RUNDIR\n"
@@ -66,13 +69,20 @@ static const char *usage_init =
 
 static const char *usage_advance =
     "usage: tumbler advance RUNDIR (--to-rev K | --revs N | --to-step S | --steps N)\n"
-    "                       [--threads T]\n"
+    "                       [--threads T] [--max-wall S] [--checkpoint-every S]\n"
     "Advances from the newest checkpoint and writes the next one.\n"
     "  --to-rev K    to the end of revolution K (absolute): step ceil(K T / dt)\n"
     "  --revs N      to the end of revolution (completed revolutions + N)\n"
     "  --to-step S   to step S (absolute)\n"
     "  --steps N     N more steps\n"
     "  --threads T   OpenMP threads (results are identical for any T)\n"
+    "  --max-wall S  stop early so that the run has ended, checkpointed, within S\n"
+    "                seconds of wall time (exit status 5)\n"
+    "  --checkpoint-every S  also checkpoint every S seconds of wall time\n"
+    "                (default 1800; 0: only at the end)\n"
+    "SIGTERM, SIGINT and SIGUSR1 finish the current step, checkpoint it and exit\n"
+    "with status 5: re-issuing the same absolute request then ends exactly where an\n"
+    "uninterrupted run would.\n"
     "Reads RUNDIR/scene.ini: its target and recording may change during a run,\n"
     "its physics may not. Ends with one line: wall time, particle-steps/s,\n"
     "largest overlap, energy-balance residual.\n";
@@ -224,6 +234,60 @@ static int lock_run(const char *rundir, int *fd_out, tb_error *err)
     return TB_OK;
 }
 
+static volatile sig_atomic_t stop_requested = 0;
+
+static void on_stop_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static void install_stop_handlers(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGUSR1, &sa, NULL);
+}
+
+static int parse_seconds(const char *text, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (errno || end == text || *end || !(v >= 0.0) || !isfinite(v)) return 0;
+    *out = v;
+    return 1;
+}
+
+typedef struct checkpoint_ctx {
+    const char *rundir;
+    char *path;
+    size_t len;
+} checkpoint_ctx;
+
+static int write_intermediate(tb_sim *s, void *ctx, tb_error *err)
+{
+    checkpoint_ctx *c = ctx;
+    int rc = tb_checkpoint_write(s, c->rundir, c->path, c->len, err);
+    if (!rc) {
+        printf("wrote %s (intermediate)\n", c->path);
+        fflush(stdout);
+    }
+    return rc;
+}
+
+static double monotonic_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static int cmd_advance(int argc, char **argv)
 {
     if (wants_help(argc, argv)) { fputs(usage_advance, stdout); return 0; }
@@ -231,8 +295,19 @@ static int cmd_advance(int argc, char **argv)
     const char *rundir = argv[0];
     enum { NONE, TO_REV, REVS, TO_STEP, STEPS } mode = NONE;
     int64_t value = 0, threads = 0;
+    double max_wall = 0.0, checkpoint_every = 1800.0;
     for (int a = 1; a < argc; a++) {
         const char *opt = argv[a];
+        if (!strcmp(opt, "--max-wall") || !strcmp(opt, "--checkpoint-every")) {
+            double v;
+            if (a + 1 >= argc || !parse_seconds(argv[a + 1], &v)) {
+                fprintf(stderr, "tumbler advance: %s needs a number of seconds >= 0\n", opt);
+                return EXIT_USAGE;
+            }
+            *(!strcmp(opt, "--max-wall") ? &max_wall : &checkpoint_every) = v;
+            a++;
+            continue;
+        }
         int is_target = !strcmp(opt, "--to-rev") || !strcmp(opt, "--revs") ||
                         !strcmp(opt, "--to-step") || !strcmp(opt, "--steps");
         if (!is_target && strcmp(opt, "--threads")) {
@@ -261,6 +336,8 @@ static int cmd_advance(int argc, char **argv)
     if (mode == NONE) { fputs(usage_advance, stderr); return EXIT_USAGE; }
     if (threads > 0) omp_set_num_threads((int)threads);
 
+    install_stop_handlers();
+    double t_start = monotonic_seconds();
     tb_error err = {{0}};
     int lockfd = -1;
     int rc = lock_run(rundir, &lockfd, &err);
@@ -269,6 +346,7 @@ static int cmd_advance(int argc, char **argv)
     tb_sim s;
     char ck[TB_PATH_MAX + 64];
     rc = open_run(rundir, &sc, &s, ck, sizeof ck, &err);
+    double read_seconds = monotonic_seconds() - t_start;
     if (rc) { close(lockfd); return report(rc, &err); }
 
     int64_t target = s.step;
@@ -295,10 +373,29 @@ static int cmd_advance(int argc, char **argv)
         printf("advancing %s from step %lld (%s) to step %lld\n", rundir, (long long)s.step, ck,
                (long long)target);
         fflush(stdout);
-        rc = tb_advance(&s, target, &rep, &err);
+        checkpoint_ctx cctx = {rundir, ck, sizeof ck};
+        tb_advance_opts opts = tb_advance_to(target);
+        opts.stop = &stop_requested;
+        opts.checkpoint = write_intermediate;
+        opts.ctx = &cctx;
+        opts.checkpoint_every = checkpoint_every;
+        /* what --max-wall keeps for the final checkpoint: writing costs a
+         * few times what reading did, plus a fixed reserve */
+        double used = monotonic_seconds() - t_start;
+        opts.max_wall = max_wall > 0.0 ? (max_wall - used > 1e-3 ? max_wall - used : 1e-3) : 0.0;
+        opts.write_margin = max_wall > 0.0 ? 2.0 + 4.0 * read_seconds : 0.0;
+        rc = tb_advance(&s, &opts, &rep, &err);
         if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
         if (!rc) printf("wrote %s\n", ck);
         tb_advance_print(&rep, rc ? stderr : stdout);
+        if (!rc && rep.stopped) {
+            printf("stopped early at step %lld (%s), before the requested step %lld; "
+                   "re-issue the request to continue\n", (long long)s.step,
+                   rep.stopped == TB_STOP_SIGNAL ? "signal" : "--max-wall", (long long)target);
+            tb_sim_free(&s);
+            close(lockfd);
+            return EXIT_STOPPED;
+        }
     }
     tb_sim_free(&s);
     close(lockfd);

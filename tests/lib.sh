@@ -11,13 +11,13 @@ ok() { checks=$((checks + 1)); }
 
 # expect_status CODE CMD...: runs CMD, checks its exit status
 expect_status() {
-    want=$1; shift
+    _want=$1; shift
     set +e
     "$@" > "$WORK/out" 2> "$WORK/err"
-    got=$?
+    _got=$?
     set -e
     ok
-    [ "$got" = "$want" ] || fail "'$*' exited $got, expected $want; stderr: $(cat "$WORK/err")"
+    [ "$_got" = "$_want" ] || fail "'$*' exited $_got, expected $_want; stderr: $(cat "$WORK/err")"
 }
 
 state_hash() { "$TUMBLER" info "$1" | sed -n 's/^state-hash: //p'; }

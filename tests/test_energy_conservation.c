@@ -32,7 +32,8 @@ int main(void)
     double E0 = e0.kinetic + e0.rotational + e0.potential + e0.elastic;
     tb_advance_report rep;
     tb_error err;
-    CHECK(tb_advance(&s, 40000, &rep, &err) == 0, "advance: %s", err.msg);
+    tb_advance_opts opts = tb_advance_to(40000);
+    CHECK(tb_advance(&s, &opts, &rep, &err) == 0, "advance: %s", err.msg);
     tb_energy e1 = tb_energy_compute(&s);
     double E1 = e1.kinetic + e1.rotational + e1.potential + e1.elastic;
     double scale = tb_energy_scale(&s);

@@ -1,0 +1,43 @@
+# SIGTERM, SIGINT, SIGUSR1 and --max-wall: the current step is finished and
+# checkpointed, the exit status is 5, and re-issuing the same absolute
+# request ends bit-identical to an uninterrupted run.
+. "$SRC/tests/lib.sh"
+
+target=6000
+"$TUMBLER" init "$SRC/runs/demo.scene" "$WORK/ref" > /dev/null
+for sig in TERM INT USR1 WALL; do cp -r "$WORK/ref" "$WORK/$sig"; done
+expect_status 0 "$TUMBLER" advance "$WORK/ref" --to-step $target
+want=$(state_hash "$WORK/ref")
+
+for sig in TERM INT USR1; do
+    run="$WORK/$sig"
+    "$TUMBLER" advance "$run" --to-step $target > "$WORK/$sig.out" 2>&1 &
+    pid=$!
+    sleep 0.4
+    kill -s "$sig" $pid
+    set +e; wait $pid; status=$?; set -e
+    ok; [ "$status" = 5 ] || fail "SIG$sig: exit $status, expected 5: $(cat "$WORK/$sig.out")"
+    step=$("$TUMBLER" info "$run" | sed -n 's/^step: //p')
+    ok; [ "$step" -gt 0 ] && [ "$step" -lt $target ] || fail "SIG$sig: stopped at step $step"
+    grep -q "stopped early" "$WORK/$sig.out" || fail "SIG$sig: no 'stopped early' line"
+    expect_status 0 "$TUMBLER" advance "$run" --to-step $target
+    ok; [ "$(state_hash "$run")" = "$want" ] || fail "SIG$sig: resumed run differs from the uninterrupted one"
+done
+
+# --max-wall 2.5: stops well before the 6000 steps, within the limit
+start=$(date +%s)
+expect_status 5 "$TUMBLER" advance "$WORK/WALL" --to-step 400000 --max-wall 2.5
+elapsed=$(( $(date +%s) - start ))
+ok; [ $elapsed -le 4 ] || fail "--max-wall 2.5 took $elapsed s"
+step=$("$TUMBLER" info "$WORK/WALL" | sed -n 's/^step: //p')
+ok; [ "$step" -lt $target ] || fail "--max-wall: ran to step $step, past $target; cannot compare"
+expect_status 0 "$TUMBLER" advance "$WORK/WALL" --to-step $target
+ok; [ "$(state_hash "$WORK/WALL")" = "$want" ] || fail "--max-wall: resumed run differs"
+
+# --checkpoint-every: intermediate checkpoints change nothing either
+cp -r "$WORK/ref" "$WORK/every" 2>/dev/null || true
+rm -rf "$WORK/every"; "$TUMBLER" init "$SRC/runs/demo.scene" "$WORK/every" > /dev/null
+expect_status 0 "$TUMBLER" advance "$WORK/every" --to-step $target --checkpoint-every 0.2
+grep -q "(intermediate)" "$WORK/out" || fail "no intermediate checkpoint written"
+ok; [ "$(state_hash "$WORK/every")" = "$want" ] || fail "--checkpoint-every changed the run"
+finish test_early_stop
