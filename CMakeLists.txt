@@ -41,7 +41,8 @@ if(TUMBLER_SANITIZE)
 endif()
 
 file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.c)
-list(REMOVE_ITEM ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/engine/main.c)
+list(REMOVE_ITEM ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/engine/main.c
+     ${CMAKE_SOURCE_DIR}/engine/h5zstd_plugin.c)
 add_library(tumbler_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(tumbler_engine PUBLIC ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(tumbler_engine PRIVATE
@@ -51,6 +52,14 @@ target_link_libraries(tumbler_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
 
 add_executable(tumbler ${CMAKE_SOURCE_DIR}/engine/main.c)
 target_link_libraries(tumbler PRIVATE tumbler_engine)
+
+# The zstd filter as an HDF5 plugin, for h5py and other readers:
+# HDF5_PLUGIN_PATH=build/hdf5-plugins
+add_library(h5zstd_tumbler MODULE ${CMAKE_SOURCE_DIR}/engine/h5zstd.c
+            ${CMAKE_SOURCE_DIR}/engine/h5zstd_plugin.c)
+target_include_directories(h5zstd_tumbler PRIVATE ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+target_link_libraries(h5zstd_tumbler PRIVATE PkgConfig::ZSTD)
+set_target_properties(h5zstd_tumbler PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/hdf5-plugins)
 
 enable_testing()
 add_subdirectory(tests)

@@ -8,4 +8,8 @@
 /* Registers the filter once; returns 0 or a negative value. */
 int tb_h5zstd_register(void);
 
+/* The filter's H5Z_class2_t, for the dynamic plugin (h5zstd_plugin.c) that
+ * lets h5py and other HDF5 readers decode our files. */
+const void *tb_h5zstd_class(void);
+
 #endif

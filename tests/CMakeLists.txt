@@ -27,7 +27,7 @@ foreach(script ${SCRIPT_TESTS})
   add_test(NAME ${name} COMMAND ${cmd})
   set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "TUMBLER=$<TARGET_FILE:tumbler>;SRC=${CMAKE_SOURCE_DIR};WORK=${work};OMP_WAIT_POLICY=passive")
+    "TUMBLER=$<TARGET_FILE:tumbler>;SRC=${CMAKE_SOURCE_DIR};WORK=${work};OMP_WAIT_POLICY=passive;HDF5_PLUGIN_PATH=$<TARGET_FILE_DIR:h5zstd_tumbler>")
   if(name MATCHES "^heavy_")
     set_tests_properties(${name} PROPERTIES LABELS heavy)
   else()

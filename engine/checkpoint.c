@@ -1,0 +1,1015 @@
+/* Checkpoints (docs/checkpoint.md): one HDF5 file per checkpoint,
+ * RUNDIR/checkpoints/ckpt-<step, 12 digits>.h5, holding everything that
+ * decides the future of the run and the state hash over it.
+ *
+ * Writing: a temporary file in the same folder, every object created without
+ * timestamps (the same state gives the same bytes), flushed, closed, fsync'd,
+ * renamed over the final name, the folder fsync'd; then the older checkpoints
+ * beyond the newest TB_CKPT_KEEP are removed. A failure removes the
+ * temporary file and touches no existing checkpoint.
+ *
+ * Reading: newest first; a checkpoint that fails any check (format, scene
+ * physics, sizes, checksums, ids, species, finiteness, state hash) is
+ * skipped with a warning naming it and the reason, and an older good one is
+ * used; the run never continues from a bad one. */
+#include "checkpoint.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <hdf5.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "h5zstd.h"
+#include "pairlist.h"
+#include "state_hash.h"
+
+#ifndef TB_VERSION
+#define TB_VERSION "unknown"
+#endif
+#ifndef TB_BUILD_FLAGS
+#define TB_BUILD_FLAGS "unknown"
+#endif
+
+#define TB_CKPT_KEEP 3              /* retention: the newest 3 by step */
+#define TB_CKPT_CHUNK_ROWS 65536    /* rows per chunk (fewer if the table is shorter) */
+#define TB_CKPT_ZSTD_LEVEL 3
+#define TB_CKPT_WHY 640             /* room for the reason one checkpoint was refused */
+
+const char *tb_build_string(void)
+{
+    return "tumbler " TB_VERSION " gcc " __VERSION__ " flags " TB_BUILD_FLAGS;
+}
+
+/* ---------------------------------------------------------------- HDF5 glue */
+
+/* The HDF5 error stack is silenced while we work (its own printing would
+ * bypass our one reporting path) and turned into our messages; whatever the
+ * caller had installed is restored afterwards. */
+typedef struct h5_quiet {
+    H5E_auto2_t func;
+    void *data;
+} h5_quiet;
+
+static void h5_quiet_begin(h5_quiet *q)
+{
+    q->func = NULL;
+    q->data = NULL;
+    H5Eget_auto2(H5E_DEFAULT, &q->func, &q->data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+static void h5_quiet_end(const h5_quiet *q)
+{
+    H5Eset_auto2(H5E_DEFAULT, q->func, q->data);
+}
+
+typedef struct h5_msg {
+    char *buf;
+    size_t len;
+    int count;
+} h5_msg;
+
+static herr_t h5_walk(unsigned n, const H5E_error2_t *e, void *data)
+{
+    (void)n;
+    h5_msg *m = data;
+    if (m->count >= 3 || !e->desc || !e->desc[0]) return 0;
+    size_t used = strlen(m->buf);
+    if (used + 1 < m->len)
+        snprintf(m->buf + used, m->len - used, "%s%s", m->count ? "; " : "", e->desc);
+    m->count++;
+    return 0;
+}
+
+/* The innermost messages of the current HDF5 error stack (most specific
+ * first). Must be called right after the failing call: any other API call
+ * clears the stack. */
+static const char *h5_error(char *buf, size_t len)
+{
+    buf[0] = '\0';
+    h5_msg m = {buf, len, 0};
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, h5_walk, &m);
+    if (!buf[0]) snprintf(buf, len, "unknown HDF5 error");
+    return buf;
+}
+
+static void h5_close(hid_t *id, herr_t (*closer)(hid_t))
+{
+    if (*id >= 0) closer(*id);
+    *id = -1;
+}
+
+/* A history entry is kept when any component's bits differ from +0.0's
+ * (-0.0 is kept), the same test as the state hash (state_hash.c). */
+static int history_kept(const tb_vec3 *u)
+{
+    static const tb_vec3 zero = {0.0, 0.0, 0.0};
+    return memcmp(u, &zero, sizeof zero) != 0;
+}
+
+/* --------------------------------------------------------------- file names */
+
+/* Parses "ckpt-<digits>.h5" strictly: at least 12 digits, exactly what
+ * "%012lld" prints for the step (no extra leading zeros, no sign). */
+static int parse_ckpt_name(const char *name, long long *step)
+{
+    const char *p = name;
+    if (strncmp(p, "ckpt-", 5) != 0) return 0;
+    p += 5;
+    const char *d = p;
+    while (*p >= '0' && *p <= '9') p++;
+    size_t nd = (size_t)(p - d);
+    if (nd < 12 || nd > 18 || strcmp(p, ".h5") != 0) return 0;
+    long long v = 0;
+    for (const char *q = d; q < p; q++) v = v * 10 + (*q - '0');
+    char canon[64];
+    snprintf(canon, sizeof canon, "ckpt-%012lld.h5", v);
+    if (strcmp(canon, name) != 0) return 0;
+    *step = v;
+    return 1;
+}
+
+/* ".ckpt-<digits>.h5.tmp", left only by a writer that died */
+static int is_stale_tmp(const char *name)
+{
+    if (strncmp(name, ".ckpt-", 6) != 0) return 0;
+    const char *p = name + 6;
+    const char *d = p;
+    while (*p >= '0' && *p <= '9') p++;
+    return p - d >= 12 && strcmp(p, ".h5.tmp") == 0;
+}
+
+static int cmp_step_desc(const void *a, const void *b)
+{
+    long long x = *(const long long *)a, y = *(const long long *)b;
+    return (x < y) - (x > y);
+}
+
+/* The steps of the checkpoints in dir, newest first. *steps is malloc'd
+ * (NULL when none). Returns the count, or -1 with errno set. */
+static long list_checkpoints(const char *dir, long long **steps)
+{
+    *steps = NULL;
+    DIR *dp = opendir(dir);
+    if (!dp) return -1;
+    long n = 0, cap = 0;
+    long long *v = NULL;
+    struct dirent *e;
+    while ((e = readdir(dp))) {
+        long long st;
+        if (!parse_ckpt_name(e->d_name, &st)) continue;
+        if (n == cap) {
+            long nc = cap ? 2 * cap : 16;
+            long long *nv = realloc(v, (size_t)nc * sizeof *nv);
+            if (!nv) {
+                free(v);
+                closedir(dp);
+                errno = ENOMEM;
+                return -1;
+            }
+            v = nv;
+            cap = nc;
+        }
+        v[n++] = st;
+    }
+    closedir(dp);
+    if (n) qsort(v, (size_t)n, sizeof *v, cmp_step_desc);
+    *steps = v;
+    return n;
+}
+
+static int ckpt_path(char *out, size_t len, const char *dir, long long step)
+{
+    int w = snprintf(out, len, "%s/ckpt-%012lld.h5", dir, step);
+    return w > 0 && (size_t)w < len;
+}
+
+/* ------------------------------------------------------------------ writing */
+
+typedef struct wctx {
+    const char *path;   /* the temporary file, for messages */
+    tb_error *err;
+} wctx;
+
+static int wfail(const wctx *w, const char *what)
+{
+    char h5[512];
+    h5_error(h5, sizeof h5);
+    return tb_fail(w->err, TB_EIO, "cannot write checkpoint %s: %s: %s", w->path, what, h5);
+}
+
+static hid_t create_group(const wctx *w, hid_t fid, const char *name, int *rc)
+{
+    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    hid_t g = -1;
+    if (gcpl >= 0 && H5Pset_obj_track_times(gcpl, 0) >= 0)
+        g = H5Gcreate2(fid, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+    if (g < 0) *rc = wfail(w, name);
+    if (gcpl >= 0) H5Pclose(gcpl);
+    return g;
+}
+
+/* A rows x cols table (cols == 0: a vector of rows), chunked by
+ * min(rows, TB_CKPT_CHUNK_ROWS) rows, filters Fletcher32, shuffle, zstd in
+ * that order. An empty table (rows == 0) is written too: HDF5 chunks must be
+ * at least 1 long, so its row dimension is declared extendible. */
+static int write_table(const wctx *w, hid_t loc, const char *name, hid_t ftype, hid_t mtype,
+                       int64_t rows, int cols, const void *data)
+{
+    int rank = cols ? 2 : 1;
+    hsize_t dims[2] = {(hsize_t)rows, (hsize_t)cols};
+    hsize_t maxdims[2] = {rows ? (hsize_t)rows : H5S_UNLIMITED, (hsize_t)cols};
+    hsize_t chunk[2] = {rows ? (hsize_t)(rows < TB_CKPT_CHUNK_ROWS ? rows : TB_CKPT_CHUNK_ROWS) : 1,
+                        (hsize_t)cols};
+    const unsigned level = TB_CKPT_ZSTD_LEVEL;
+    int rc = TB_OK;
+    hid_t space = -1, dcpl = -1, dset = -1;
+
+    space = H5Screate_simple(rank, dims, maxdims);
+    if (space < 0) { rc = wfail(w, name); goto done; }
+    dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (dcpl < 0 || H5Pset_obj_track_times(dcpl, 0) < 0 || H5Pset_chunk(dcpl, rank, chunk) < 0 ||
+        H5Pset_fletcher32(dcpl) < 0 || H5Pset_shuffle(dcpl) < 0 ||
+        H5Pset_filter(dcpl, TB_H5Z_FILTER_ZSTD, H5Z_FLAG_OPTIONAL, 1, &level) < 0) {
+        rc = wfail(w, name);
+        goto done;
+    }
+    dset = H5Dcreate2(loc, name, ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (dset < 0) { rc = wfail(w, name); goto done; }
+    if (rows > 0 && H5Dwrite(dset, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+        rc = wfail(w, name);
+        goto done;
+    }
+done:
+    h5_close(&dset, H5Dclose);
+    h5_close(&dcpl, H5Pclose);
+    h5_close(&space, H5Sclose);
+    return rc;
+}
+
+static int write_attr(const wctx *w, hid_t loc, const char *name, hid_t ftype, hid_t mtype,
+                      hsize_t count, const void *data)
+{
+    hid_t space = count == 0 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, NULL);
+    hid_t a = space >= 0 ? H5Acreate2(loc, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT) : -1;
+    int rc = TB_OK;
+    if (a < 0 || H5Awrite(a, mtype, data) < 0) rc = wfail(w, name);
+    h5_close(&a, H5Aclose);
+    h5_close(&space, H5Sclose);
+    return rc;
+}
+
+/* fixed-length, NUL-terminated strings: `count` of them, `size` bytes each
+ * (count 0: one scalar string) */
+static int write_attr_str(const wctx *w, hid_t loc, const char *name, const char *data,
+                          size_t size, hsize_t count)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    int rc = TB_OK;
+    if (t < 0 || H5Tset_size(t, size) < 0 || H5Tset_strpad(t, H5T_STR_NULLTERM) < 0)
+        rc = wfail(w, name);
+    else
+        rc = write_attr(w, loc, name, t, t, count, data);
+    h5_close(&t, H5Tclose);
+    return rc;
+}
+
+static int write_root_attrs(const wctx *w, hid_t fid, const tb_sim *s)
+{
+    const tb_scene *sc = &s->scene;
+    int version = TB_CHECKPOINT_FORMAT;
+    int64_t step = s->step, n = s->n, grow_steps = s->grow_steps;
+    double time = tb_sim_time(s);
+    double angle = fmod(sc->omega * time, 2.0 * M_PI);
+    char scene_hash[33], state_hash[33];
+    tb_scene_physics_hash(sc, scene_hash);
+    tb_state_hash(s, state_hash);
+    const char *build = tb_build_string();
+
+    int rc;
+    if ((rc = write_attr(w, fid, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, 0, &version)) ||
+        (rc = write_attr(w, fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, &step)) ||
+        (rc = write_attr(w, fid, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &time)) ||
+        (rc = write_attr(w, fid, "drum_angle", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &angle)) ||
+        (rc = write_attr(w, fid, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &s->dt)) ||
+        (rc = write_attr(w, fid, "grow_scale0", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0,
+                         &s->grow_scale0)) ||
+        (rc = write_attr(w, fid, "grow_steps", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, &grow_steps)) ||
+        (rc = write_attr(w, fid, "rng", H5T_STD_U64LE, H5T_NATIVE_UINT64, 4, s->rng)) ||
+        (rc = write_attr(w, fid, "n_particles", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, &n)) ||
+        (rc = write_attr_str(w, fid, "scene_hash", scene_hash, 33, 0)) ||
+        (rc = write_attr_str(w, fid, "state_hash", state_hash, 33, 0)) ||
+        (rc = write_attr_str(w, fid, "build", build, strlen(build) + 1, 0)))
+        return rc;
+
+    /* species_names: one fixed-length string per species, in scene order
+     * (the species codes of /particles/species index it) */
+    int ns = sc->nspecies > 0 && sc->nspecies <= TB_MAX_SPECIES ? sc->nspecies : 0;
+    if (ns == 0) return write_attr_str(w, fid, "species_names", "", 1, 0);
+    char names[TB_MAX_SPECIES][TB_NAME_MAX];
+    memset(names, 0, sizeof names);
+    for (int c = 0; c < ns; c++) {
+        memcpy(names[c], sc->species[c].name, TB_NAME_MAX);
+        names[c][TB_NAME_MAX - 1] = '\0';
+    }
+    return write_attr_str(w, fid, "species_names", &names[0][0], TB_NAME_MAX, (hsize_t)ns);
+}
+
+static int write_history(const wctx *w, hid_t fid, const tb_sim *s)
+{
+    const tb_pairlist *pl = &s->pairs;
+    int64_t m = 0;
+    if (pl->u)
+        for (int64_t k = 0; k < pl->n; k++) m += history_kept(&pl->u[k]);
+    int32_t *ids = malloc((size_t)(m ? m : 1) * 2 * sizeof *ids);
+    tb_vec3 *u = malloc((size_t)(m ? m : 1) * sizeof *u);
+    int rc = TB_OK;
+    if (!ids || !u) {
+        rc = tb_fail(w->err, TB_ENOMEM, "cannot write checkpoint %s: out of memory for %lld contacts",
+                     w->path, (long long)m);
+        goto done;
+    }
+    int64_t r = 0;
+    if (pl->u)
+        for (int64_t k = 0; k < pl->n; k++) {
+            if (!history_kept(&pl->u[k])) continue;
+            ids[2 * r] = s->id[pl->i[k]];
+            ids[2 * r + 1] = s->id[pl->j[k]];
+            u[r++] = pl->u[k];
+        }
+    int rc2 = TB_OK;
+    hid_t g = create_group(w, fid, "/contacts", &rc2);
+    if (g < 0) { rc = rc2; goto done; }
+    if (!(rc = write_table(w, g, "pair_id", H5T_STD_I32LE, H5T_NATIVE_INT32, m, 2, ids)))
+        rc = write_table(w, g, "u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m, 3, u);
+    H5Gclose(g);
+done:
+    free(ids);
+    free(u);
+    return rc;
+}
+
+static int write_file(const tb_sim *s, const char *path, tb_error *err)
+{
+    wctx w = {path, err};
+    int rc = TB_OK;
+    hid_t fapl = -1, fcpl = -1, fid = -1, g = -1;
+
+    /* v110 objects everywhere: every object header and chunk index carries
+     * a checksum, so a flipped metadata byte is detected too; and a fixed
+     * format so that a newer HDF5 writes the same bytes. Times off on the
+     * root group (set through the file creation list) as on every object.
+     * The root's attributes stay in its object header, under its checksum:
+     * beyond 8 of them HDF5 would move them to a fractal heap whose blocks
+     * carry no checksum. */
+    fapl = H5Pcreate(H5P_FILE_ACCESS);
+    fcpl = H5Pcreate(H5P_FILE_CREATE);
+    if (fapl < 0 || fcpl < 0 || H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
+        H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 || H5Pset_obj_track_times(fcpl, 0) < 0 ||
+        H5Pset_attr_phase_change(fcpl, 64, 32) < 0) {
+        rc = wfail(&w, "property lists");
+        goto done;
+    }
+    fid = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    if (fid < 0) { rc = wfail(&w, "create"); goto done; }
+
+    int64_t n = s->n;
+    g = create_group(&w, fid, "/particles", &rc);
+    if (g < 0) goto done;
+    if ((rc = write_table(&w, g, "id", H5T_STD_I32LE, H5T_NATIVE_INT32, n, 0, s->id)) ||
+        (rc = write_table(&w, g, "species", H5T_STD_I32LE, H5T_NATIVE_INT32, n, 0, s->species)) ||
+        (rc = write_table(&w, g, "diameter", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 0, s->diameter)) ||
+        (rc = write_table(&w, g, "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->pos)) ||
+        (rc = write_table(&w, g, "velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->vel)) ||
+        (rc = write_table(&w, g, "angular_velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3,
+                          s->omega)) ||
+        (rc = write_table(&w, g, "force", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->force)) ||
+        (rc = write_table(&w, g, "torque", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->torque)))
+        goto done;
+    h5_close(&g, H5Gclose);
+
+    if (s->has_history && (rc = write_history(&w, fid, s))) goto done;
+
+    if (s->wall_u || s->plate_u[0] || s->plate_u[1]) {
+        g = create_group(&w, fid, "/walls", &rc);
+        if (g < 0) goto done;
+        if ((s->wall_u &&
+             (rc = write_table(&w, g, "wall_u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->wall_u))) ||
+            (s->plate_u[0] && (rc = write_table(&w, g, "plate0_u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                                n, 3, s->plate_u[0]))) ||
+            (s->plate_u[1] && (rc = write_table(&w, g, "plate1_u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                                n, 3, s->plate_u[1]))))
+            goto done;
+        h5_close(&g, H5Gclose);
+    }
+
+    if ((rc = write_root_attrs(&w, fid, s))) goto done;
+
+    if (H5Fflush(fid, H5F_SCOPE_GLOBAL) < 0) { rc = wfail(&w, "flush"); goto done; }
+    herr_t closed = H5Fclose(fid);
+    fid = -1;
+    if (closed < 0) { rc = wfail(&w, "close"); goto done; }
+done:
+    h5_close(&g, H5Gclose);
+    h5_close(&fid, H5Fclose);
+    h5_close(&fcpl, H5Pclose);
+    h5_close(&fapl, H5Pclose);
+    return rc;
+}
+
+static int fsync_path(const char *path, int flags)
+{
+    int fd = open(path, flags);
+    if (fd < 0) return -1;
+    int rc = fsync(fd);
+    int e = errno;
+    close(fd);
+    errno = e;
+    return rc;
+}
+
+/* Retention: keep the TB_CKPT_KEEP checkpoints with the highest steps, and
+ * always the one just written (even if a rewound run put it below them).
+ * Failing to remove an old one is not an error: it is reported and left. */
+static void prune(const char *dir, long long written)
+{
+    long long *steps;
+    long n = list_checkpoints(dir, &steps);
+    for (long k = TB_CKPT_KEEP; k < n; k++) {
+        if (steps[k] == written) continue;
+        char p[TB_PATH_MAX + 64];
+        if (!ckpt_path(p, sizeof p, dir, steps[k])) continue;
+        if (unlink(p) != 0 && errno != ENOENT)
+            fprintf(stderr, "tumbler: warning: cannot remove old checkpoint %s: %s\n", p,
+                    strerror(errno));
+    }
+    free(steps);
+
+    /* temporary files of writers that died (only one invocation writes a
+     * run at a time, and ours has been renamed by now) */
+    DIR *dp = opendir(dir);
+    if (!dp) return;
+    struct dirent *e;
+    while ((e = readdir(dp))) {
+        if (!is_stale_tmp(e->d_name)) continue;
+        char p[TB_PATH_MAX + 300];
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        unlink(p);
+    }
+    closedir(dp);
+}
+
+int tb_checkpoint_write(const tb_sim *s, const char *rundir, char *path_out, size_t path_len,
+                        tb_error *err)
+{
+    char dir[TB_PATH_MAX], tmp[TB_PATH_MAX + 64], final[TB_PATH_MAX + 64];
+    long long step = (long long)s->step;
+    if (step < 0)
+        return tb_fail(err, TB_EINVAL, "cannot write a checkpoint at negative step %lld", step);
+    int wd = snprintf(dir, sizeof dir, "%s/checkpoints", rundir);
+    if (wd < 0 || (size_t)wd >= sizeof dir)
+        return tb_fail(err, TB_EINVAL, "run folder path too long: %s", rundir);
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return tb_fail(err, TB_EIO, "cannot create %s: %s", dir, strerror(errno));
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return tb_fail(err, TB_EIO, "%s is not a folder", dir);
+    snprintf(tmp, sizeof tmp, "%s/.ckpt-%012lld.h5.tmp", dir, step);
+    ckpt_path(final, sizeof final, dir, step);
+
+    if (tb_h5zstd_register() < 0)
+        return tb_fail(err, TB_EIO, "cannot write checkpoint %s: the zstd HDF5 filter did not register",
+                       final);
+
+    h5_quiet q;
+    h5_quiet_begin(&q);
+    int rc = write_file(s, tmp, err);
+    h5_quiet_end(&q);
+    if (rc) {
+        unlink(tmp);
+        return rc;
+    }
+    if (fsync_path(tmp, O_RDONLY) != 0) {
+        rc = tb_fail(err, TB_EIO, "cannot write checkpoint %s: fsync: %s", tmp, strerror(errno));
+        unlink(tmp);
+        return rc;
+    }
+    if (rename(tmp, final) != 0) {
+        rc = tb_fail(err, TB_EIO, "cannot write checkpoint %s: rename from %s: %s", final, tmp,
+                     strerror(errno));
+        unlink(tmp);
+        return rc;
+    }
+    /* the rename is durable only once the folder is on disk; the new file
+     * is complete either way, so it stays */
+    if (fsync_path(dir, O_RDONLY | O_DIRECTORY) != 0)
+        return tb_fail(err, TB_EIO, "checkpoint %s written but folder %s not synced: %s", final, dir,
+                       strerror(errno));
+
+    prune(dir, step);
+    if (path_out && path_len) snprintf(path_out, path_len, "%s", final);
+    return TB_OK;
+}
+
+/* ------------------------------------------------------------------ reading */
+
+/* One checkpoint being read: the file, and the reason it was refused. */
+typedef struct rctx {
+    const char *path;
+    hid_t fid;
+    char *why;
+    size_t whylen;
+} rctx;
+
+static int refuse(rctx *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int refuse(rctx *r, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->why, r->whylen, fmt, ap);
+    va_end(ap);
+    return TB_EINVAL;
+}
+
+static int refuse_h5(rctx *r, const char *what)
+{
+    char h5[400];
+    h5_error(h5, sizeof h5);
+    return refuse(r, "%s: %s", what, h5);
+}
+
+/* Opens attribute `name` of the root and checks that it holds `count`
+ * values of type class `cls` (count 0: a scalar or one value). */
+static hid_t open_attr(rctx *r, const char *name, H5T_class_t cls, hssize_t count, int *rc)
+{
+    hid_t a = -1, t = -1, sp = -1;
+    htri_t ex = H5Aexists(r->fid, name);
+    if (ex < 0) { *rc = refuse_h5(r, name); return -1; }
+    if (ex == 0) { *rc = refuse(r, "no %s attribute", name); return -1; }
+    a = H5Aopen(r->fid, name, H5P_DEFAULT);
+    if (a < 0) { *rc = refuse_h5(r, name); return -1; }
+    t = H5Aget_type(a);
+    sp = H5Aget_space(a);
+    hssize_t np = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    H5T_class_t c = t >= 0 ? H5Tget_class(t) : H5T_NO_CLASS;
+    if (t < 0 || sp < 0 || np < 0) {
+        *rc = refuse_h5(r, name);
+    } else if (c != cls || np != (count ? count : 1)) {
+        *rc = refuse(r, "attribute %s has the wrong type or size", name);
+    } else {
+        *rc = TB_OK;
+    }
+    h5_close(&t, H5Tclose);
+    h5_close(&sp, H5Sclose);
+    if (*rc) h5_close(&a, H5Aclose);
+    return a;
+}
+
+static int read_attr(rctx *r, const char *name, H5T_class_t cls, hid_t mtype, hssize_t count,
+                     void *out)
+{
+    int rc;
+    hid_t a = open_attr(r, name, cls, count, &rc);
+    if (a < 0) return rc;
+    if (H5Aread(a, mtype, out) < 0) rc = refuse_h5(r, name);
+    H5Aclose(a);
+    return rc;
+}
+
+static int read_attr_i64(rctx *r, const char *name, int64_t *v)
+{
+    return read_attr(r, name, H5T_INTEGER, H5T_NATIVE_INT64, 0, v);
+}
+
+static int read_attr_f64(rctx *r, const char *name, double *v)
+{
+    return read_attr(r, name, H5T_FLOAT, H5T_NATIVE_DOUBLE, 0, v);
+}
+
+/* a fixed-length string attribute into out[cap], NUL-terminated */
+static int read_attr_str(rctx *r, const char *name, char *out, size_t cap)
+{
+    int rc;
+    hid_t a = open_attr(r, name, H5T_STRING, 0, &rc);
+    if (a < 0) return rc;
+    hid_t t = H5Aget_type(a);
+    size_t size = t >= 0 ? H5Tget_size(t) : 0;
+    htri_t var = t >= 0 ? H5Tis_variable_str(t) : -1;
+    if (t < 0 || var != 0 || size == 0 || size >= cap) {
+        rc = refuse(r, "attribute %s is not a fixed-length string of at most %zu bytes", name, cap - 1);
+    } else {
+        memset(out, 0, cap);
+        if (H5Aread(a, t, out) < 0) rc = refuse_h5(r, name);
+        out[size] = '\0';
+    }
+    h5_close(&t, H5Tclose);
+    H5Aclose(a);
+    return rc;
+}
+
+/* A table the reader expects: its rows and columns (cols 0: a vector) and
+ * its element kind. */
+typedef struct table {
+    const char *name;   /* full path in the file */
+    int cols;
+    H5T_class_t cls;    /* H5T_FLOAT: float64; H5T_INTEGER: int32 */
+} table;
+
+/* Checks that `t` exists with dims (rows[, cols]) and an element type that
+ * converts to ours without loss; sets *rows_out (when rows < 0: any count,
+ * reported). */
+static int check_table(rctx *r, const table *t, int64_t rows, int64_t *rows_out)
+{
+    hid_t d = -1, sp = -1, ty = -1;
+    int rc = TB_OK;
+    htri_t ex = H5Lexists(r->fid, t->name, H5P_DEFAULT);
+    if (ex <= 0) {
+        /* a missing group shows as an error of H5Lexists on the path */
+        return refuse(r, "no dataset %s", t->name);
+    }
+    d = H5Dopen2(r->fid, t->name, H5P_DEFAULT);
+    if (d < 0) return refuse_h5(r, t->name);
+    sp = H5Dget_space(d);
+    ty = H5Dget_type(d);
+    int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
+    hsize_t dims[2] = {0, 0};
+    if (sp < 0 || ty < 0 || rank < 0) {
+        rc = refuse_h5(r, t->name);
+        goto done;
+    }
+    if (rank != (t->cols ? 2 : 1) || H5Sget_simple_extent_dims(sp, dims, NULL) < 0) {
+        rc = refuse(r, "dataset %s has rank %d, expected %d", t->name, rank, t->cols ? 2 : 1);
+        goto done;
+    }
+    if (t->cols && dims[1] != (hsize_t)t->cols) {
+        rc = refuse(r, "dataset %s has %llu columns, expected %d", t->name,
+                    (unsigned long long)dims[1], t->cols);
+        goto done;
+    }
+    if (rows >= 0 && dims[0] != (hsize_t)rows) {
+        rc = refuse(r, "dataset %s has %llu rows, but n_particles is %lld", t->name,
+                    (unsigned long long)dims[0], (long long)rows);
+        goto done;
+    }
+    if (dims[0] > (hsize_t)INT32_MAX) {
+        rc = refuse(r, "dataset %s has %llu rows, more than this build handles", t->name,
+                    (unsigned long long)dims[0]);
+        goto done;
+    }
+    size_t size = H5Tget_size(ty);
+    int ok = H5Tget_class(ty) == t->cls &&
+             (t->cls == H5T_FLOAT ? size == 8 : size == 4 && H5Tget_sign(ty) == H5T_SGN_2);
+    if (!ok) {
+        rc = refuse(r, "dataset %s has the wrong element type (expected %s)", t->name,
+                    t->cls == H5T_FLOAT ? "float64" : "int32");
+        goto done;
+    }
+    if (rows_out) *rows_out = (int64_t)dims[0];
+done:
+    h5_close(&ty, H5Tclose);
+    h5_close(&sp, H5Sclose);
+    h5_close(&d, H5Dclose);
+    return rc;
+}
+
+/* Reads a table already checked by check_table into buf (rows entries). A
+ * checksum or decompression failure shows up here. */
+static int read_table(rctx *r, const table *t, int64_t rows, void *buf)
+{
+    if (rows == 0) return TB_OK;
+    hid_t d = H5Dopen2(r->fid, t->name, H5P_DEFAULT);
+    if (d < 0) return refuse_h5(r, t->name);
+    hid_t mtype = t->cls == H5T_FLOAT ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
+    int rc = TB_OK;
+    if (H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
+        char h5[400];
+        h5_error(h5, sizeof h5);
+        rc = refuse(r, "dataset %s does not read back (corrupted?): %s", t->name, h5);
+    }
+    H5Dclose(d);
+    return rc;
+}
+
+static int finite_vec(const tb_vec3 *v, int64_t n, int64_t *bad)
+{
+    for (int64_t p = 0; p < n; p++)
+        if (!isfinite(v[p].x) || !isfinite(v[p].y) || !isfinite(v[p].z)) {
+            *bad = p;
+            return 0;
+        }
+    return 1;
+}
+
+typedef struct hentry {
+    int32_t i, j;
+    tb_vec3 u;
+} hentry;
+
+static int cmp_hentry(const void *a, const void *b)
+{
+    const hentry *x = a, *y = b;
+    if (x->i != y->i) return (x->i > y->i) - (x->i < y->i);
+    return (x->j > y->j) - (x->j < y->j);
+}
+
+static const table T_ID = {"/particles/id", 0, H5T_INTEGER};
+static const table T_SPECIES = {"/particles/species", 0, H5T_INTEGER};
+static const table T_DIAMETER = {"/particles/diameter", 0, H5T_FLOAT};
+static const table T_POS = {"/particles/position", 3, H5T_FLOAT};
+static const table T_VEL = {"/particles/velocity", 3, H5T_FLOAT};
+static const table T_OMEGA = {"/particles/angular_velocity", 3, H5T_FLOAT};
+static const table T_FORCE = {"/particles/force", 3, H5T_FLOAT};
+static const table T_TORQUE = {"/particles/torque", 3, H5T_FLOAT};
+static const table T_PAIR_ID = {"/contacts/pair_id", 2, H5T_INTEGER};
+static const table T_U = {"/contacts/u", 3, H5T_FLOAT};
+static const table T_WALL_U = {"/walls/wall_u", 3, H5T_FLOAT};
+static const table T_PLATE0_U = {"/walls/plate0_u", 3, H5T_FLOAT};
+static const table T_PLATE1_U = {"/walls/plate1_u", 3, H5T_FLOAT};
+
+/* The optional tables must be there exactly when the scene keeps them
+ * (which the scene hash already fixes). */
+static int check_optional(rctx *r, const table *t, int want, int64_t rows, int64_t *rows_out)
+{
+    htri_t ex = H5Lexists(r->fid, t->name, H5P_DEFAULT);
+    if (ex < 0) ex = 0;  /* a missing parent group */
+    if (want) return check_table(r, t, rows, rows_out);
+    if (ex > 0) return refuse(r, "dataset %s is present but the scene keeps no such history", t->name);
+    return TB_OK;
+}
+
+/* The history table: ids to indices, i < j, sorted by (i, j), no pair twice. */
+static int read_history(rctx *r, tb_sim *s, int64_t m, const int32_t *index_of)
+{
+    int32_t *ids = malloc((size_t)(m ? m : 1) * 2 * sizeof *ids);
+    tb_vec3 *u = malloc((size_t)(m ? m : 1) * sizeof *u);
+    hentry *e = malloc((size_t)(m ? m : 1) * sizeof *e);
+    int rc = TB_OK;
+    if (!ids || !u || !e) { rc = refuse(r, "out of memory for %lld contacts", (long long)m); goto done; }
+    if ((rc = read_table(r, &T_PAIR_ID, m, ids)) || (rc = read_table(r, &T_U, m, u))) goto done;
+    for (int64_t k = 0; k < m; k++) {
+        int32_t a = ids[2 * k], b = ids[2 * k + 1];
+        if (a < 0 || a >= s->n || b < 0 || b >= s->n) {
+            rc = refuse(r, "contact %lld names particle ids %d, %d, not all in 0..%lld", (long long)k,
+                        a, b, (long long)s->n - 1);
+            goto done;
+        }
+        e[k].i = index_of[a];
+        e[k].j = index_of[b];
+        e[k].u = u[k];
+        if (e[k].i >= e[k].j) {
+            rc = refuse(r, "contact %lld (ids %d, %d) is not a pair i < j", (long long)k, a, b);
+            goto done;
+        }
+        if (!finite_vec(&e[k].u, 1, &(int64_t){0})) {
+            rc = refuse(r, "contact %lld (ids %d, %d) has a non-finite u", (long long)k, a, b);
+            goto done;
+        }
+    }
+    if (m > 1) qsort(e, (size_t)m, sizeof *e, cmp_hentry);
+    for (int64_t k = 1; k < m; k++)
+        if (e[k].i == e[k - 1].i && e[k].j == e[k - 1].j) {
+            rc = refuse(r, "contact between particles %d and %d appears twice", s->id[e[k].i],
+                        s->id[e[k].j]);
+            goto done;
+        }
+    if (tb_pairlist_reserve(&s->pairs, m, 1) != TB_OK) {
+        rc = refuse(r, "out of memory for %lld contacts", (long long)m);
+        goto done;
+    }
+    for (int64_t k = 0; k < m; k++) {
+        s->pairs.i[k] = e[k].i;
+        s->pairs.j[k] = e[k].j;
+        s->pairs.u[k] = e[k].u;
+    }
+    s->pairs.n = m;
+done:
+    free(ids);
+    free(u);
+    free(e);
+    return rc;
+}
+
+/* Reads and validates one checkpoint into s. On success s holds the state
+ * and build[] the build string stored in the file; on failure s is freed
+ * and r->why says why. */
+static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t buildlen)
+{
+    int rc = TB_OK, created = 0;
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    int32_t *index_of = NULL;
+    r->fid = -1;
+    if (fapl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0) {
+        rc = refuse_h5(r, "property lists");
+        goto done;
+    }
+    r->fid = H5Fopen(r->path, H5F_ACC_RDONLY, fapl);
+    if (r->fid < 0) { rc = refuse_h5(r, "does not open as HDF5"); goto done; }
+
+    int64_t version, n, m = 0;
+    if ((rc = read_attr_i64(r, "format_version", &version))) goto done;
+    if (version != TB_CHECKPOINT_FORMAT) {
+        rc = refuse(r, "format version %lld, this build reads version %d", (long long)version,
+                    TB_CHECKPOINT_FORMAT);
+        goto done;
+    }
+    char want_hash[33], got_hash[64];
+    tb_scene_physics_hash(sc, want_hash);
+    if ((rc = read_attr_str(r, "scene_hash", got_hash, sizeof got_hash))) goto done;
+    if (strcmp(got_hash, want_hash) != 0) {
+        rc = refuse(r, "the scene's physics changed since this run started (scene hash %s in the "
+                       "checkpoint, %s for %s)", got_hash, want_hash, sc->path);
+        goto done;
+    }
+    if ((rc = read_attr_i64(r, "n_particles", &n))) goto done;
+    if (n < 0 || n > INT32_MAX) {
+        rc = refuse(r, "n_particles = %lld is out of range", (long long)n);
+        goto done;
+    }
+
+    /* every particle table has n rows, before anything is allocated */
+    const table *ptabs[] = {&T_ID, &T_SPECIES, &T_DIAMETER, &T_POS, &T_VEL, &T_OMEGA, &T_FORCE, &T_TORQUE};
+    for (size_t k = 0; k < sizeof ptabs / sizeof *ptabs; k++)
+        if ((rc = check_table(r, ptabs[k], n, NULL))) goto done;
+
+    tb_error cerr;
+    if (tb_sim_create(s, sc, n, &cerr) != TB_OK) {
+        rc = refuse(r, "%s", cerr.msg);
+        goto done;
+    }
+    created = 1;
+
+    if ((rc = check_optional(r, &T_PAIR_ID, s->has_history, -1, &m))) goto done;
+    if ((rc = check_optional(r, &T_U, s->has_history, s->has_history ? m : -1, NULL))) goto done;
+    if ((rc = check_optional(r, &T_WALL_U, s->wall_u != NULL, n, NULL)) ||
+        (rc = check_optional(r, &T_PLATE0_U, s->plate_u[0] != NULL, n, NULL)) ||
+        (rc = check_optional(r, &T_PLATE1_U, s->plate_u[1] != NULL, n, NULL)))
+        goto done;
+
+    if ((rc = read_table(r, &T_ID, n, s->id)) || (rc = read_table(r, &T_SPECIES, n, s->species)) ||
+        (rc = read_table(r, &T_DIAMETER, n, s->diameter)) || (rc = read_table(r, &T_POS, n, s->pos)) ||
+        (rc = read_table(r, &T_VEL, n, s->vel)) || (rc = read_table(r, &T_OMEGA, n, s->omega)) ||
+        (rc = read_table(r, &T_FORCE, n, s->force)) || (rc = read_table(r, &T_TORQUE, n, s->torque)) ||
+        (s->wall_u && (rc = read_table(r, &T_WALL_U, n, s->wall_u))) ||
+        (s->plate_u[0] && (rc = read_table(r, &T_PLATE0_U, n, s->plate_u[0]))) ||
+        (s->plate_u[1] && (rc = read_table(r, &T_PLATE1_U, n, s->plate_u[1]))))
+        goto done;
+
+    /* ids: a permutation of 0..n-1 (today id[p] == p) */
+    index_of = malloc((size_t)(n ? n : 1) * sizeof *index_of);
+    if (!index_of) { rc = refuse(r, "out of memory"); goto done; }
+    for (int64_t p = 0; p < n; p++) index_of[p] = -1;
+    for (int64_t p = 0; p < n; p++) {
+        int32_t id = s->id[p];
+        if (id < 0 || id >= n) {
+            rc = refuse(r, "particle %lld has id %d, outside 0..%lld", (long long)p, id, (long long)n - 1);
+            goto done;
+        }
+        if (index_of[id] >= 0) {
+            rc = refuse(r, "particle id %d appears twice (particles %d and %lld)", id, index_of[id],
+                        (long long)p);
+            goto done;
+        }
+        index_of[id] = (int32_t)p;
+    }
+    for (int64_t p = 0; p < n; p++) {
+        if (s->species[p] < 0 || s->species[p] >= sc->nspecies) {
+            rc = refuse(r, "particle %d has species %d, outside 0..%d", s->id[p], s->species[p],
+                        sc->nspecies - 1);
+            goto done;
+        }
+        if (!isfinite(s->diameter[p]) || !(s->diameter[p] > 0.0)) {
+            rc = refuse(r, "particle %d has diameter %g", s->id[p], s->diameter[p]);
+            goto done;
+        }
+    }
+    struct { const char *name; const tb_vec3 *v; } vecs[] = {
+        {"position", s->pos}, {"velocity", s->vel}, {"angular_velocity", s->omega},
+        {"force", s->force}, {"torque", s->torque}, {"wall_u", s->wall_u},
+        {"plate0_u", s->plate_u[0]}, {"plate1_u", s->plate_u[1]}};
+    for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++) {
+        int64_t bad;
+        if (vecs[k].v && !finite_vec(vecs[k].v, n, &bad)) {
+            rc = refuse(r, "particle %d has a non-finite %s", s->id[bad], vecs[k].name);
+            goto done;
+        }
+    }
+    if (s->has_history && (rc = read_history(r, s, m, index_of))) goto done;
+
+    /* the clock, the growth schedule and the generator */
+    int64_t step, grow_steps;
+    double dt, grow_scale0;
+    if ((rc = read_attr_i64(r, "step", &step)) || (rc = read_attr_f64(r, "dt", &dt)) ||
+        (rc = read_attr_f64(r, "grow_scale0", &grow_scale0)) ||
+        (rc = read_attr_i64(r, "grow_steps", &grow_steps)) ||
+        (rc = read_attr(r, "rng", H5T_INTEGER, H5T_NATIVE_UINT64, 4, s->rng)))
+        goto done;
+    if (step < 0 || grow_steps < 0 || !isfinite(grow_scale0) || !(grow_scale0 > 0.0)) {
+        rc = refuse(r, "bad clock: step %lld, grow_steps %lld, grow_scale0 %g", (long long)step,
+                    (long long)grow_steps, grow_scale0);
+        goto done;
+    }
+    if (memcmp(&dt, &sc->dt, sizeof dt) != 0) {
+        rc = refuse(r, "dt = %.17g, but the scene's is %.17g", dt, sc->dt);
+        goto done;
+    }
+    s->step = step;
+    s->dt = dt;
+    s->grow_scale0 = grow_scale0;
+    s->grow_steps = grow_steps;
+    for (int64_t p = 0; p < n; p++) s->dcontact[p] = s->diameter[p];  /* the integrator rescales */
+    tb_sim_set_masses(s);
+
+    char stored[64], recomputed[33];
+    if ((rc = read_attr_str(r, "state_hash", stored, sizeof stored))) goto done;
+    tb_state_hash(s, recomputed);
+    if (strcmp(stored, recomputed) != 0) {
+        rc = refuse(r, "its contents do not match its state hash (stored %s, recomputed %s)", stored,
+                    recomputed);
+        goto done;
+    }
+    if ((rc = read_attr_str(r, "build", build, buildlen))) goto done;
+
+done:
+    free(index_of);
+    h5_close(&r->fid, H5Fclose);
+    h5_close(&fapl, H5Pclose);
+    if (rc && created) tb_sim_free(s);
+    return rc;
+}
+
+int tb_checkpoint_read_latest(tb_sim *s, const char *rundir, const tb_scene *sc, char *path_out,
+                              size_t path_len, tb_error *err)
+{
+    char dir[TB_PATH_MAX];
+    int wd = snprintf(dir, sizeof dir, "%s/checkpoints", rundir);
+    if (wd < 0 || (size_t)wd >= sizeof dir)
+        return tb_fail(err, TB_EINVAL, "run folder path too long: %s", rundir);
+
+    long long *steps;
+    long count = list_checkpoints(dir, &steps);
+    if (count < 0) {
+        int e = errno;
+        return tb_fail(err, e == ENOENT ? TB_EINVAL : TB_EIO, "no checkpoints: cannot open %s: %s",
+                       dir, strerror(e));
+    }
+    if (count == 0) {
+        free(steps);
+        return tb_fail(err, TB_EINVAL, "no checkpoint in %s", dir);
+    }
+    if (tb_h5zstd_register() < 0) {
+        free(steps);
+        return tb_fail(err, TB_EIO, "cannot read checkpoints in %s: the zstd HDF5 filter did not register",
+                       dir);
+    }
+
+    char (*why)[TB_CKPT_WHY] = calloc((size_t)count, sizeof *why);
+    char (*paths)[TB_PATH_MAX + 64] = calloc((size_t)count, sizeof *paths);
+    if (!why || !paths) {
+        free(why);
+        free(paths);
+        free(steps);
+        return tb_fail(err, TB_ENOMEM, "out of memory listing %s", dir);
+    }
+
+    h5_quiet q;
+    h5_quiet_begin(&q);
+    long good = -1;
+    char build[4096] = "";
+    for (long k = 0; k < count && good < 0; k++) {
+        ckpt_path(paths[k], sizeof paths[k], dir, steps[k]);
+        rctx r = {paths[k], -1, why[k], sizeof why[k]};
+        if (read_one(s, &r, sc, build, sizeof build) == TB_OK) good = k;
+    }
+    h5_quiet_end(&q);
+
+    int rc = TB_OK;
+    if (good >= 0) {
+        for (long k = 0; k < good; k++)
+            fprintf(stderr, "tumbler: warning: checkpoint %s refused: %s; continuing from the older %s\n",
+                    paths[k], why[k], paths[good]);
+        if (strcmp(build, tb_build_string()) != 0)
+            fprintf(stderr, "tumbler: warning: continuing a run written by a different build: "
+                            "checkpoint %s says \"%s\", this is \"%s\"; results may not be bit-identical\n",
+                    paths[good], build, tb_build_string());
+        if (path_out && path_len) snprintf(path_out, path_len, "%s", paths[good]);
+    } else {
+        /* every reason, as far as the message holds them */
+        char msg[sizeof err->msg];
+        size_t used = (size_t)snprintf(msg, sizeof msg, "no usable checkpoint in %s:", dir);
+        for (long k = 0; k < count && used + 1 < sizeof msg; k++)
+            used += (size_t)snprintf(msg + used, sizeof msg - used, "%s %s: %s", k ? ";" : "",
+                                     paths[k], why[k]);
+        rc = tb_fail(err, TB_EINVAL, "%s", msg);
+    }
+    free(why);
+    free(paths);
+    free(steps);
+    return rc;
+}
