@@ -60,6 +60,9 @@ add_library(h5zstd_tumbler MODULE ${CMAKE_SOURCE_DIR}/engine/h5zstd.c
 target_include_directories(h5zstd_tumbler PRIVATE ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
 target_link_libraries(h5zstd_tumbler PRIVATE PkgConfig::ZSTD)
 set_target_properties(h5zstd_tumbler PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/hdf5-plugins)
+# it is loaded into other programs (python), which have no sanitizer runtime
+target_compile_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
+target_link_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
 
 enable_testing()
 add_subdirectory(tests)

@@ -31,7 +31,7 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     rep->stopped = TB_STOP_NONE;
     rep->intermediate_checkpoints = 0;
     rep->e0 = tb_energy_compute(s);
-    s->work_wall = s->work_growth = s->dissipated = 0.0;
+    double w0 = s->work_wall, g0 = s->work_growth, d0 = s->dissipated;
     s->max_overlap = 0.0;
     int64_t builds0 = s->builds;
     int rc = TB_OK;
@@ -64,12 +64,12 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     rep->particle_steps_per_second =
         rep->wall_seconds > 0.0 ? steps * (double)s->n / rep->wall_seconds : 0.0;
     rep->max_overlap = s->max_overlap;
-    rep->work_wall = s->work_wall;
-    rep->work_growth = s->work_growth;
-    rep->dissipated = s->dissipated;
+    rep->work_wall = s->work_wall - w0;
+    rep->work_growth = s->work_growth - g0;
+    rep->dissipated = s->dissipated - d0;
     rep->scale = tb_energy_scale(s);
-    rep->residual = (energy_total(rep->e1) - energy_total(rep->e0) - s->work_wall -
-                     s->work_growth + s->dissipated) / rep->scale;
+    rep->residual = (energy_total(rep->e1) - energy_total(rep->e0) - rep->work_wall -
+                     rep->work_growth + rep->dissipated) / rep->scale;
     rep->threads = s->nthreads_used;
     rep->builds = s->builds - builds0;
     return rc;

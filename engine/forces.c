@@ -133,6 +133,7 @@ void tb_forces_compute(tb_sim *s)
 #pragma omp parallel for schedule(static) reduction(max : over) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++)
         if (s->p_overlap[p] > over) over = s->p_overlap[p];
+    s->step_overlap = over;
     if (over > s->max_overlap) s->max_overlap = over;
 }
 

@@ -80,12 +80,28 @@ typedef struct tb_sim {
     double dmax;                  /* largest final diameter */
     int nthreads_used;            /* threads that really ran the last parallel pass */
 
-    /* energy balance, accumulated since the start of this invocation */
+    /* energy balance, accumulated since step 0 (diagnostics: checkpointed,
+     * not part of the state hash; an invocation reports differences) */
     double work_wall;     /* work done on the particles by the moving wall */
     double work_growth;   /* elastic work done by growing the diameters */
     double dissipated;    /* damping + sliding + dropped spring energy */
-    double max_overlap;   /* largest overlap / d_ij seen */
+    double max_overlap;   /* largest overlap / d_ij since whoever reads it reset it */
+    double step_overlap;  /* largest overlap / d_ij of the last step */
+
+    /* segment files of recorded output, in step order (see output.h) */
+    struct tb_segment *segments;
+    int64_t nsegments, segcap;
 } tb_sim;
+
+/* One segment file of recorded samples: RUNDIR/output/NAME holds the samples
+ * taken at steps first_step..last_step (inclusive; the segment covers the
+ * steps after the previous checkpoint up to its own). checksum: XXH3-128 hex
+ * over its datasets' contents. */
+typedef struct tb_segment {
+    char name[64];
+    int64_t first_step, last_step;
+    char checksum[33];
+} tb_segment;
 
 typedef struct tb_energy {
     double kinetic, rotational, potential, elastic;

@@ -116,11 +116,8 @@ int tb_verlet_step(tb_sim *s, tb_error *err)
         if (rc) return rc;
     }
     if (s->step <= s->grow_steps) grow(s);
-    double before = s->max_overlap;
-    s->max_overlap = 0.0;
     tb_forces_compute(s);
-    double step_overlap = s->max_overlap;
-    if (before > s->max_overlap) s->max_overlap = before;
+    double step_overlap = s->step_overlap;
     half_kick(s);
 
     const char *what = NULL;
