@@ -13,6 +13,7 @@
 #include <sys/file.h>
 #include <time.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <dirent.h>
 #include <unistd.h>
 
@@ -217,6 +218,24 @@ static int open_run(const char *rundir, tb_scene *sc, tb_sim *s, char *ck, size_
     return tb_checkpoint_read_latest(s, rundir, sc, ck, cklen, err);
 }
 
+/* Refuses to start hours of work that could not be saved: the next
+ * checkpoint needs about as much room as the newest one, and the temporary
+ * file exists beside the old ones until the rename, so ask for twice its
+ * size plus a reserve. */
+static int check_free_space(const char *rundir, const char *newest, tb_error *err)
+{
+    struct stat st;
+    struct statvfs vfs;
+    if (stat(newest, &st) || statvfs(rundir, &vfs)) return TB_OK;  /* cannot tell: try */
+    unsigned long long need = 2ull * (unsigned long long)st.st_size + (1ull << 20);
+    unsigned long long avail = (unsigned long long)vfs.f_bavail * vfs.f_frsize;
+    if (avail < need)
+        return tb_fail(err, TB_EIO, "%s: not enough free space to checkpoint: %llu bytes "
+                       "free, %llu needed (twice the newest checkpoint %s, plus 1 MiB)",
+                       rundir, avail, need, newest);
+    return TB_OK;
+}
+
 static int lock_run(const char *rundir, int *fd_out, tb_error *err)
 {
     char path[TB_PATH_MAX + 32];
@@ -347,7 +366,8 @@ static int cmd_advance(int argc, char **argv)
     char ck[TB_PATH_MAX + 64];
     rc = open_run(rundir, &sc, &s, ck, sizeof ck, &err);
     double read_seconds = monotonic_seconds() - t_start;
-    if (rc) { close(lockfd); return report(rc, &err); }
+    if (!rc) rc = check_free_space(rundir, ck, &err);
+    if (rc) { tb_sim_free(&s); close(lockfd); return report(rc, &err); }
 
     int64_t target = s.step;
     if ((mode == TO_REV || mode == REVS) && !(sc.omega > 0.0)) {

@@ -28,6 +28,7 @@ foreach(script ${SCRIPT_TESTS})
   set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
     "TUMBLER=$<TARGET_FILE:tumbler>;SRC=${CMAKE_SOURCE_DIR};WORK=${work};OMP_WAIT_POLICY=passive;HDF5_PLUGIN_PATH=$<TARGET_FILE_DIR:h5zstd_tumbler>")
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
   if(name MATCHES "^heavy_")
     set_tests_properties(${name} PROPERTIES LABELS heavy)
   else()
