@@ -19,14 +19,14 @@ static double energy_total(tb_energy e)
 
 tb_advance_opts tb_advance_to(int64_t to_step)
 {
-    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL};
+    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL, NULL, 0.0, NULL};
     return o;
 }
 
 int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, tb_error *err)
 {
     double t0 = now_seconds();
-    double last_checkpoint = t0;
+    double last_checkpoint = t0, last_progress = t0;
     rep->step0 = s->step;
     rep->stopped = TB_STOP_NONE;
     rep->intermediate_checkpoints = 0;
@@ -42,8 +42,12 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
             rep->stopped = TB_STOP_SIGNAL;
             break;
         }
-        if (opts->max_wall > 0.0 || opts->checkpoint_every > 0.0) {
+        if (opts->max_wall > 0.0 || opts->checkpoint_every > 0.0 || opts->progress) {
             double t = now_seconds();
+            if (opts->progress && t - last_progress >= opts->progress_every) {
+                opts->progress(s, t - t0, rep->step0, opts->to_step, opts->progress_ctx);
+                last_progress = t;
+            }
             if (opts->max_wall > 0.0 && t - t0 >= opts->max_wall - opts->write_margin) {
                 rep->stopped = TB_STOP_WALL;
                 break;

@@ -19,6 +19,11 @@ typedef struct tb_advance_opts {
     volatile sig_atomic_t *stop;  /* set asynchronously (signals): stop after this step */
     tb_checkpoint_fn checkpoint;  /* for intermediate checkpoints (NULL: none) */
     void *ctx;
+    /* progress: called every progress_every wall seconds with the seconds
+     * since the start (NULL: none) */
+    void (*progress)(const tb_sim *s, double elapsed, int64_t step0, int64_t to_step, void *ctx);
+    double progress_every;
+    void *progress_ctx;
 } tb_advance_opts;
 
 enum { TB_STOP_NONE = 0, TB_STOP_SIGNAL = 1, TB_STOP_WALL = 2 };

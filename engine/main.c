@@ -300,6 +300,26 @@ static int write_intermediate(tb_sim *s, void *ctx, tb_error *err)
     return rc;
 }
 
+/* Progress: refreshed in place on a terminal, a plain line a minute
+ * otherwise (a batch log). */
+static void print_progress(const tb_sim *s, double elapsed, int64_t step0, int64_t to_step, void *ctx)
+{
+    int tty = *(const int *)ctx;
+    double frac = to_step > step0 ? (double)(s->step - step0) / (double)(to_step - step0) : 1.0;
+    double rate = elapsed > 0.0 ? (double)(s->step - step0) / elapsed : 0.0;   /* steps/s */
+    double eta = rate > 0.0 ? (double)(to_step - s->step) / rate : 0.0;
+    char revs[64] = "";
+    if (s->scene.omega > 0.0) {
+        double steps_per_rev = 2.0 * M_PI / s->scene.omega / s->dt;
+        snprintf(revs, sizeof revs, "rev %lld of %lld, %.3g rev/h, ", (long long)tb_sim_revs_done(s),
+                 (long long)s->scene.revolutions, rate * 3600.0 / steps_per_rev);
+    }
+    fprintf(stdout, "%sprogress: step %lld of %lld (%.1f%%), %s%.3g particle-steps/s, ETA %.0f s%s",
+            tty ? "\r" : "", (long long)s->step, (long long)to_step, 100.0 * frac, revs,
+            rate * (double)s->n, eta, tty ? "\033[K" : "\n");
+    fflush(stdout);
+}
+
 static double monotonic_seconds(void)
 {
     struct timespec ts;
@@ -399,6 +419,10 @@ static int cmd_advance(int argc, char **argv)
         opts.checkpoint = write_intermediate;
         opts.ctx = &cctx;
         opts.checkpoint_every = checkpoint_every;
+        int tty = isatty(STDOUT_FILENO);
+        opts.progress = print_progress;
+        opts.progress_every = tty ? 0.5 : 60.0;
+        opts.progress_ctx = &tty;
         /* what --max-wall keeps for the final checkpoint: writing costs a
          * few times what reading did, plus a fixed reserve */
         double used = monotonic_seconds() - t_start;
@@ -407,6 +431,7 @@ static int cmd_advance(int argc, char **argv)
         rc = tb_advance(&s, &opts, &rep, &err);
         if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
         if (!rc) printf("wrote %s\n", ck);
+        if (tty && rep.step1 > rep.step0) printf("\r\033[K");
         tb_advance_print(&rep, rc ? stderr : stdout);
         if (!rc && rep.stopped) {
             printf("stopped early at step %lld (%s), before the requested step %lld; "
