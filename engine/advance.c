@@ -19,7 +19,7 @@ static double energy_total(tb_energy e)
 
 tb_advance_opts tb_advance_to(int64_t to_step)
 {
-    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL, NULL, 0.0, NULL};
+    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL, NULL, 0.0, NULL, NULL, NULL};
     return o;
 }
 
@@ -32,12 +32,16 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     rep->intermediate_checkpoints = 0;
     rep->e0 = tb_energy_compute(s);
     double w0 = s->work_wall, g0 = s->work_growth, d0 = s->dissipated;
-    s->max_overlap = 0.0;
+    /* s->max_overlap belongs to the output's per-revolution series (it resets
+     * it at each sample); the invocation keeps its own maximum */
+    double max_overlap = 0.0;
     int64_t builds0 = s->builds;
     int rc = TB_OK;
     while (s->step < opts->to_step) {
         rc = tb_verlet_step(s, err);
         if (rc) break;
+        if (s->step_overlap > max_overlap) max_overlap = s->step_overlap;
+        if (opts->sample && (rc = opts->sample(s, opts->sample_ctx, err))) break;
         if (opts->stop && *opts->stop) {
             rep->stopped = TB_STOP_SIGNAL;
             break;
@@ -67,7 +71,7 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     double steps = (double)(rep->step1 - rep->step0);
     rep->particle_steps_per_second =
         rep->wall_seconds > 0.0 ? steps * (double)s->n / rep->wall_seconds : 0.0;
-    rep->max_overlap = s->max_overlap;
+    rep->max_overlap = max_overlap;
     rep->work_wall = s->work_wall - w0;
     rep->work_growth = s->work_growth - g0;
     rep->dissipated = s->dissipated - d0;

@@ -10,6 +10,9 @@
 
 /* Writes an intermediate checkpoint (and whatever must precede it). */
 typedef int (*tb_checkpoint_fn)(tb_sim *s, void *ctx, tb_error *err);
+/* Called after every step (the state after it): takes whatever samples are
+ * due (tb_output_sample). */
+typedef int (*tb_sample_fn)(tb_sim *s, void *ctx, tb_error *err);
 
 typedef struct tb_advance_opts {
     int64_t to_step;
@@ -24,6 +27,8 @@ typedef struct tb_advance_opts {
     void (*progress)(const tb_sim *s, double elapsed, int64_t step0, int64_t to_step, void *ctx);
     double progress_every;
     void *progress_ctx;
+    tb_sample_fn sample;          /* after every step (NULL: nothing recorded) */
+    void *sample_ctx;
 } tb_advance_opts;
 
 enum { TB_STOP_NONE = 0, TB_STOP_SIGNAL = 1, TB_STOP_WALL = 2 };
@@ -32,7 +37,7 @@ typedef struct tb_advance_report {
     int64_t step0, step1;
     double wall_seconds;
     double particle_steps_per_second;
-    double max_overlap;          /* largest overlap / d_ij seen */
+    double max_overlap;          /* largest overlap / d_ij seen in this invocation's steps */
     tb_energy e0, e1;
     double work_wall, work_growth, dissipated;
     double residual;             /* (dE - W + D) / scale */

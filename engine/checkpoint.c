@@ -26,6 +26,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "ckpt_output.h"
 #include "h5zstd.h"
 #include "pairlist.h"
 #include "state_hash.h"
@@ -410,6 +411,8 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
         h5_close(&g, H5Gclose);
     }
 
+    /* the output records and diagnostics (ckpt_output.c; not in the state hash) */
+    if ((rc = tb_ckpt_output_write(fid, s, path, err))) goto done;
     if ((rc = write_root_attrs(&w, fid, s))) goto done;
 
     if (H5Fflush(fid, H5F_SCOPE_GLOBAL) < 0) { rc = wfail(&w, "flush"); goto done; }
@@ -935,6 +938,7 @@ static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
         goto done;
     }
     if ((rc = read_attr_str(r, "build", build, buildlen))) goto done;
+    if ((rc = tb_ckpt_output_read(r->fid, s, r->why, r->whylen))) goto done;
 
 done:
     free(index_of);

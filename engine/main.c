@@ -21,6 +21,7 @@
 #include "checkpoint.h"
 #include "energy.h"
 #include "fill.h"
+#include "output.h"
 #include "scene.h"
 #include "state_hash.h"
 #include "verlet.h"
@@ -71,6 +72,7 @@ static const char *usage_init =
 static const char *usage_advance =
     "usage: tumbler advance RUNDIR (--to-rev K | --revs N | --to-step S | --steps N)\n"
     "                       [--threads T] [--max-wall S] [--checkpoint-every S]\n"
+    "                       [--rebuild-output]\n"
     "Advances from the newest checkpoint and writes the next one.\n"
     "  --to-rev K    to the end of revolution K (absolute): step ceil(K T / dt)\n"
     "  --revs N      to the end of revolution (completed revolutions + N)\n"
@@ -81,6 +83,9 @@ static const char *usage_advance =
     "                seconds of wall time (exit status 5)\n"
     "  --checkpoint-every S  also checkpoint every S seconds of wall time\n"
     "                (default 1800; 0: only at the end)\n"
+    "  --rebuild-output  continue although output segments the checkpoint records\n"
+    "                are missing or changed: re-derive the records from the segment\n"
+    "                files present, warn about every gap (docs/output.md)\n"
     "SIGTERM, SIGINT and SIGUSR1 finish the current step, checkpoint it and exit\n"
     "with status 5: re-issuing the same absolute request then ends exactly where an\n"
     "uninterrupted run would.\n"
@@ -287,12 +292,13 @@ typedef struct checkpoint_ctx {
     const char *rundir;
     char *path;
     size_t len;
+    tb_output *out;
 } checkpoint_ctx;
 
 static int write_intermediate(tb_sim *s, void *ctx, tb_error *err)
 {
     checkpoint_ctx *c = ctx;
-    int rc = tb_checkpoint_write(s, c->rundir, c->path, c->len, err);
+    int rc = tb_output_checkpoint(c->out, s, c->path, c->len, err);   /* segment, checkpoint, run.h5 */
     if (!rc) {
         printf("wrote %s (intermediate)\n", c->path);
         fflush(stdout);
@@ -334,6 +340,7 @@ static int cmd_advance(int argc, char **argv)
     const char *rundir = argv[0];
     enum { NONE, TO_REV, REVS, TO_STEP, STEPS } mode = NONE;
     int64_t value = 0, threads = 0;
+    int rebuild_output = 0;
     double max_wall = 0.0, checkpoint_every = 1800.0;
     for (int a = 1; a < argc; a++) {
         const char *opt = argv[a];
@@ -345,6 +352,10 @@ static int cmd_advance(int argc, char **argv)
             }
             *(!strcmp(opt, "--max-wall") ? &max_wall : &checkpoint_every) = v;
             a++;
+            continue;
+        }
+        if (!strcmp(opt, "--rebuild-output")) {
+            rebuild_output = 1;
             continue;
         }
         int is_target = !strcmp(opt, "--to-rev") || !strcmp(opt, "--revs") ||
@@ -409,16 +420,20 @@ static int cmd_advance(int argc, char **argv)
     }
     tb_advance_report rep = {0};
     if (!rc) rc = tb_verlet_prepare(&s, &err);
+    tb_output *out = NULL;   /* the run output: continuity check, then samples */
+    if (!rc) rc = tb_output_open(&out, &s, rundir, rebuild_output, &err);
     if (!rc && target > s.step) {
         printf("advancing %s from step %lld (%s) to step %lld\n", rundir, (long long)s.step, ck,
                (long long)target);
         fflush(stdout);
-        checkpoint_ctx cctx = {rundir, ck, sizeof ck};
+        checkpoint_ctx cctx = {rundir, ck, sizeof ck, out};
         tb_advance_opts opts = tb_advance_to(target);
         opts.stop = &stop_requested;
         opts.checkpoint = write_intermediate;
         opts.ctx = &cctx;
         opts.checkpoint_every = checkpoint_every;
+        opts.sample = tb_output_sample;
+        opts.sample_ctx = out;
         int tty = isatty(STDOUT_FILENO);
         opts.progress = print_progress;
         opts.progress_every = tty ? 0.5 : 60.0;
@@ -429,7 +444,7 @@ static int cmd_advance(int argc, char **argv)
         opts.max_wall = max_wall > 0.0 ? (max_wall - used > 1e-3 ? max_wall - used : 1e-3) : 0.0;
         opts.write_margin = max_wall > 0.0 ? 2.0 + 4.0 * read_seconds : 0.0;
         rc = tb_advance(&s, &opts, &rep, &err);
-        if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
+        if (!rc) rc = tb_output_checkpoint(out, &s, ck, sizeof ck, &err);
         if (!rc) printf("wrote %s\n", ck);
         if (tty && rep.step1 > rep.step0) printf("\r\033[K");
         tb_advance_print(&rep, rc ? stderr : stdout);
@@ -437,11 +452,13 @@ static int cmd_advance(int argc, char **argv)
             printf("stopped early at step %lld (%s), before the requested step %lld; "
                    "re-issue the request to continue\n", (long long)s.step,
                    rep.stopped == TB_STOP_SIGNAL ? "signal" : "--max-wall", (long long)target);
+            tb_output_free(out);
             tb_sim_free(&s);
             close(lockfd);
             return EXIT_STOPPED;
         }
     }
+    tb_output_free(out);
     tb_sim_free(&s);
     close(lockfd);
     return report(rc, &err);

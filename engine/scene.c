@@ -21,7 +21,7 @@
 
 /* ---- the key tables ---------------------------------------------------- */
 
-enum kind { SEC_DRUM, SEC_CONTACT, SEC_SPECIES, SEC_PAIR, SEC_FILL, SEC_RUN };
+enum kind { SEC_DRUM, SEC_CONTACT, SEC_SPECIES, SEC_PAIR, SEC_FILL, SEC_RUN, SEC_OUTPUT };
 
 enum vtype {
     V_NUM,     /* a finite double */
@@ -29,7 +29,8 @@ enum vtype {
     V_COUNT,   /* a non-negative int64 (decimal digits only) */
     V_WORD,    /* rough | smooth, stored as 1 | 0 */
     V_PATH,    /* a file name */
-    V_DT       /* auto | a number > 0 */
+    V_DT,      /* auto | a number > 0 */
+    V_BOOL     /* yes | no, stored as 1 | 0 */
 };
 
 enum bound { B_NONE, B_POS, B_NONNEG };
@@ -90,15 +91,35 @@ static const key_spec run_keys[] = {
     {"revolutions", V_COUNT, B_NONE, 1, 0},
     {NULL, 0, 0, 0, 0}};
 
+/* [output]: what is recorded (docs/output.md); the counts are revolutions
+ * unless named _steps. The revolution defaults are resolved in build_output
+ * (they are off when the drum does not turn). */
+enum { OUT_PROFILE_EVERY, OUT_SLICE_WIDTH, OUT_FRAME_EVERY, OUT_DENSE_FROM, OUT_DENSE_TO,
+       OUT_DENSE_EVERY, OUT_FRAME_VELOCITIES, OUT_PROFILE_EVERY_STEPS, OUT_FRAME_EVERY_STEPS };
+static const key_spec output_keys[] = {
+    {"profile_every", V_COUNT, B_NONE, 0, 0},
+    {"slice_width", V_NUM, B_POS, 0, 1.0},
+    {"frame_every", V_COUNT, B_NONE, 0, 0},
+    {"frame_dense_from", V_COUNT, B_NONE, 0, 0},
+    {"frame_dense_to", V_COUNT, B_NONE, 0, 0},
+    {"frame_dense_every", V_COUNT, B_NONE, 0, 0},
+    {"frame_velocities", V_BOOL, B_NONE, 0, 0},
+    {"profile_every_steps", V_COUNT, B_NONE, 0, 0},
+    {"frame_every_steps", V_COUNT, B_NONE, 0, 0},
+    {NULL, 0, 0, 0, 0}};
+#define OUTPUT_PROFILE_EVERY_DEFAULT 1
+#define OUTPUT_FRAME_EVERY_DEFAULT 10
+#define OUTPUT_MAX_SLICES 1000000
+
 static const key_spec *const keys_of[] = {
     [SEC_DRUM] = drum_keys, [SEC_CONTACT] = contact_keys,
     [SEC_SPECIES] = species_keys, [SEC_PAIR] = pair_keys,
-    [SEC_FILL] = fill_keys, [SEC_RUN] = run_keys};
+    [SEC_FILL] = fill_keys, [SEC_RUN] = run_keys, [SEC_OUTPUT] = output_keys};
 
 /* ---- parse state ------------------------------------------------------- */
 
-#define MAX_KEYS 8
-/* drum, contact, fill, run, 8 species, 28 unlike pairs, and a margin so that
+#define MAX_KEYS 12
+/* drum, contact, fill, run, output, 8 species, 28 unlike pairs, and a margin so that
  * a file with too many pairs is refused for what is wrong with them */
 #define MAX_SECTIONS 64
 
@@ -182,7 +203,8 @@ static void open_section(ctx *c, char *text)
     static const struct { const char *word; enum kind kind; int ntok; const char *form; } forms[] = {
         {"drum", SEC_DRUM, 1, "[drum]"}, {"contact", SEC_CONTACT, 1, "[contact]"},
         {"species", SEC_SPECIES, 2, "[species NAME]"}, {"pair", SEC_PAIR, 3, "[pair A B]"},
-        {"fill", SEC_FILL, 1, "[fill]"}, {"run", SEC_RUN, 1, "[run]"}};
+        {"fill", SEC_FILL, 1, "[fill]"}, {"run", SEC_RUN, 1, "[run]"},
+        {"output", SEC_OUTPUT, 1, "[output]"}};
     int f = -1;
     for (int k = 0; ntok > 0 && k < (int)(sizeof forms / sizeof forms[0]); k++)
         if (!strcmp(tok[0], forms[k].word)) f = k;
@@ -199,7 +221,7 @@ static void open_section(ctx *c, char *text)
     tmp.label[at] = '\0';
     if (f < 0) {
         fail_at(c, c->line, &tmp, NULL, "unknown section (expected [drum], [contact], "
-                "[species NAME], [pair A B], [fill] or [run])");
+                "[species NAME], [pair A B], [fill], [run] or [output])");
         return;
     }
     if (ntok != forms[f].ntok) {
@@ -365,6 +387,11 @@ static int handle_key(void *user, const char *sect, const char *key, const char 
         else if (!strcmp(value, "smooth")) s->num[k] = 0.0;
         else bad = "rough or smooth expected";
         break;
+    case V_BOOL:
+        if (!strcmp(value, "yes")) s->num[k] = 1.0;
+        else if (!strcmp(value, "no")) s->num[k] = 0.0;
+        else bad = "yes or no expected";
+        break;
     case V_PATH:
         if (strlen(value) >= sizeof c->particles) bad = "path too long";
         else strcpy(c->particles, value);
@@ -488,6 +515,70 @@ static int build_species(ctx *c, tb_scene *sc)
     return 1;
 }
 
+/* [output] (optional: absent means the defaults). Revolution counts need a
+ * turning drum: with omega = 0 they default to off and are refused if given. */
+static int build_output(ctx *c, const section *o, const section *drum, tb_scene *sc)
+{
+    section dflt;
+    if (!o) {
+        memset(&dflt, 0, sizeof dflt);
+        dflt.kind = SEC_OUTPUT;
+        strcpy(dflt.label, "[output]");
+        for (int k = 0; output_keys[k].name; k++) dflt.num[k] = output_keys[k].dflt;
+        o = &dflt;
+    }
+    const int *at = o->line_of;
+    tb_output_spec *out = &sc->output;
+    int turns = sc->omega > 0.0;
+    static const int rev_keys[] = {OUT_PROFILE_EVERY, OUT_FRAME_EVERY, OUT_DENSE_FROM,
+                                   OUT_DENSE_TO, OUT_DENSE_EVERY};
+    for (size_t k = 0; !turns && k < sizeof rev_keys / sizeof *rev_keys; k++)
+        if (at[rev_keys[k]])
+            return fail_at(c, at[rev_keys[k]], o, output_keys[rev_keys[k]].name,
+                           "counts revolutions, but the drum does not turn (omega = 0); use "
+                           "profile_every_steps or frame_every_steps");
+    out->profile_every = at[OUT_PROFILE_EVERY] ? (int64_t)o->uint[OUT_PROFILE_EVERY]
+                       : turns ? OUTPUT_PROFILE_EVERY_DEFAULT : 0;
+    out->frame_every = at[OUT_FRAME_EVERY] ? (int64_t)o->uint[OUT_FRAME_EVERY]
+                     : turns ? OUTPUT_FRAME_EVERY_DEFAULT : 0;
+    out->slice_width = o->num[OUT_SLICE_WIDTH];
+    out->frame_velocities = o->num[OUT_FRAME_VELOCITIES] != 0.0;
+    out->profile_every_steps = (int64_t)o->uint[OUT_PROFILE_EVERY_STEPS];
+    out->frame_every_steps = (int64_t)o->uint[OUT_FRAME_EVERY_STEPS];
+
+    /* the dense schedule: all three keys or none */
+    int ndense = !!at[OUT_DENSE_FROM] + !!at[OUT_DENSE_TO] + !!at[OUT_DENSE_EVERY];
+    out->frame_dense_from = out->frame_dense_to = out->frame_dense_every = 0;
+    if (ndense > 0 && ndense < 3) {
+        int k = !at[OUT_DENSE_FROM] ? OUT_DENSE_FROM : !at[OUT_DENSE_TO] ? OUT_DENSE_TO : OUT_DENSE_EVERY;
+        return fail_at(c, o->line, o, output_keys[k].name,
+                       "missing (frame_dense_from, frame_dense_to and frame_dense_every go together)");
+    }
+    if (ndense == 3) {
+        out->frame_dense_from = (int64_t)o->uint[OUT_DENSE_FROM];
+        out->frame_dense_to = (int64_t)o->uint[OUT_DENSE_TO];
+        out->frame_dense_every = (int64_t)o->uint[OUT_DENSE_EVERY];
+        if (out->frame_dense_from < 1)
+            return fail_at(c, at[OUT_DENSE_FROM], o, "frame_dense_from",
+                           "must be >= 1 (revolution 0 is never sampled), got 0");
+        if (out->frame_dense_to < out->frame_dense_from)
+            return fail_at(c, at[OUT_DENSE_TO], o, "frame_dense_to",
+                           "must be >= frame_dense_from (%lld), got %lld",
+                           (long long)out->frame_dense_from, (long long)out->frame_dense_to);
+        if (out->frame_dense_every < 1)
+            return fail_at(c, at[OUT_DENSE_EVERY], o, "frame_dense_every", "must be >= 1, got 0");
+    }
+
+    /* ceil(L / w) slices, bounded so that a profile stays small */
+    int profiles = out->profile_every > 0 || out->profile_every_steps > 0;
+    if (profiles && !(sc->length / out->slice_width <= OUTPUT_MAX_SLICES)) {
+        int line = at[OUT_SLICE_WIDTH] ? at[OUT_SLICE_WIDTH] : o->line ? o->line : drum->line;
+        return fail_at(c, line, o, "slice_width", "%.10g gives more than %d slices of the drum's "
+                       "length %.10g", out->slice_width, OUTPUT_MAX_SLICES, sc->length);
+    }
+    return 1;
+}
+
 static int build_scene(ctx *c, tb_scene *sc)
 {
     section *drum, *contact, *fill, *run;
@@ -512,7 +603,7 @@ static int build_scene(ctx *c, tb_scene *sc)
     sc->revolutions = (int64_t)run->uint[RUN_REVOLUTIONS];
     sc->dt_auto = run->num[RUN_DT] == 0.0;
     sc->dt = sc->dt_auto ? tb_scene_auto_dt(sc) : run->num[RUN_DT];
-    return 1;
+    return build_output(c, find_section(c, SEC_OUTPUT), drum, sc);
 }
 
 static int read_file(const char *path, char **buf, size_t *len, tb_error *err)
@@ -649,7 +740,7 @@ static void put_str(bytes *o, const char *s)
 
 /* A canonical byte string of everything that decides the trajectory, in a
  * fixed order (version tag first so that a layout change changes every hash).
- * Not hashed: revolutions, the CSV's path, the file's own path. */
+ * Not hashed: revolutions, [output], the CSV's path, the file's own path. */
 void tb_scene_physics_hash(const tb_scene *sc, char hex[33])
 {
     bytes o = {.n = 0};

@@ -21,6 +21,19 @@ typedef struct tb_species {
     double volume_share; /* share of the solid volume (normalised to sum 1) */
 } tb_species;
 
+/* [output]: what a run records (docs/output.md). Not physics: not hashed,
+ * and it may change between the invocations of a run. Revolution counts
+ * apply when omega > 0, step counts for any omega; 0 means "never". */
+typedef struct tb_output_spec {
+    int64_t profile_every;        /* axial profiles every N revolutions */
+    double slice_width;           /* axial slice width (> 0) */
+    int64_t frame_every;          /* frames every N revolutions */
+    int64_t frame_dense_from, frame_dense_to, frame_dense_every; /* denser frames (every 0: none) */
+    int frame_velocities;         /* 1: frames also hold the velocities */
+    int64_t profile_every_steps;  /* axial profiles every N steps */
+    int64_t frame_every_steps;    /* frames every N steps */
+} tb_output_spec;
+
 typedef struct tb_scene {
     char path[TB_PATH_MAX];   /* the file it was read from (for messages) */
 
@@ -52,6 +65,9 @@ typedef struct tb_scene {
     int dt_auto;              /* 1: dt chosen from the scene (see dt) */
     double dt;                /* the time step in use (auto resolved) */
     int64_t revolutions;      /* the run's target */
+
+    /* [output] */
+    tb_output_spec output;
 } tb_scene;
 
 /* Reads and validates `path`. On failure nothing is kept and err names the

@@ -85,8 +85,19 @@ typedef struct tb_sim {
     double work_wall;     /* work done on the particles by the moving wall */
     double work_growth;   /* elastic work done by growing the diameters */
     double dissipated;    /* damping + sliding + dropped spring energy */
-    double max_overlap;   /* largest overlap / d_ij since whoever reads it reset it */
+    double max_overlap;   /* largest overlap / d_ij since the output's last per-revolution
+                           * sample (output.c resets it there; checkpointed) */
     double step_overlap;  /* largest overlap / d_ij of the last step */
+
+    /* the per-revolution series' reference (output.c): the energy total and
+     * the accumulators at the previous revolution end, so that the residual
+     * of a revolution spans it whole across restarts (checkpointed with the
+     * accumulators in /diagnostics; not part of the state hash) */
+    struct {
+        int valid;        /* 0: not taken yet (take it at the current state) */
+        int64_t step;
+        double energy, work_wall, work_growth, dissipated;
+    } sample_ref;
 
     /* segment files of recorded output, in step order (see output.h) */
     struct tb_segment *segments;

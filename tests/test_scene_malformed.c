@@ -64,7 +64,7 @@ typedef struct bad_case {
 static const bad_case bad[] = {
     {"unknown section", 24, 24, "[paire b s]", 24, {"[paire b s]", "unknown section"}},
     {"unknown section before keys", 29, 29, "[runs]", 29, {"[runs]", "unknown section"}},
-    {"empty unknown section", 31, 31, "revolutions = 3\n[output]", 32, {"[output]", "unknown section"}},
+    {"empty unknown section", 31, 31, "revolutions = 3\n[outputs]", 32, {"[outputs]", "unknown section"}},
     {"unknown key", 7, 7, "colour = red", 7, {"[drum] colour", "unknown key"}},
     {"unknown key in species", 18, 18, "density = 2", 18, {"[species b] density", "unknown key"}},
     {"duplicate key", 5, 5, "omega = 0.2\nlength = 30", 6, {"[drum] length", "duplicate key", "line 3"}},
@@ -137,6 +137,23 @@ static const bad_case bad[] = {
     {"header without ]", 2, 2, "[drum", 2, {"]"}},
     {"text after header", 2, 2, "[drum] x", 2, {"after the section header"}},
     {"key before any section", 1, 1, "length = 20", 1, {"length", "outside any section"}},
+    /* [output]: line 32 is its header, its keys from line 33 */
+    {"output unknown key", 31, 31, "revolutions = 3\n[output]\nframes = 2", 33, {"[output] frames", "unknown key"}},
+    {"output negative count", 31, 31, "revolutions = 3\n[output]\nprofile_every = -1", 33, {"[output] profile_every", "integer expected"}},
+    {"output fractional count", 31, 31, "revolutions = 3\n[output]\nframe_every = 2.5", 33, {"[output] frame_every", "integer expected"}},
+    {"output fractional steps", 31, 31, "revolutions = 3\n[output]\nframe_every_steps = 1e3", 33, {"[output] frame_every_steps", "integer expected"}},
+    {"output zero slice_width", 31, 31, "revolutions = 3\n[output]\nslice_width = 0", 33, {"[output] slice_width", "must be > 0"}},
+    {"output negative slice_width", 31, 31, "revolutions = 3\n[output]\nslice_width = -1", 33, {"[output] slice_width", "must be > 0"}},
+    {"output nan slice_width", 31, 31, "revolutions = 3\n[output]\nslice_width = nan", 33, {"[output] slice_width", "finite"}},
+    {"output too many slices", 31, 31, "revolutions = 3\n[output]\nslice_width = 1e-6", 33, {"[output] slice_width", "more than 1000000 slices"}},
+    {"output velocities word", 31, 31, "revolutions = 3\n[output]\nframe_velocities = true", 33, {"[output] frame_velocities", "yes or no"}},
+    {"output missing value", 31, 31, "revolutions = 3\n[output]\nslice_width =", 33, {"[output] slice_width", "missing value"}},
+    {"output duplicate key", 31, 31, "revolutions = 3\n[output]\nprofile_every = 1\nprofile_every = 2", 34, {"[output] profile_every", "duplicate key", "line 33"}},
+    {"output duplicate section", 31, 31, "revolutions = 3\n[output]\n[output]", 33, {"[output]", "duplicate section", "line 32"}},
+    {"output dense incomplete", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 30\nframe_dense_to = 40", 32, {"[output] frame_dense_every", "go together"}},
+    {"output dense reversed", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 40\nframe_dense_to = 30\nframe_dense_every = 1", 34, {"[output] frame_dense_to", "must be >= frame_dense_from"}},
+    {"output dense every 0", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 30\nframe_dense_to = 40\nframe_dense_every = 0", 35, {"[output] frame_dense_every", "must be >= 1"}},
+    {"output dense from 0", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 0\nframe_dense_to = 40\nframe_dense_every = 1", 33, {"[output] frame_dense_from", "must be >= 1"}},
     {"line too long", 3, 3, "length = 20.000000000000000000000000000000000000000000000000000000000000000000"
      "00000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
      "00000000000000000000000000000000000000000000000000000000000000000000", 3, {"longer than"}},
@@ -325,6 +342,74 @@ static void check_valid(void)
     CHECK(tb_scene_load(path, &sc, &err) == TB_EIO && strstr(err.msg, path), "%s", err.msg);
 }
 
+/* [output]: defaults with and without [output], every key read, and the
+ * revolution keys refused when the drum does not turn; none of it changes
+ * the physics hash. */
+static void check_output(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/output.scene", tmpdir);
+    tb_scene sc, full;
+    tb_error err = {""};
+    write_case(path, 0, 0, "");
+    CHECK(tb_scene_load(path, &sc, &err) == TB_OK, "%s", err.msg);
+    const tb_output_spec *o = &sc.output;
+    CHECK(o->profile_every == 1 && o->frame_every == 10 && o->slice_width == 1.0, "defaults %lld %lld %g",
+          (long long)o->profile_every, (long long)o->frame_every, o->slice_width);
+    CHECK(o->frame_velocities == 0 && o->profile_every_steps == 0 && o->frame_every_steps == 0 &&
+          o->frame_dense_every == 0, "defaults off");
+    char h0[33], h1[33];
+    tb_scene_physics_hash(&sc, h0);
+
+    write_case(path, 31, 31, "revolutions = 3\n[output]\nprofile_every = 2\nslice_width = 0.5\n"
+               "frame_every = 0\nframe_dense_from = 30\nframe_dense_to = 40\nframe_dense_every = 1\n"
+               "frame_velocities = yes\nprofile_every_steps = 100\nframe_every_steps = 7");
+    CHECK(tb_scene_load(path, &full, &err) == TB_OK, "%s", err.msg);
+    o = &full.output;
+    CHECK(o->profile_every == 2 && o->slice_width == 0.5 && o->frame_every == 0, "keys %lld %g %lld",
+          (long long)o->profile_every, o->slice_width, (long long)o->frame_every);
+    CHECK(o->frame_dense_from == 30 && o->frame_dense_to == 40 && o->frame_dense_every == 1, "dense");
+    CHECK(o->frame_velocities == 1 && o->profile_every_steps == 100 && o->frame_every_steps == 7, "rest");
+    tb_scene_physics_hash(&full, h1);
+    CHECK(!strcmp(h0, h1), "[output] changed the physics hash");
+    write_case(path, 31, 31, "revolutions = 3\n[output]\nframe_velocities = no\nslice_width = 20");
+    CHECK(tb_scene_load(path, &full, &err) == TB_OK && full.output.frame_velocities == 0, "%s", err.msg);
+
+    /* omega = 0: the revolution keys default to off, and are refused */
+    write_case(path, 5, 5, "omega = 0");
+    CHECK(tb_scene_load(path, &sc, &err) == TB_OK, "%s", err.msg);
+    CHECK(sc.output.profile_every == 0 && sc.output.frame_every == 0, "omega 0 defaults %lld %lld",
+          (long long)sc.output.profile_every, (long long)sc.output.frame_every);
+    char text[512];
+    static const char *const revkeys[] = {"profile_every = 1", "frame_every = 5", "frame_dense_from = 1"};
+    for (int k = 0; k < 3; k++) {
+        snprintf(text, sizeof text, "%s\n[output]\nprofile_every_steps = 50\n%s", base[30], revkeys[k]);
+        char buf[8192] = "";
+        for (int line = 1; line <= NBASE; line++) {
+            strcat(buf, line == 5 ? "omega = 0" : line == 31 ? text : base[line - 1]);
+            strcat(buf, "\n");
+        }
+        write_text(path, buf);
+        CHECK(tb_scene_load(path, &sc, &err) == TB_EINVAL, "omega 0 with %s accepted", revkeys[k]);
+        char where[600], key[64];
+        snprintf(where, sizeof where, "%s:34: [output] ", path);
+        snprintf(key, sizeof key, "%.*s", (int)strcspn(revkeys[k], " "), revkeys[k]);
+        CHECK(strncmp(err.msg, where, strlen(where)) == 0 && strstr(err.msg, key) &&
+              strstr(err.msg, "omega = 0"), "omega 0, %s: message \"%s\"", key, err.msg);
+    }
+    /* but the step schedules are fine */
+    snprintf(text, sizeof text, "%s\n[output]\nprofile_every_steps = 50\nframe_every_steps = 500", base[30]);
+    char buf[8192] = "";
+    for (int line = 1; line <= NBASE; line++) {
+        strcat(buf, line == 5 ? "omega = 0" : line == 31 ? text : base[line - 1]);
+        strcat(buf, "\n");
+    }
+    write_text(path, buf);
+    CHECK(tb_scene_load(path, &sc, &err) == TB_OK, "%s", err.msg);
+    CHECK(sc.output.profile_every_steps == 50 && sc.output.frame_every_steps == 500 &&
+          sc.output.profile_every == 0, "omega 0 step schedules");
+}
+
 /* The paper's numbers: t_c = 0.063 and dt = t_c / 30 = 0.0021 (MODEL.md). */
 static void check_shipped(const char *src)
 {
@@ -368,6 +453,7 @@ int main(int argc, char **argv)
     check_bad_cases();
     check_too_many_species();
     check_valid();
+    check_output();
     check_shipped(src);
     /* tidy up: our own files only */
     DIR *d = opendir(tmpdir);
