@@ -27,6 +27,8 @@
 #include <unistd.h>
 
 #include "ckpt_output.h"
+#include "fault.h"
+#include "h5image.h"
 #include "h5zstd.h"
 #include "pairlist.h"
 #include "state_hash.h"
@@ -362,6 +364,7 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
     wctx w = {path, err};
     int rc = TB_OK;
     hid_t fapl = -1, fcpl = -1, fid = -1, g = -1;
+    tb_h5image img = {NULL};
 
     /* v110 objects everywhere: every object header and chunk index carries
      * a checksum, so a flipped metadata byte is detected too; and a fixed
@@ -370,7 +373,9 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
      * The root's attributes stay in its object header, under its checksum:
      * beyond 8 of them HDF5 would move them to a fractal heap whose blocks
      * carry no checksum. */
-    fapl = H5Pcreate(H5P_FILE_ACCESS);
+    /* built in memory and written out by tb_h5image_write (h5image.h): a
+     * full disk is then one clear errno, not a file stuck half-open in HDF5 */
+    fapl = tb_h5image_fapl();
     fcpl = H5Pcreate(H5P_FILE_CREATE);
     if (fapl < 0 || fcpl < 0 || H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
         H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 || H5Pset_obj_track_times(fcpl, 0) < 0 ||
@@ -378,7 +383,7 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
         rc = wfail(&w, "property lists");
         goto done;
     }
-    fid = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    fid = tb_h5image_create(path, fcpl, fapl, &img);
     if (fid < 0) { rc = wfail(&w, "create"); goto done; }
 
     int64_t n = s->n;
@@ -415,13 +420,12 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
     if ((rc = tb_ckpt_output_write(fid, s, path, err))) goto done;
     if ((rc = write_root_attrs(&w, fid, s))) goto done;
 
-    if (H5Fflush(fid, H5F_SCOPE_GLOBAL) < 0) { rc = wfail(&w, "flush"); goto done; }
-    herr_t closed = H5Fclose(fid);
+    tb_fault_point("checkpoint-write");
+    rc = tb_h5image_write(fid, &img, path, "checkpoint", err);   /* closes fid */
     fid = -1;
-    if (closed < 0) { rc = wfail(&w, "close"); goto done; }
 done:
     h5_close(&g, H5Gclose);
-    h5_close(&fid, H5Fclose);
+    tb_h5image_discard(fid, &img);
     h5_close(&fcpl, H5Pclose);
     h5_close(&fapl, H5Pclose);
     return rc;
@@ -499,11 +503,7 @@ int tb_checkpoint_write(const tb_sim *s, const char *rundir, char *path_out, siz
         unlink(tmp);
         return rc;
     }
-    if (fsync_path(tmp, O_RDONLY) != 0) {
-        rc = tb_fail(err, TB_EIO, "cannot write checkpoint %s: fsync: %s", tmp, strerror(errno));
-        unlink(tmp);
-        return rc;
-    }
+    tb_fault_point("checkpoint-rename");
     if (rename(tmp, final) != 0) {
         rc = tb_fail(err, TB_EIO, "cannot write checkpoint %s: rename from %s: %s", final, tmp,
                      strerror(errno));
@@ -512,6 +512,7 @@ int tb_checkpoint_write(const tb_sim *s, const char *rundir, char *path_out, siz
     }
     /* the rename is durable only once the folder is on disk; the new file
      * is complete either way, so it stays */
+    tb_fault_point("checkpoint-dirsync");
     if (fsync_path(dir, O_RDONLY | O_DIRECTORY) != 0)
         return tb_fail(err, TB_EIO, "checkpoint %s written but folder %s not synced: %s", final, dir,
                        strerror(errno));

@@ -87,7 +87,7 @@ static int write_segments(tb_h5w *w, hid_t g, const tb_sim *s)
 
 int tb_ckpt_output_write(hid_t fid, const tb_sim *s, const char *path, tb_error *err)
 {
-    tb_h5w w = {path, "checkpoint", err, TB_OK};
+    tb_h5w w = {path, "checkpoint", err, TB_OK, {NULL}};
     double v[D_N] = {s->work_wall, s->work_growth, s->dissipated, s->max_overlap,
                      s->sample_ref.energy, s->sample_ref.work_wall, s->sample_ref.work_growth,
                      s->sample_ref.dissipated};

@@ -1,12 +1,54 @@
 #include "h5image.h"
 
 #include <errno.h>
+#include <stdint.h>
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "fault.h"
+
+/* The core driver hands its buffer back through these callbacks. At file
+ * close, instead of freeing it, we keep it: it then holds the complete file,
+ * superblock and checksums final (an image taken while the file is open has
+ * a superblock that is not). The buffer may be larger than the file: its
+ * length is the file's end of allocation, read just before the close. */
+typedef struct capture {
+    void *buf;
+} capture;
+
+static void *cb_malloc(size_t size, H5FD_file_image_op_t op, void *udata)
+{
+    (void)op; (void)udata;
+    return malloc(size);
+}
+
+static void *cb_memcpy(void *dest, const void *src, size_t size, H5FD_file_image_op_t op, void *udata)
+{
+    (void)op; (void)udata;
+    return memcpy(dest, src, size);
+}
+
+static void *cb_realloc(void *ptr, size_t size, H5FD_file_image_op_t op, void *udata)
+{
+    (void)op; (void)udata;
+    return realloc(ptr, size);
+}
+
+static herr_t cb_free(void *ptr, H5FD_file_image_op_t op, void *udata)
+{
+    capture *c = udata;
+    if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && c && !c->buf) {
+        c->buf = ptr;
+        return 0;
+    }
+    free(ptr);
+    return 0;
+}
+
+static void *cb_udata_copy(void *udata) { return udata; }
+static herr_t cb_udata_free(void *udata) { (void)udata; return 0; }
 
 hid_t tb_h5image_fapl(void)
 {
@@ -17,6 +59,16 @@ hid_t tb_h5image_fapl(void)
         return -1;
     }
     return fapl;
+}
+
+hid_t tb_h5image_create(const char *name, hid_t fcpl, hid_t fapl, tb_h5image *img)
+{
+    img->cap = calloc(1, sizeof(capture));
+    if (!img->cap) return -1;
+    H5FD_file_image_callbacks_t cb = {cb_malloc, cb_memcpy, cb_realloc, cb_free,
+                                      cb_udata_copy, cb_udata_free, img->cap};
+    if (H5Pset_file_image_callbacks(fapl, &cb) < 0) return -1;
+    return H5Fcreate(name, H5F_ACC_TRUNC, fcpl, fapl);
 }
 
 static int write_all(int fd, const char *buf, size_t len)
@@ -33,17 +85,41 @@ static int write_all(int fd, const char *buf, size_t len)
     return 0;
 }
 
-int tb_h5image_write(hid_t fid, const char *path, const char *what, tb_error *err)
+void tb_h5image_discard(hid_t fid, tb_h5image *img)
 {
-    ssize_t size = H5Fget_file_image(fid, NULL, 0);
-    char *image = size > 0 ? malloc((size_t)size) : NULL;
-    if (!image || H5Fget_file_image(fid, image, (size_t)size) != size) {
-        free(image);
-        H5Fclose(fid);
+    if (fid >= 0) H5Fclose(fid);
+    capture *c = img->cap;
+    if (c) free(c->buf);
+    free(c);
+    img->cap = NULL;
+}
+
+/* The file's true length: the core driver's buffer is its end of
+ * allocation rounded up to the growth increment, so take the "end of file
+ * address" the superblock records (HDF5 file format, superblock versions 2
+ * and 3: signature, version, size of offsets, size of lengths, flags, then
+ * base address, extension address, end-of-file address, root address). */
+static hsize_t image_length(const unsigned char *b, hsize_t buffer)
+{
+    static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    if (buffer < 48 || memcmp(b, sig, 8) || (b[8] != 2 && b[8] != 3) || b[9] != 8) return buffer;
+    uint64_t eof = 0;
+    for (int k = 7; k >= 0; k--) eof = (eof << 8) | b[12 + 16 + k];
+    return eof > 0 && eof <= buffer ? (hsize_t)eof : buffer;
+}
+
+int tb_h5image_write(hid_t fid, tb_h5image *img, const char *path, const char *what, tb_error *err)
+{
+    hsize_t size = 0;
+    capture *c = img->cap;
+    if (H5Fflush(fid, H5F_SCOPE_GLOBAL) < 0 || H5Fget_filesize(fid, &size) < 0 || size == 0 ||
+        H5Fclose(fid) < 0 || !c || !c->buf) {
+        tb_h5image_discard(-1, img);
         return tb_fail(err, TB_EIO, "cannot write %s %s: HDF5 could not produce the file image",
                        what, path);
     }
-    H5Fclose(fid);
+    const char *image = c->buf;
+    size = image_length(c->buf, size);
     int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     int rc = TB_OK;
     if (fd < 0) {
@@ -61,6 +137,6 @@ int tb_h5image_write(hid_t fid, const char *path, const char *what, tb_error *er
             rc = tb_fail(err, TB_EIO, "cannot write %s %s: %s", what, path, strerror(errno));
         if (rc) unlink(path);
     }
-    free(image);
+    tb_h5image_discard(-1, img);
     return rc;
 }

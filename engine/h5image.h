@@ -1,9 +1,9 @@
 /* HDF5 files built in memory and written out by us. HDF5's core driver (no
- * backing store) holds the whole file; tb_h5image_write puts its bytes in
- * place with plain write() and fsync(). So a full disk or an I/O error is
- * one clear errno, with no half-closed HDF5 file left inside the library
- * (with the sec2 driver, an ENOSPC leaves the file open for ever, leaks,
- * and prints "infinite loop closing library" at exit). */
+ * backing store) holds the whole file; tb_h5image_write closes it, takes the
+ * final bytes and puts them in place with plain write() and fsync(). So a
+ * full disk or an I/O error is one clear errno, with no half-closed HDF5
+ * file left inside the library (with the sec2 driver, an ENOSPC leaves the
+ * file open for ever, leaks, and prints "infinite loop closing library"). */
 #ifndef TB_H5IMAGE_H
 #define TB_H5IMAGE_H
 
@@ -11,13 +11,22 @@
 
 #include "error.h"
 
-/* A file access property list for an in-memory file (core driver, grown in
- * 1 MiB steps, never backed by a file); -1 on failure. */
-hid_t tb_h5image_fapl(void);
+typedef struct tb_h5image {
+    void *cap;   /* the captured buffer (h5image.c) */
+} tb_h5image;
 
-/* Writes the image of the open in-memory file fid to `path` (created or
- * truncated, mode 0644), fsyncs it, and closes fid in every case. On failure
- * the partial file is removed and err names path and the OS reason. */
-int tb_h5image_write(hid_t fid, const char *path, const char *what, tb_error *err);
+/* A file access property list for an in-memory file (core driver, grown in
+ * 1 MiB steps, never backed by a file); -1 on failure. Add format settings
+ * to it, then create the file with tb_h5image_create. */
+hid_t tb_h5image_fapl(void);
+hid_t tb_h5image_create(const char *name, hid_t fcpl, hid_t fapl, tb_h5image *img);
+
+/* Closes fid and writes its final image to `path` (created or truncated),
+ * fsync'd. On failure the partial file is removed and err names path and the
+ * OS reason. Either way the image is released. */
+int tb_h5image_write(hid_t fid, tb_h5image *img, const char *path, const char *what, tb_error *err);
+
+/* Closes fid (if >= 0) and drops the image without writing. */
+void tb_h5image_discard(hid_t fid, tb_h5image *img);
 
 #endif

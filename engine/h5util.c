@@ -1,5 +1,7 @@
 #include "h5util.h"
 
+#include "h5image.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
@@ -66,12 +68,13 @@ hid_t tb_h5w_create(tb_h5w *w, const char *path)
      * the format stays the same under a newer HDF5; no times anywhere; more
      * than 8 attributes stay in the object header (under its checksum)
      * instead of moving to a fractal heap */
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fcpl = H5Pcreate(H5P_FILE_CREATE), fid = -1;
+    /* built in memory, written out by tb_h5w_close (h5image.h) */
+    hid_t fapl = tb_h5image_fapl(), fcpl = H5Pcreate(H5P_FILE_CREATE), fid = -1;
     if (fapl < 0 || fcpl < 0 || H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
         H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 || H5Pset_obj_track_times(fcpl, 0) < 0 ||
         H5Pset_attr_phase_change(fcpl, 64, 32) < 0)
         tb_h5w_fail(w, "property lists");
-    else if ((fid = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl)) < 0)
+    else if ((fid = tb_h5image_create(path, fcpl, fapl, &w->img)) < 0)
         tb_h5w_fail(w, "create");
     if (fcpl >= 0) H5Pclose(fcpl);
     if (fapl >= 0) H5Pclose(fapl);
@@ -81,8 +84,12 @@ hid_t tb_h5w_create(tb_h5w *w, const char *path)
 int tb_h5w_close(tb_h5w *w, hid_t *fid)
 {
     if (*fid < 0) return w->rc;
-    if (!w->rc && H5Fflush(*fid, H5F_SCOPE_GLOBAL) < 0) tb_h5w_fail(w, "flush");
-    if (H5Fclose(*fid) < 0) tb_h5w_fail(w, "close");
+    if (w->rc) {
+        tb_h5image_discard(*fid, &w->img);   /* in memory: nothing half-written on disk */
+    } else {
+        int rc = tb_h5image_write(*fid, &w->img, w->path, w->what, w->err);
+        if (rc) w->rc = rc;
+    }
     *fid = -1;
     return w->rc;
 }

@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "error.h"
+#include "h5image.h"
 
 typedef struct tb_h5_quiet {
     H5E_auto2_t func;
@@ -35,6 +36,7 @@ typedef struct tb_h5w {
     const char *what;   /* "segment", "run index", "checkpoint" */
     tb_error *err;
     int rc;             /* the first failure (TB_OK so far) */
+    tb_h5image img;     /* the file is built in memory (h5image.h) */
 } tb_h5w;
 
 /* Records a failure "cannot write WHAT PATH: STAGE: hdf5 reason" (the first

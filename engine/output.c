@@ -261,7 +261,7 @@ static int write_series(tb_h5w *w, hid_t fid, const tb_output *o, const tb_sim *
 static int write_segment_file(const tb_output *o, const tb_sim *s, const char *tmp, int64_t first,
                               tb_error *err)
 {
-    tb_h5w w = {tmp, "segment", err, TB_OK};
+    tb_h5w w = {tmp, "segment", err, TB_OK, {NULL}};
     tb_h5_quiet q;
     tb_h5_quiet_begin(&q);
     hid_t fid = tb_h5w_create(&w, tmp);

@@ -157,7 +157,7 @@ static int write_series(tb_h5w *w, hid_t fid, int k, const tb_sim *s, const tb_s
 static int write_index_file(const tb_sim *s, const char *outdir, const char *tmp, const char *hex,
                             tb_error *err)
 {
-    tb_h5w w = {tmp, "run index", err, TB_OK};
+    tb_h5w w = {tmp, "run index", err, TB_OK, {NULL}};
     int64_t n = s->nsegments;
     tb_segment_probe *pr = calloc((size_t)(n ? n : 1), sizeof *pr);
     char *use = calloc((size_t)(n ? n : 1), 1);
