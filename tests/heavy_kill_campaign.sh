@@ -4,18 +4,19 @@
 # (state hash, and every output segment) to one that was never interrupted.
 . "$SRC/tests/lib.sh"
 
-target=12000
-"$TUMBLER" init "$SRC/runs/demo.scene" "$WORK/ref" > /dev/null
+# the demo drum sampling every revolution (profiles, frames, scalars), two
+# revolutions (30044 steps)
+target=30044
+cp "$SRC/runs/demo.scene" "$WORK/demo.scene"
+printf '\n[output]\nprofile_every = 1\nframe_every = 1\nframe_velocities = yes\n' >> "$WORK/demo.scene"
+"$TUMBLER" init "$WORK/demo.scene" "$WORK/ref" > /dev/null
 cp -r "$WORK/ref" "$WORK/random"
-cp -r "$WORK/ref" "$WORK/stages"
+cp -r "$WORK/ref" "$WORK/init"
 expect_status 0 "$TUMBLER" advance "$WORK/ref" --to-step $target --checkpoint-every 0.4
 want=$(state_hash "$WORK/ref")
 
-same_output() {  # same segment files, byte for byte, as the reference
-    [ -d "$WORK/ref/output" ] || return 0
-    for f in "$WORK/ref/output"/seg-*.h5; do
-        cmp -s "$f" "$1/output/$(basename "$f")" || { echo "segment $(basename "$f") differs"; return 1; }
-    done
+same_output() {  # the same whole-run series (the segment split follows the checkpoints)
+    /usr/bin/python3 "$SRC/tests/compare_output.py" "$WORK/ref" "$1"
 }
 
 # random kills: delays from a fixed seed, so a failure can be replayed
@@ -37,18 +38,21 @@ ok; [ "$(state_hash "$WORK/random")" = "$want" ] || fail "after $kills random ki
 ok; same_output "$WORK/random" || fail "after $kills random kills the output differs"
 echo "random campaign: $kills kills, then finished"
 
-# a kill injected at every write stage, each on its own advance
-for stage in checkpoint-write checkpoint-rename checkpoint-dirsync segment-write segment-rename \
-             segment-dirsync index-write index-rename; do
+# a kill injected at every write stage, each on a fresh copy of the run:
+# the kill must land (status 137), and the resumed run must end identical
+for stage in checkpoint-write image-write checkpoint-rename checkpoint-dirsync segment-write \
+             segment-rename segment-dirsync index-write index-rename; do
+    run="$WORK/stage-$stage"
+    cp -r "$WORK/init" "$run"
     set +e
-    TUMBLER_FAULT=$stage "$TUMBLER" advance "$WORK/stages" --to-step $target --checkpoint-every 0.5 \
+    TUMBLER_FAULT=$stage "$TUMBLER" advance "$run" --to-step $target --checkpoint-every 0.5 \
         > "$WORK/stage.out" 2>&1
     status=$?
     set -e
-    case "$status" in 0|137) ;; *) fail "$stage: exited $status: $(cat "$WORK/stage.out")" ;; esac
-    ok; "$TUMBLER" info "$WORK/stages" > /dev/null 2>&1 || fail "$stage: the run is unreadable after the kill"
+    ok; [ "$status" = 137 ] || fail "$stage: the injected kill did not happen (exit $status)"
+    expect_status 0 "$TUMBLER" advance "$run" --to-step $target
+    ok; [ "$(state_hash "$run")" = "$want" ] || fail "after a kill at $stage the state differs"
+    ok; same_output "$run" > /dev/null || fail "after a kill at $stage the output differs"
+    rm -rf "$run"
 done
-expect_status 0 "$TUMBLER" advance "$WORK/stages" --to-step $target
-ok; [ "$(state_hash "$WORK/stages")" = "$want" ] || fail "after stage kills the state differs"
-ok; same_output "$WORK/stages" || fail "after stage kills the output differs"
 finish heavy_kill_campaign
