@@ -86,11 +86,13 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
 void tb_advance_print(const tb_advance_report *rep, FILE *out)
 {
     fprintf(out,
-            "done: steps %lld..%lld, wall %.3f s, %.4g particle-steps/s, threads %d, "
+            "done: steps %lld..%lld, wall %.3f s (writing %.3f s, %.1f%%, %d checkpoints), "
+            "%.4g particle-steps/s, threads %d, "
             "max overlap %.4g d, energy residual %.3e (dE %.6g, wall work %.6g, dissipated "
             "%.6g, growth %.6g; scale N m g D = %.6g), list builds %lld\n",
-            (long long)rep->step0, (long long)rep->step1, rep->wall_seconds,
-            rep->particle_steps_per_second, rep->threads, rep->max_overlap, rep->residual,
+            (long long)rep->step0, (long long)rep->step1, rep->wall_seconds, rep->write_seconds,
+            rep->wall_seconds > 0.0 ? 100.0 * rep->write_seconds / rep->wall_seconds : 0.0,
+            rep->writes, rep->particle_steps_per_second, rep->threads, rep->max_overlap, rep->residual,
             (rep->e1.kinetic + rep->e1.rotational + rep->e1.potential + rep->e1.elastic) -
                 (rep->e0.kinetic + rep->e0.rotational + rep->e0.potential + rep->e0.elastic),
             rep->work_wall, rep->dissipated, rep->work_growth, rep->scale,

@@ -45,6 +45,8 @@ typedef struct tb_advance_report {
     int threads;
     int64_t builds;
     int stopped;                 /* TB_STOP_*: why it ended before to_step */
+    double write_seconds;        /* of wall_seconds: writing output and checkpoints */
+    int writes;                  /* checkpoints written (each with its segment) */
     int intermediate_checkpoints;
 } tb_advance_report;
 

@@ -293,12 +293,26 @@ typedef struct checkpoint_ctx {
     char *path;
     size_t len;
     tb_output *out;
+    double write_seconds;   /* spent writing segments, checkpoints, run.h5 */
+    int writes;
 } checkpoint_ctx;
+
+static double monotonic_seconds(void);
+
+/* Segment, checkpoint, run.h5 (output.h), timed for the closing line. */
+static int write_checkpoint(checkpoint_ctx *c, tb_sim *s, tb_error *err)
+{
+    double t0 = monotonic_seconds();
+    int rc = tb_output_checkpoint(c->out, s, c->path, c->len, err);
+    c->write_seconds += monotonic_seconds() - t0;
+    c->writes++;
+    return rc;
+}
 
 static int write_intermediate(tb_sim *s, void *ctx, tb_error *err)
 {
     checkpoint_ctx *c = ctx;
-    int rc = tb_output_checkpoint(c->out, s, c->path, c->len, err);   /* segment, checkpoint, run.h5 */
+    int rc = write_checkpoint(c, s, err);
     if (!rc) {
         printf("wrote %s (intermediate)\n", c->path);
         fflush(stdout);
@@ -426,7 +440,7 @@ static int cmd_advance(int argc, char **argv)
         printf("advancing %s from step %lld (%s) to step %lld\n", rundir, (long long)s.step, ck,
                (long long)target);
         fflush(stdout);
-        checkpoint_ctx cctx = {rundir, ck, sizeof ck, out};
+        checkpoint_ctx cctx = {rundir, ck, sizeof ck, out, 0.0, 0};
         tb_advance_opts opts = tb_advance_to(target);
         opts.stop = &stop_requested;
         opts.checkpoint = write_intermediate;
@@ -444,14 +458,18 @@ static int cmd_advance(int argc, char **argv)
         opts.max_wall = max_wall > 0.0 ? (max_wall - used > 1e-3 ? max_wall - used : 1e-3) : 0.0;
         opts.write_margin = max_wall > 0.0 ? 2.0 + 4.0 * read_seconds : 0.0;
         rc = tb_advance(&s, &opts, &rep, &err);
-        if (!rc) rc = tb_output_checkpoint(out, &s, ck, sizeof ck, &err);
-        if (!rc) printf("wrote %s\n", ck);
+        if (!rc) rc = write_checkpoint(&cctx, &s, &err);
         if (tty && rep.step1 > rep.step0) printf("\r\033[K");
-        tb_advance_print(&rep, rc ? stderr : stdout);
-        if (!rc && rep.stopped) {
+        if (!rc) printf("wrote %s\n", ck);
+        if (!rc && rep.stopped)
             printf("stopped early at step %lld (%s), before the requested step %lld; "
                    "re-issue the request to continue\n", (long long)s.step,
                    rep.stopped == TB_STOP_SIGNAL ? "signal" : "--max-wall", (long long)target);
+        rep.wall_seconds = monotonic_seconds() - t_start;
+        rep.write_seconds = cctx.write_seconds;
+        rep.writes = cctx.writes;
+        tb_advance_print(&rep, rc ? stderr : stdout);
+        if (!rc && rep.stopped) {
             tb_output_free(out);
             tb_sim_free(&s);
             close(lockfd);
