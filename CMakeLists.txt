@@ -52,6 +52,7 @@ target_link_libraries(tumbler_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
 
 add_executable(tumbler ${CMAKE_SOURCE_DIR}/engine/main.c)
 target_link_libraries(tumbler PRIVATE tumbler_engine)
+install(PROGRAMS $<TARGET_FILE:tumbler> workflow/tumbler-chain DESTINATION bin)  # side by side: docs/workflow.md
 
 # The zstd filter as an HDF5 plugin, for h5py and other readers:
 # HDF5_PLUGIN_PATH=build/hdf5-plugins

@@ -349,6 +349,8 @@ static double monotonic_seconds(void)
 
 static int cmd_advance(int argc, char **argv)
 {
+    /* first, so that a signal never finds the default action (death) */
+    install_stop_handlers();
     if (wants_help(argc, argv)) { fputs(usage_advance, stdout); return 0; }
     if (argc < 1) { fputs(usage_advance, stderr); return EXIT_USAGE; }
     const char *rundir = argv[0];
@@ -400,7 +402,6 @@ static int cmd_advance(int argc, char **argv)
     if (mode == NONE) { fputs(usage_advance, stderr); return EXIT_USAGE; }
     if (threads > 0) omp_set_num_threads((int)threads);
 
-    install_stop_handlers();
     double t_start = monotonic_seconds();
     tb_error err = {{0}};
     int lockfd = -1;
