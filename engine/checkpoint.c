@@ -29,6 +29,7 @@
 #include "ckpt_output.h"
 #include "fault.h"
 #include "h5image.h"
+#include "h5util.h"
 #include "h5zstd.h"
 #include "pairlist.h"
 #include "state_hash.h"
@@ -52,57 +53,8 @@ const char *tb_build_string(void)
 
 /* ---------------------------------------------------------------- HDF5 glue */
 
-/* The HDF5 error stack is silenced while we work (its own printing would
- * bypass our one reporting path) and turned into our messages; whatever the
- * caller had installed is restored afterwards. */
-typedef struct h5_quiet {
-    H5E_auto2_t func;
-    void *data;
-} h5_quiet;
-
-static void h5_quiet_begin(h5_quiet *q)
-{
-    q->func = NULL;
-    q->data = NULL;
-    H5Eget_auto2(H5E_DEFAULT, &q->func, &q->data);
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-}
-
-static void h5_quiet_end(const h5_quiet *q)
-{
-    H5Eset_auto2(H5E_DEFAULT, q->func, q->data);
-}
-
-typedef struct h5_msg {
-    char *buf;
-    size_t len;
-    int count;
-} h5_msg;
-
-static herr_t h5_walk(unsigned n, const H5E_error2_t *e, void *data)
-{
-    (void)n;
-    h5_msg *m = data;
-    if (m->count >= 3 || !e->desc || !e->desc[0]) return 0;
-    size_t used = strlen(m->buf);
-    if (used + 1 < m->len)
-        snprintf(m->buf + used, m->len - used, "%s%s", m->count ? "; " : "", e->desc);
-    m->count++;
-    return 0;
-}
-
-/* The innermost messages of the current HDF5 error stack (most specific
- * first). Must be called right after the failing call: any other API call
- * clears the stack. */
-static const char *h5_error(char *buf, size_t len)
-{
-    buf[0] = '\0';
-    h5_msg m = {buf, len, 0};
-    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, h5_walk, &m);
-    if (!buf[0]) snprintf(buf, len, "unknown HDF5 error");
-    return buf;
-}
-
+/* The HDF5 error stack is silenced while we work and turned into our
+ * messages (h5util.h). */
 static void h5_close(hid_t *id, herr_t (*closer)(hid_t))
 {
     if (*id >= 0) closer(*id);
@@ -204,7 +156,7 @@ typedef struct wctx {
 static int wfail(const wctx *w, const char *what)
 {
     char h5[512];
-    h5_error(h5, sizeof h5);
+    tb_h5_error(h5, sizeof h5);
     return tb_fail(w->err, TB_EIO, "cannot write checkpoint %s: %s: %s", w->path, what, h5);
 }
 
@@ -495,10 +447,10 @@ int tb_checkpoint_write(const tb_sim *s, const char *rundir, char *path_out, siz
         return tb_fail(err, TB_EIO, "cannot write checkpoint %s: the zstd HDF5 filter did not register",
                        final);
 
-    h5_quiet q;
-    h5_quiet_begin(&q);
+    tb_h5_quiet q;
+    tb_h5_quiet_begin(&q);
     int rc = write_file(s, tmp, err);
-    h5_quiet_end(&q);
+    tb_h5_quiet_end(&q);
     if (rc) {
         unlink(tmp);
         return rc;
@@ -545,7 +497,7 @@ static int refuse(rctx *r, const char *fmt, ...)
 static int refuse_h5(rctx *r, const char *what)
 {
     char h5[400];
-    h5_error(h5, sizeof h5);
+    tb_h5_error(h5, sizeof h5);
     return refuse(r, "%s: %s", what, h5);
 }
 
@@ -694,7 +646,7 @@ static int read_table(rctx *r, const table *t, int64_t rows, void *buf)
     int rc = TB_OK;
     if (H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
         char h5[400];
-        h5_error(h5, sizeof h5);
+        tb_h5_error(h5, sizeof h5);
         rc = refuse(r, "dataset %s does not read back (corrupted?): %s", t->name, h5);
     }
     H5Dclose(d);
@@ -983,8 +935,8 @@ int tb_checkpoint_read_latest(tb_sim *s, const char *rundir, const tb_scene *sc,
         return tb_fail(err, TB_ENOMEM, "out of memory listing %s", dir);
     }
 
-    h5_quiet q;
-    h5_quiet_begin(&q);
+    tb_h5_quiet q;
+    tb_h5_quiet_begin(&q);
     long good = -1;
     char build[4096] = "";
     for (long k = 0; k < count && good < 0; k++) {
@@ -992,7 +944,7 @@ int tb_checkpoint_read_latest(tb_sim *s, const char *rundir, const tb_scene *sc,
         rctx r = {paths[k], -1, why[k], sizeof why[k]};
         if (read_one(s, &r, sc, build, sizeof build) == TB_OK) good = k;
     }
-    h5_quiet_end(&q);
+    tb_h5_quiet_end(&q);
 
     int rc = TB_OK;
     if (good >= 0) {
