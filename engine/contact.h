@@ -38,7 +38,7 @@ static inline tb_vec3 tb_cap(tb_vec3 t, double cap)
 /* transverse: evaluate Eq. 2; u: the history (NULL when k_g u is not kept).
  * Order within a step (MODEL.md): u += v^s dt, reset if |u| > 0.1, then the
  * force; the caps never modify u. */
-static inline tb_contact_result tb_contact_eval(const tb_contact_params *cp, double gamma_s,
+static inline __attribute__((always_inline)) tb_contact_result tb_contact_eval(const tb_contact_params *cp, double gamma_s,
                                                 double mu, tb_vec3 n, double delta, double vn,
                                                 tb_vec3 w, tb_vec3 *u, int transverse)
 {

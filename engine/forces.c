@@ -19,7 +19,7 @@ tb_contact_params tb_forces_params(const tb_sim *s)
 /* Pair k: Eq. 1 and Eq. 2 for particles i < j, result stored in slot k.
  * transverse/history are constants at each call site, so the compiler
  * drops what a scene does not need. */
-static inline void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
+static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
                               int transverse, int history)
 {
     tb_pairlist *pl = &s->pairs;

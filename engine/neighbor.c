@@ -6,6 +6,11 @@
 
 #include "pairlist.h"
 
+/* Partners kept per particle in the build's first scan; more are found by a
+ * second scan of that particle only. A big sphere among small ones has
+ * about 25 partners with j > i within d_ij + skin. */
+#define TB_NB_STRIDE 48
+
 int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
 {
     const tb_scene *sc = &s->scene;
@@ -23,11 +28,13 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
         total *= s->ncell[a];
     }
     free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
+    free(s->nb_scratch);
+    s->nb_scratch = malloc(((size_t)s->n + 1) * TB_NB_STRIDE * sizeof *s->nb_scratch);
     s->cell_start = calloc((size_t)total + 1, sizeof *s->cell_start);
     s->cell_items = calloc((size_t)s->n + 1, sizeof *s->cell_items);
     s->cell_of = calloc((size_t)s->n + 1, sizeof *s->cell_of);
     s->pair_count = calloc((size_t)s->n + 1, sizeof *s->pair_count);
-    if (!s->cell_start || !s->cell_items || !s->cell_of || !s->pair_count)
+    if (!s->cell_start || !s->cell_items || !s->cell_of || !s->pair_count || !s->nb_scratch)
         return tb_fail(err, TB_ENOMEM, "out of memory for %ld cells", total);
     return TB_OK;
 }
@@ -63,9 +70,9 @@ static void bin_particles(tb_sim *s)
     s->cell_start[0] = 0;
 }
 
-/* Visits the partners j > i of particle i within d_ij + skin; with out ==
- * NULL it only counts them. Returns the count. */
-static int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out)
+/* Visits the partners j > i of particle i within d_ij + skin, storing the
+ * first `cap` of them in out (out may be NULL). Returns the count. */
+static int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int64_t cap)
 {
     int nx = s->ncell[0], ny = s->ncell[1], nz = s->ncell[2];
     int32_t c = s->cell_of[i];
@@ -90,7 +97,7 @@ static int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out)
                            ddz = ri.z - s->pos[j].z;
                     double cut = 0.5 * (di + s->diameter[j]) + s->skin;
                     if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) {
-                        if (out) out[count] = j;
+                        if (out && count < cap) out[count] = j;
                         count++;
                     }
                 }
@@ -130,9 +137,13 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     s->pairs = tmp;
     tb_pairlist *old = &s->pairs_prev, *pl = &s->pairs;
 
+    /* one scan into a fixed-stride scratch (partners of i at i * stride);
+     * only a particle with more partners than that is scanned again */
     int64_t *count = s->pair_count;
+    int32_t *scratch = s->nb_scratch;
+    const int64_t stride = TB_NB_STRIDE;
 #pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
-    for (int64_t i = 0; i < n; i++) count[i] = scan_partners(s, i, NULL);
+    for (int64_t i = 0; i < n; i++) count[i] = scan_partners(s, i, scratch + i * stride, stride);
     int64_t total = 0;
     for (int64_t i = 0; i < n; i++) { int64_t c = count[i]; count[i] = total; total += c; }
     if (tb_pairlist_reserve(pl, total + total / 4 + 16, s->has_history) != TB_OK)
@@ -147,7 +158,11 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
 #pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
     for (int64_t i = 0; i < n; i++) {
         int64_t b = count[i];
-        int64_t m = scan_partners(s, i, pl->j + b);
+        int64_t m = (i + 1 < n ? count[i + 1] : total) - b;
+        if (m <= stride)
+            memcpy(pl->j + b, scratch + i * stride, (size_t)m * sizeof *pl->j);
+        else
+            scan_partners(s, i, pl->j + b, m);
         sort_ints(pl->j + b, m);
         for (int64_t k = b; k < b + m; k++) pl->i[k] = (int32_t)i;
         if (pl->u) {

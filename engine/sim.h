@@ -75,6 +75,7 @@ typedef struct tb_sim {
     double cell_size, cell_origin[3];
     int32_t *cell_start, *cell_items, *cell_of;
     int64_t *pair_count;          /* per-particle scratch for list builds */
+    int32_t *nb_scratch;          /* partners found by the build's scan */
     /* per-particle diagnostics of the last force pass */
     double *p_diss, *p_work, *p_overlap;
     double dmax;                  /* largest final diameter */
