@@ -65,5 +65,6 @@ set_target_properties(h5zstd_tumbler PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE
 target_compile_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
 target_link_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
 
+add_subdirectory(analysis)
 enable_testing()
 add_subdirectory(tests)

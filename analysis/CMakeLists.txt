@@ -1,0 +1,13 @@
+# tumbler-analyze: reads a run's output (or any H5MD file), writes PNG + CSV
+# products (docs/analysis.md). It shares only the zstd filter with the engine.
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+
+add_executable(tumbler-analyze main.c frames.c plot.c spacetime.c profiles.c radial.c
+               ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
+target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+target_link_libraries(tumbler-analyze PRIVATE PkgConfig::PLPLOT PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
+install(PROGRAMS $<TARGET_FILE:tumbler-analyze> DESTINATION bin)
+
+# Its tests are tests/test_analyze*.py, picked up by tests/CMakeLists.txt;
+# they find this binary as $(dirname $TUMBLER)/analysis/tumbler-analyze.

@@ -1,0 +1,367 @@
+/* Reading a run's output (docs/output.md) or any H5MD 1.0 file: the
+ * time-independent particle data and the sample index at open, then one
+ * profile or one frame at a time, so a run of any length streams. */
+#include "analyze.h"
+#include "h5zstd.h"
+
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static int bad(const an_run *r, const char *what, const char *why)
+{
+    fprintf(stderr, "tumbler-analyze: %s: %s: %s\n", r->path, what, why);
+    return AN_BAD_INPUT;
+}
+
+static int exists(hid_t loc, const char *path)
+{
+    /* H5Lexists fails on a missing intermediate group: walk the path. */
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", path);
+    for (char *p = buf; (p = strchr(p, '/')) != NULL; p++) {
+        *p = 0;
+        if (buf[0] && H5Lexists(loc, buf, H5P_DEFAULT) <= 0) return 0;
+        *p = '/';
+    }
+    return H5Lexists(loc, buf, H5P_DEFAULT) > 0;
+}
+
+/* A dataset's extent: rank and dims; -1 if absent or unreadable. */
+static int extent(hid_t f, const char *path, hsize_t dims[3])
+{
+    hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
+    if (d < 0) return -1;
+    hid_t sp = H5Dget_space(d);
+    int rank = H5Sget_simple_extent_ndims(sp);
+    if (rank > 3 || rank < 0) rank = -1;
+    else H5Sget_simple_extent_dims(sp, dims, NULL);
+    H5Sclose(sp);
+    H5Dclose(d);
+    return rank;
+}
+
+/* Reads a whole 1-D dataset of n elements as mtype into buf. */
+static int read_all(const an_run *r, const char *path, hid_t mtype, void *buf, hsize_t n)
+{
+    hsize_t dims[3];
+    int rank = extent((hid_t)r->file, path, dims);
+    if (rank != 1) return bad(r, path, rank < 0 ? "missing or unreadable" : "is not one-dimensional");
+    if (dims[0] != n) {
+        char why[96];
+        snprintf(why, sizeof why, "has %llu elements, expected %llu",
+                 (unsigned long long)dims[0], (unsigned long long)n);
+        return bad(r, path, why);
+    }
+    if (n == 0) return AN_OK;
+    hid_t d = H5Dopen2((hid_t)r->file, path, H5P_DEFAULT);
+    herr_t e = H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
+    H5Dclose(d);
+    return e < 0 ? bad(r, path, "cannot be read") : AN_OK;
+}
+
+static double attr_f64(hid_t loc, const char *obj, const char *name, double dflt)
+{
+    double v = dflt;
+    if (H5Aexists_by_name(loc, obj, name, H5P_DEFAULT) <= 0) return dflt;
+    hid_t a = H5Aopen_by_name(loc, obj, name, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t sp = H5Aget_space(a);
+    if (H5Sget_simple_extent_npoints(sp) != 1 || H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) v = dflt;
+    H5Sclose(sp);
+    H5Aclose(a);
+    return v;
+}
+
+/* species_names: fixed-length (the engine) or variable-length (h5py). */
+static int species_names(an_run *r, const char *obj)
+{
+    hid_t f = (hid_t)r->file;
+    if (!exists(f, obj) || H5Aexists_by_name(f, obj, "species_names", H5P_DEFAULT) <= 0) return 0;
+    hid_t a = H5Aopen_by_name(f, obj, "species_names", H5P_DEFAULT, H5P_DEFAULT);
+    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+    hssize_t n = H5Sget_simple_extent_npoints(sp);
+    int got = 0;
+    if (H5Tget_class(t) == H5T_STRING && n > 0 && n <= AN_MAX_SPECIES) {
+        if (H5Tis_variable_str(t) > 0) {
+            char *s[AN_MAX_SPECIES] = {0};
+            hid_t mt = H5Tcopy(H5T_C_S1);
+            H5Tset_size(mt, H5T_VARIABLE);
+            if (H5Aread(a, mt, s) >= 0) {
+                for (hssize_t i = 0; i < n; i++) snprintf(r->species[i], sizeof r->species[i], "%s", s[i] ? s[i] : "");
+                got = (int)n;
+                H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, s);
+            }
+            H5Tclose(mt);
+        } else {
+            size_t len = H5Tget_size(t);
+            char *buf = calloc((size_t)n, len + 1);
+            hid_t mt = H5Tcopy(H5T_C_S1);
+            H5Tset_size(mt, len + 1);
+            if (buf && H5Aread(a, mt, buf) >= 0) {
+                for (hssize_t i = 0; i < n; i++)
+                    snprintf(r->species[i], sizeof r->species[i], "%s", buf + (size_t)i * (len + 1));
+                got = (int)n;
+            }
+            H5Tclose(mt);
+            free(buf);
+        }
+    }
+    H5Sclose(sp);
+    H5Tclose(t);
+    H5Aclose(a);
+    if (got == 1 && r->species[0][0] == 0) got = 0;   /* the engine's "" for none */
+    return got;
+}
+
+/* step and time of a series group: both of length n. */
+static int series_index(an_run *r, const char *grp, long long n, long long **step, double **time)
+{
+    char p[128];
+    *step = malloc(sizeof **step * (size_t)(n ? n : 1));
+    *time = malloc(sizeof **time * (size_t)(n ? n : 1));
+    if (!*step || !*time) return bad(r, grp, "out of memory");
+    snprintf(p, sizeof p, "%s/step", grp);
+    int rc = read_all(r, p, H5T_NATIVE_LLONG, *step, (hsize_t)n);
+    if (rc) return rc;
+    snprintf(p, sizeof p, "%s/time", grp);
+    if (!exists((hid_t)r->file, p)) {     /* H5MD allows step without time */
+        for (long long i = 0; i < n; i++) (*time)[i] = (double)(*step)[i] * r->dt;
+        return AN_OK;
+    }
+    return read_all(r, p, H5T_NATIVE_DOUBLE, *time, (hsize_t)n);
+}
+
+int an_run_open(an_run *r, const char *path)
+{
+    memset(r, 0, sizeof *r);
+    r->file = -1;
+    struct stat st;
+    int isdir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+    if (isdir)
+        snprintf(r->path, sizeof r->path, "%s/output/run.h5", path);
+    else
+        snprintf(r->path, sizeof r->path, "%s", path);
+    if (stat(r->path, &st) != 0) {
+        fprintf(stderr, "tumbler-analyze: %s: no such file%s\n", r->path,
+                isdir ? " (has the run advanced?)" : "");
+        return AN_BAD_INPUT;
+    }
+    if (tb_h5zstd_register() < 0) return bad(r, "zstd filter", "cannot be registered");
+    hid_t f = -1;
+    H5E_BEGIN_TRY { f = H5Fopen(r->path, H5F_ACC_RDONLY, H5P_DEFAULT); } H5E_END_TRY;
+    if (f < 0) return bad(r, "file", "not an HDF5 file, or unreadable");
+    r->file = f;
+    r->dt = attr_f64(f, ".", "dt", 1.0);
+    r->omega = attr_f64(f, ".", "omega", 0.0);
+
+    int rc = AN_OK;
+    H5E_BEGIN_TRY {
+        r->nspecies = species_names(r, "particles/all/species");
+        if (r->nspecies == 0) r->nspecies = species_names(r, "observables/axial_volume");
+
+        hsize_t dims[3];
+        int has_pos = exists(f, "particles/all/position/value");
+        if (has_pos) {
+            int rank = extent(f, "particles/all/position/value", dims);
+            if (rank != 3 || dims[2] != 3) {
+                rc = bad(r, "particles/all/position/value", "is not T x N x 3");
+                goto out;
+            }
+            r->nframes = (long long)dims[0];
+            r->nparticles = (long long)dims[1];
+            size_t n = (size_t)(r->nparticles ? r->nparticles : 1);
+            r->species_of = malloc(sizeof *r->species_of * n);
+            r->diameter = malloc(sizeof *r->diameter * n);
+            if (!r->species_of || !r->diameter) { rc = bad(r, "particles", "out of memory"); goto out; }
+            if ((rc = read_all(r, "particles/all/species", H5T_NATIVE_INT, r->species_of, (hsize_t)r->nparticles)) ||
+                (rc = read_all(r, "particles/all/diameter", H5T_NATIVE_DOUBLE, r->diameter, (hsize_t)r->nparticles)) ||
+                (rc = series_index(r, "particles/all/position", r->nframes, &r->frame_step, &r->frame_time)))
+                goto out;
+            int maxs = -1;
+            for (long long p = 0; p < r->nparticles; p++) {
+                if (r->species_of[p] < 0 || r->species_of[p] >= AN_MAX_SPECIES) {
+                    rc = bad(r, "particles/all/species", "has an index outside 0..15");
+                    goto out;
+                }
+                if (r->species_of[p] > maxs) maxs = r->species_of[p];
+                if (!(r->diameter[p] > 0)) { rc = bad(r, "particles/all/diameter", "has a diameter <= 0 or NaN"); goto out; }
+            }
+            if (maxs + 1 > r->nspecies) {
+                for (int c = r->nspecies; c <= maxs; c++) snprintf(r->species[c], sizeof r->species[c], "species%d", c);
+                r->nspecies = maxs + 1;
+            }
+            if (exists(f, "particles/all/box/edges") && extent(f, "particles/all/box/edges", dims) == 1 && dims[0] == 3)
+                read_all(r, "particles/all/box/edges", H5T_NATIVE_DOUBLE, r->box, 3);
+        }
+        if (exists(f, "observables/axial_volume/value")) {
+            const char *v = "observables/axial_volume/value";
+            int rank = extent(f, v, dims);
+            if (rank != 3) { rc = bad(r, v, "is not T x K x S"); goto out; }
+            if (r->nspecies == 0) {
+                for (hsize_t c = 0; c < dims[1] && c < AN_MAX_SPECIES; c++)
+                    snprintf(r->species[c], sizeof r->species[c], "species%d", (int)c);
+                r->nspecies = (int)dims[1];
+            }
+            if (dims[1] != (hsize_t)r->nspecies) {
+                rc = bad(r, v, "has a species count that differs from species_names");
+                goto out;
+            }
+            r->nprofiles = (long long)dims[0];
+            r->nslices = (int)dims[2];
+            r->slice_width = attr_f64(f, "observables/axial_volume", "slice_width", NAN);
+            if (!(r->slice_width > 0)) { rc = bad(r, "observables/axial_volume", "has no slice_width attribute > 0"); goto out; }
+            if ((rc = series_index(r, "observables/axial_volume", r->nprofiles, &r->profile_step, &r->profile_time)))
+                goto out;
+        }
+        if (!has_pos && r->nprofiles == 0 && !exists(f, "observables/axial_volume"))
+            rc = bad(r, "file", "has neither particles/all/position nor observables/axial_volume: not a run's output or H5MD file");
+    out:;
+    } H5E_END_TRY;
+    if (rc) an_run_close(r);
+    return rc;
+}
+
+void an_run_close(an_run *r)
+{
+    if (r->file >= 0) H5Fclose((hid_t)r->file);
+    r->file = -1;
+    free(r->species_of);
+    free(r->diameter);
+    free(r->frame_step);
+    free(r->frame_time);
+    free(r->profile_step);
+    free(r->profile_time);
+    r->species_of = NULL;
+    r->diameter = NULL;
+    r->frame_step = r->profile_step = NULL;
+    r->frame_time = r->profile_time = NULL;
+}
+
+double an_run_rev(const an_run *r, double t)
+{
+    return r->omega > 0 ? t * r->omega / (2 * M_PI) : t;
+}
+
+const char *an_run_rev_unit(const an_run *r)
+{
+    return r->omega > 0 ? "rev" : "t";
+}
+
+int an_run_need_profiles(const an_run *r, const char *product)
+{
+    if (r->nprofiles > 0) return AN_OK;
+    fprintf(stderr, "tumbler-analyze: %s: %s needs observables/axial_volume, and the file has %s\n",
+            r->path, product, r->nslices || r->profile_step ? "no samples of it (empty run?)" : "none");
+    return AN_BAD_INPUT;
+}
+
+int an_run_need_frames(const an_run *r, const char *product)
+{
+    if (r->nframes > 0 && r->nparticles > 0) return AN_OK;
+    fprintf(stderr, "tumbler-analyze: %s: %s needs frames (particles/all/position), and the file has %s\n",
+            r->path, product, r->frame_step ? "none recorded yet (empty run?)" : "none");
+    return AN_BAD_INPUT;
+}
+
+/* One sample t of a T x A x B dataset, as mtype. */
+static int read_sample(const an_run *r, const char *path, long long t, hsize_t a, hsize_t b,
+                       hid_t mtype, void *buf)
+{
+    int rc = AN_OK;
+    H5E_BEGIN_TRY {
+        hid_t d = H5Dopen2((hid_t)r->file, path, H5P_DEFAULT);
+        hid_t fs = d >= 0 ? H5Dget_space(d) : -1;
+        hsize_t start[3] = {(hsize_t)t, 0, 0}, count[3] = {1, a, b};
+        hid_t ms = H5Screate_simple(3, count, NULL);
+        if (d < 0 || fs < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
+            H5Dread(d, mtype, ms, fs, H5P_DEFAULT, buf) < 0) {
+            char why[96];
+            snprintf(why, sizeof why, "sample %lld cannot be read (a segment file damaged?)", t);
+            rc = bad(r, path, why);
+        }
+        H5Sclose(ms);
+        if (fs >= 0) H5Sclose(fs);
+        if (d >= 0) H5Dclose(d);
+    } H5E_END_TRY;
+    return rc;
+}
+
+int an_run_profile(const an_run *r, long long t, double *vol)
+{
+    int rc = read_sample(r, "observables/axial_volume/value", t, (hsize_t)r->nspecies,
+                         (hsize_t)r->nslices, H5T_NATIVE_DOUBLE, vol);
+    if (rc) return rc;
+    for (long long i = 0; i < (long long)r->nspecies * r->nslices; i++)
+        if (isnan(vol[i])) return 1;
+    return AN_OK;
+}
+
+int an_run_frame(const an_run *r, long long t, float *pos)
+{
+    int rc = read_sample(r, "particles/all/position/value", t, (hsize_t)r->nparticles, 3,
+                         H5T_NATIVE_FLOAT, pos);
+    if (rc) return rc;
+    for (long long i = 0; i < 3 * r->nparticles; i++)
+        if (isnan(pos[i])) return 1;
+    return AN_OK;
+}
+
+long long an_select(const an_run *r, const double *time, long long nsamples,
+                    double at_rev, int n, long long *last, const char *what)
+{
+    /* a sample "at revolution k" is taken after step ceil(k T / dt), up to a
+     * step later than k T: allow one step's worth */
+    double tol = 1e-6 + (r->omega > 0 ? r->dt * r->omega / (2 * M_PI) : 0);
+    long long k = -1;
+    for (long long t = 0; t < nsamples; t++)
+        if (an_run_rev(r, time[t]) <= at_rev + tol) k = t;
+    if (k < 0) {
+        long long lost = 0, t0 = -1;
+        for (long long t = 0; t < nsamples; t++) {
+            if (isnan(time[t])) lost++;
+            else if (t0 < 0) t0 = t;
+        }
+        if (t0 < 0)
+            fprintf(stderr, "tumbler-analyze: %s: every %s is missing (%lld samples: their segment files are gone)\n",
+                    r->path, what, lost);
+        else
+            fprintf(stderr, "tumbler-analyze: %s: no %s at or before %s %g (the first is at %g)\n",
+                    r->path, what, an_run_rev_unit(r), at_rev, an_run_rev(r, time[t0]));
+        return -1;
+    }
+    *last = k;
+    long long first = k - (n - 1);
+    return first < 0 ? 0 : first;
+}
+
+void an_species_rgb(const an_run *r, int c, int rgb[3])
+{
+    static const int other[][3] = {{160, 32, 240}, {255, 165, 0}, {0, 200, 200}, {120, 120, 120}};
+    const char *nm = r->species[c];
+    int v[3];
+    if (!strcmp(nm, "b")) { v[0] = 255; v[1] = 0; v[2] = 0; }
+    else if (!strcmp(nm, "m")) { v[0] = 0; v[1] = 255; v[2] = 0; }
+    else if (!strcmp(nm, "s")) { v[0] = 0; v[1] = 0; v[2] = 255; }
+    else { v[0] = other[c % 4][0]; v[1] = other[c % 4][1]; v[2] = other[c % 4][2]; }
+    rgb[0] = v[0]; rgb[1] = v[1]; rgb[2] = v[2];
+}
+
+double an_slab_volume(double rad, double a, double b)
+{
+    if (a < -rad) a = -rad;
+    if (b > rad) b = rad;
+    if (b <= a) return 0;
+    return M_PI * (b - a) * (rad * rad - (a * a + a * b + b * b) / 3);
+}
+
+int an_out_paths(const char *prefix, char *png, char *csv, size_t n)
+{
+    if ((size_t)snprintf(png, n, "%s.png", prefix) >= n || (size_t)snprintf(csv, n, "%s.csv", prefix) >= n) {
+        fprintf(stderr, "tumbler-analyze: output name too long: %s\n", prefix);
+        return AN_USAGE;
+    }
+    return AN_OK;
+}

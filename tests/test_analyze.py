@@ -1,0 +1,361 @@
+"""tumbler-analyze on synthetic inputs with known answers (docs/analysis.md).
+
+The test writes its own small H5MD / run-like HDF5 files with h5py, runs the
+analysis binary ($(dirname $TUMBLER)/analysis/tumbler-analyze) and checks:
+- spacetime: the CSV's majority per slice and sample is the one built in,
+  its fractions sum to one; the PNG, decoded here (zlib + the PNG filters,
+  no extra package), has in the centre of every cell exactly the majority
+  species' colour (b red, m green, s blue) and grey for a missing sample;
+- profiles --at --average: the volume-weighted fractions over the chosen
+  samples equal the ones computed here, sum to one; a missing sample is left
+  out; --at before the first sample is refused;
+- radial: a bed whose free surface is tilted by a known angle gives that
+  dynamic angle of repose within half a degree (mean over three frames);
+  a radially layered bed with a horizontal surface gives the slice
+  fractions it was built with;
+- bad input (no file, not HDF5, missing dataset, wrong shape, empty run,
+  no frames, unwritable output) and bad usage get a message and status 2,
+  3 or 1, never a crash.
+"""
+import math
+import os
+import struct
+import subprocess
+import sys
+import zlib
+
+
+def fail(msg):
+    print("test_analyze: FAIL: " + msg, file=sys.stderr)
+    sys.exit(1)
+
+
+try:
+    import numpy as np
+    import h5py
+except ImportError as e:
+    fail("%s for %s (Debian: apt install python3-numpy python3-h5py)" % (e, sys.executable))
+
+TUMBLER = os.environ.get("TUMBLER") or fail("TUMBLER not set (run through ctest)")
+WORK = os.environ.get("WORK") or fail("WORK not set (run through ctest)")
+ANALYZE = os.environ.get("ANALYZE") or os.path.join(os.path.dirname(TUMBLER), "analysis", "tumbler-analyze")
+if not os.access(ANALYZE, os.X_OK):
+    fail("no analysis binary at %s" % ANALYZE)
+os.makedirs(WORK, exist_ok=True)
+checks = 0
+
+
+def check(cond, msg):
+    global checks
+    checks += 1
+    if not cond:
+        fail(msg)
+
+
+def analyze(*args, status=0):
+    r = subprocess.run([ANALYZE] + [str(a) for a in args], stdout=subprocess.PIPE,
+                       stderr=subprocess.PIPE, text=True)
+    check(r.returncode >= 0, "tumbler-analyze %s crashed (signal %d)\nstderr:\n%s"
+          % (" ".join(map(str, args)), -r.returncode, r.stderr))
+    check("AddressSanitizer" not in r.stderr and "runtime error" not in r.stderr,
+          "sanitizer report from %s:\n%s" % (" ".join(map(str, args)), r.stderr))
+    if status is not None:
+        check(r.returncode == status, "tumbler-analyze %s exited %d, expected %d\nstdout:\n%s\nstderr:\n%s"
+              % (" ".join(map(str, args)), r.returncode, status, r.stdout, r.stderr))
+    return r
+
+
+def read_png(path):
+    """RGB(A) 8-bit non-interlaced PNG -> list of rows of (r, g, b)."""
+    data = open(path, "rb").read()
+    check(data[:8] == b"\x89PNG\r\n\x1a\n", "%s is not a PNG" % path)
+    pos, idat, hdr = 8, b"", None
+    while pos < len(data):
+        n, typ = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if typ == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", body)
+        elif typ == b"IDAT":
+            idat += body
+        pos += 12 + n
+    w, h, depth, ctype, _, _, interlace = hdr
+    check(depth == 8 and ctype in (2, 6) and interlace == 0, "unexpected PNG format %s" % (hdr,))
+    bpp = 3 if ctype == 2 else 4
+    raw = zlib.decompress(idat)
+    stride = w * bpp
+    rows, prev, i = [], bytearray(stride), 0
+    for _ in range(h):
+        f = raw[i]
+        line = bytearray(raw[i + 1:i + 1 + stride])
+        i += 1 + stride
+        for x in range(stride):
+            a = line[x - bpp] if x >= bpp else 0
+            b = prev[x]
+            c = prev[x - bpp] if x >= bpp else 0
+            if f == 1:
+                line[x] = (line[x] + a) & 255
+            elif f == 2:
+                line[x] = (line[x] + b) & 255
+            elif f == 3:
+                line[x] = (line[x] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pr = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+                line[x] = (line[x] + pr) & 255
+        rows.append([tuple(line[k * bpp:k * bpp + 3]) for k in range(w)])
+        prev = line
+    return w, h, rows
+
+
+def read_csv(path):
+    head, rows, comments = None, [], []
+    for line in open(path):
+        line = line.rstrip("\n")
+        if line.startswith("#"):
+            comments.append(line)
+        elif head is None:
+            head = line.split(",")
+        else:
+            rows.append(line.split(","))
+    return comments, head, rows
+
+
+def names_attr(obj, names):
+    obj.attrs["species_names"] = np.array([n.encode() for n in names], dtype="S8")
+
+
+NAMES = ["b", "m", "s"]
+RGB = {"b": (255, 0, 0), "m": (0, 255, 0), "s": (0, 0, 255)}
+
+
+def write_profiles(path, vol, width, length, missing=()):
+    """A run.h5-like file: axial volumes (T, K, S), one sample per revolution."""
+    T = vol.shape[0]
+    with h5py.File(path, "w") as f:
+        f.attrs["dt"] = 0.01
+        f.attrs["omega"] = 2 * math.pi        # one revolution per time unit
+        f.create_group("h5md").attrs["version"] = np.array([1, 0], dtype=np.int32)
+        f.create_dataset("particles/all/box/edges", data=np.array([10.0, 10.0, length]))
+        g = f.create_group("observables/axial_volume")
+        g.attrs["slice_width"] = width
+        g.attrs["nslices"] = vol.shape[2]
+        names_attr(g, NAMES)
+        v = vol.copy()
+        for t in missing:
+            v[t] = np.nan
+        g["value"] = v
+        g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
+        g["time"] = np.arange(1, T + 1, dtype=np.float64)
+
+
+def test_spacetime_profiles():
+    T, S, width, length = 8, 6, 2.0, 12.0
+    major = np.array([[(k + t // 3) % 3 for k in range(S)] for t in range(T)])
+    rng = np.random.default_rng(1)
+    vol = rng.uniform(0.5, 2.0, size=(T, 3, S))
+    for t in range(T):
+        for k in range(S):
+            vol[t, major[t, k], k] = 5.0 + rng.uniform(0, 1)
+    missing = [5]
+    path = os.path.join(WORK, "prof.h5")
+    write_profiles(path, vol, width, length, missing)
+
+    out = os.path.join(WORK, "st")
+    r = analyze("spacetime", path, "-o", out)
+    check("missing" in r.stderr, "spacetime did not warn of the missing sample: %r" % r.stderr)
+    comments, head, rows = read_csv(out + ".csv")
+    check(head[:5] == ["revolution [rev]", "step [1]", "z_lo [d]", "z_hi [d]", "majority"]
+          and head[5:] == ["phi_b [1]", "phi_m [1]", "phi_s [1]"], "spacetime CSV header: %s" % head)
+    check(len(rows) == T * S, "spacetime CSV has %d rows, expected %d" % (len(rows), T * S))
+    for i, row in enumerate(rows):
+        t, k = divmod(i, S)
+        check(abs(float(row[0]) - (t + 1)) < 1e-9 and float(row[2]) == k * width,
+              "spacetime row %d: %s" % (i, row))
+        if t in missing:
+            check(row[4] == "none", "missing sample's majority %s" % row[4])
+            continue
+        check(row[4] == NAMES[major[t, k]], "sample %d slice %d: majority %s, built %s"
+              % (t, k, row[4], NAMES[major[t, k]]))
+        phi = [float(x) for x in row[5:]]
+        check(abs(sum(phi) - 1) < 1e-5, "fractions sum to %g" % sum(phi))
+        want = vol[t, :, k] / vol[t, :, k].sum()
+        check(max(abs(phi[c] - want[c]) for c in range(3)) < 2e-6, "fractions %s, want %s" % (phi, want))
+
+    # the picture: plot area 0.10..0.82 x 0.12..0.90 of the page (analyze.h),
+    # revolutions 0..T across, z 0..L up
+    w, h, px = read_png(out + ".png")
+    for t in range(T):
+        for k in range(S):
+            x = int((0.10 + 0.72 * (t + 0.5) / T) * w)
+            y = int((1 - (0.14 + 0.76 * (k + 0.5) * width / length)) * h)
+            want = (200, 200, 200) if t in missing else RGB[NAMES[major[t, k]]]
+            check(px[y][x] == want, "spacetime pixel (%d,%d) of cell rev %d slice %d is %s, expected %s"
+                  % (x, y, t + 1, k, px[y][x], want))
+
+    # profiles: revolutions 5..8 (t = 4..7), t = 5 missing
+    out = os.path.join(WORK, "pr")
+    r = analyze("profiles", path, "--at", 8, "--average", 4, "-o", out)
+    check("3 samples" in r.stdout, "profiles should average 3 samples: %r" % r.stdout)
+    comments, head, rows = read_csv(out + ".csv")
+    check(head == ["z_lo [d]", "z_hi [d]", "z_mid [d]", "phi_b [1]", "phi_m [1]", "phi_s [1]", "volume [d^3]"],
+          "profiles CSV header: %s" % head)
+    acc = vol[[4, 6, 7]].sum(axis=0)
+    want = acc / acc.sum(axis=0)
+    check(len(rows) == S, "profiles CSV rows %d" % len(rows))
+    for k, row in enumerate(rows):
+        phi = [float(x) for x in row[3:6]]
+        check(abs(sum(phi) - 1) < 1e-5, "profile fractions sum to %g" % sum(phi))
+        check(max(abs(phi[c] - want[c, k]) for c in range(3)) < 2e-6,
+              "profile slice %d: %s, want %s" % (k, phi, want[:, k]))
+        check(abs(float(row[6]) - acc[:, k].sum() / 3) < 1e-4 * acc[:, k].sum(), "profile volume %s" % row[6])
+    check(os.path.getsize(out + ".png") > 1000, "profiles PNG missing")
+    # --at between samples: the last one at or before it; fewer than asked
+    r = analyze("profiles", path, "--at", 3.5, "-o", out)
+    check("revolutions 1..3" in open(out + ".csv").read(), "profiles --at 3.5 window")
+    check("averaging 3 samples, not 10" in r.stderr, "no warning of a short window: %r" % r.stderr)
+    r = analyze("profiles", path, "--at", 0.5, "-o", out, status=2)
+    check("no profile at or before" in r.stderr, "profiles before the first sample: %r" % r.stderr)
+
+
+def write_frames(path, frames, species, diam, radius, length, with_diameter=True, shape3=True):
+    with h5py.File(path, "w") as f:
+        f.attrs["dt"] = 0.01
+        f.attrs["omega"] = 2 * math.pi
+        f.create_group("h5md").attrs["version"] = np.array([1, 0], dtype=np.int32)
+        a = f.create_group("particles/all")
+        a["box/edges"] = np.array([2 * radius, 2 * radius, length])
+        a["species"] = np.asarray(species, dtype=np.int32)
+        names_attr(a["species"], NAMES)
+        if with_diameter:
+            a["diameter"] = np.asarray(diam, dtype=np.float64)
+        v = np.asarray(frames, dtype=np.float32)
+        a["position/value"] = v if shape3 else v[:, :, :2]
+        a["position/step"] = np.arange(1, len(frames) + 1, dtype=np.int64) * 100
+        a["position/time"] = np.arange(1, len(frames) + 1, dtype=np.float64)
+
+
+def tilted_bed(theta_deg, radius, c, rng, length=8.0):
+    """Columns 0.5 apart; the top sphere of each touches y = tan(theta) x + c."""
+    s = math.tan(math.radians(theta_deg))
+    pts = []
+    for x in np.arange(-radius + 0.5, radius - 0.5 + 1e-9, 0.5):
+        y = s * x + c - 0.5
+        while x * x + y * y <= (radius - 0.5) ** 2:
+            pts.append((x, y, rng.uniform(0.5, length - 0.5)))
+            y -= 0.8
+        # the column may start outside the drum (above the wall): skip it
+    return np.array(pts)
+
+
+def test_radial():
+    rng = np.random.default_rng(2)
+    R = 15.0
+    angles = [29.6, 30.0, 30.4]
+    beds = [tilted_bed(a, R, -2.0, rng) for a in angles]
+    n = min(len(b) for b in beds)
+    frames = [b[:n] for b in beds]           # columns are cut at the wall; same count for the file
+    species = rng.integers(0, 3, size=n)
+    path = os.path.join(WORK, "tilt.h5")
+    write_frames(path, frames, species, np.ones(n), R, 8.0)
+    out = os.path.join(WORK, "rt")
+    r = analyze("radial", path, "--at", 3, "--average", 3, "-o", out)
+    m = [l for l in r.stdout.splitlines() if "angle of repose" in l]
+    check(m, "radial printed no angle: %r" % r.stdout)
+    ang = float(m[0].split("angle of repose")[1].split()[0])
+    check(abs(ang - 30.0) < 0.5, "fitted angle %.3f, built 30 (frames at %s)" % (ang, angles))
+    comments, head, rows = read_csv(out + ".csv")
+    check(head[:3] == ["u_lo [d]", "u_hi [d]", "u_mid [d]"] and head[-1] == "volume [d^3]",
+          "radial CSV header %s" % head)
+    for row in rows:
+        if row[3]:
+            check(abs(sum(float(x) for x in row[3:6]) - 1) < 1e-5, "radial fractions do not sum to 1: %s" % row)
+    check(os.path.getsize(out + ".png") > 1000, "radial PNG missing")
+
+    # layered: horizontal surface at y = 0; sphere rows j at y = -(j + 0.5),
+    # each inside slice [-(j+1), -j]; sites 1 apart; rows 0-2: one s per
+    # site; rows 3-5: an m and an s per site; rows 6-: three b and an m
+    pos, sp = [], []
+    layer = {0: [2], 1: [1, 2], 2: [0, 0, 0, 1]}
+    for j in range(11):
+        y = -(j + 0.5)
+        for x in np.arange(-11.5, 11.6, 1.0):
+            if x * x + y * y > 11.5 ** 2:
+                continue
+            for c in layer[min(j // 3, 2)]:
+                pos.append((x, y, 4.0))
+                sp.append(c)
+    path = os.path.join(WORK, "layers.h5")
+    write_frames(path, [pos], sp, np.ones(len(sp)), 12.0, 8.0)
+    out = os.path.join(WORK, "rl")
+    r = analyze("radial", path, "--at", 1, "-o", out)
+    ang = float(r.stdout.split("angle of repose")[1].split()[0])
+    check(abs(ang) < 1e-6, "layered bed: angle %g, built 0" % ang)
+    comments, head, rows = read_csv(out + ".csv")
+    want = {0: (0, 0, 1), 1: (0, 0.5, 0.5), 2: (0.75, 0.25, 0)}
+    got = {round(float(row[0])): row for row in rows}
+    for j in range(11):
+        row = got.get(-(j + 1))
+        check(row is not None, "layered bed: no slice [%d, %d] in %s" % (-(j + 1), -j, sorted(got)))
+        phi = [float(x) for x in row[3:6]]
+        w = want[min(j // 3, 2)]
+        check(max(abs(phi[c] - w[c]) for c in range(3)) < 1e-6,
+              "layered bed slice [%d, %d]: %s, built %s" % (-(j + 1), -j, phi, w))
+    check(all(float(r_[0]) < 0 for r_ in rows), "layered bed: a slice above the surface: %s" % rows[-1])
+
+
+def test_bad_input():
+    empty_prof = os.path.join(WORK, "empty_prof.h5")
+    write_profiles(empty_prof, np.zeros((0, 3, 4)), 1.0, 4.0)
+    r = analyze("spacetime", empty_prof, "-o", os.path.join(WORK, "x"), status=2)
+    check("no samples" in r.stderr, "empty run: %r" % r.stderr)
+    r = analyze("radial", empty_prof, "--at", 1, "-o", os.path.join(WORK, "x"), status=2)
+    check("needs frames" in r.stderr, "radial without frames: %r" % r.stderr)
+
+    pos = np.zeros((1, 4, 3))
+    nodiam = os.path.join(WORK, "nodiam.h5")
+    write_frames(nodiam, pos, [0, 1, 2, 0], None, 5.0, 4.0, with_diameter=False)
+    r = analyze("radial", nodiam, "--at", 1, status=2)
+    check("particles/all/diameter" in r.stderr and "missing" in r.stderr, "missing diameter: %r" % r.stderr)
+    r = analyze("spacetime", os.path.join(WORK, "tilt.h5"), status=2)
+    check("needs observables/axial_volume" in r.stderr, "spacetime without profiles: %r" % r.stderr)
+    shape = os.path.join(WORK, "shape.h5")
+    write_frames(shape, pos, [0, 1, 2, 0], np.ones(4), 5.0, 4.0, shape3=False)
+    r = analyze("radial", shape, "--at", 1, status=2)
+    check("T x N x 3" in r.stderr, "wrong shape: %r" % r.stderr)
+    with h5py.File(os.path.join(WORK, "badvol.h5"), "w") as f:
+        f["observables/axial_volume/value"] = np.zeros((2, 3))
+    r = analyze("profiles", os.path.join(WORK, "badvol.h5"), "--at", 1, status=2)
+    check("T x K x S" in r.stderr, "wrong profile shape: %r" % r.stderr)
+
+    r = analyze("spacetime", os.path.join(WORK, "nonexistent.h5"), status=2)
+    check("nonexistent.h5" in r.stderr, "no file: %r" % r.stderr)
+    os.makedirs(os.path.join(WORK, "notrun"), exist_ok=True)
+    r = analyze("spacetime", os.path.join(WORK, "notrun"), status=2)
+    check("output/run.h5" in r.stderr, "run folder without output: %r" % r.stderr)
+    text = os.path.join(WORK, "text.h5")
+    open(text, "w").write("not hdf5\n")
+    r = analyze("profiles", text, "--at", 1, status=2)
+    check("not an HDF5 file" in r.stderr, "not HDF5: %r" % r.stderr)
+    r = analyze("spacetime", os.path.join(WORK, "prof.h5"), "-o", "/nonexistent/dir/st", status=3)
+
+    analyze(status=1)
+    r = analyze("--help")
+    check("spacetime" in r.stdout and "radial" in r.stdout and "render" not in r.stdout,
+          "--help lists the commands: %r" % r.stdout)
+    analyze("render", status=1)
+    analyze("profiles", "--help")
+    analyze("profiles", os.path.join(WORK, "prof.h5"), status=1)              # no --at
+    analyze("profiles", os.path.join(WORK, "prof.h5"), "--at", "x", status=1)
+    analyze("profiles", os.path.join(WORK, "prof.h5"), "--at", 1, "--average", 0, status=1)
+    analyze("spacetime", os.path.join(WORK, "prof.h5"), "--bogus", status=1)
+
+
+def main():
+    test_spacetime_profiles()
+    test_radial()
+    test_bad_input()
+    print("test_analyze: %d checks passed" % checks)
+
+
+main()
