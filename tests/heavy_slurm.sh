@@ -121,7 +121,7 @@ wait_for() {
 }
 
 # --- one run: 1-minute jobs, USR1 @ 20 s before the limit
-target=250
+target=600   # enough work that the chain needs 4+ one-minute jobs even on a fast machine
 sed -e 's/^omega = .*/omega = 2.0/' -e "s/^revolutions = .*/revolutions = $target/" \
     "$SRC/runs/demo.scene" > "$WORK/small.scene"
 run="$WORK/run"
@@ -163,7 +163,7 @@ expect_status 0 "$chain" slurm "$run" --margin 20 --threads 1 -- --time=1
 grep -q "already queued" "$WORK/out" || fail "a second submission was not refused while the chain is queued"
 ok
 finished() { [ "$(revs "$run")" = "$target of $target" ] && nothing_queued; }
-wait_for 300 finished || die "the resubmitted chain did not finish: $(revs "$run"); $(queued "$name"); $(tail -n 5 "$run"/slurm/job-*.out); $(logs)"
+wait_for 600 finished || die "the resubmitted chain did not finish: $(revs "$run"); $(queued "$name"); $(tail -n 5 "$run"/slurm/job-*.out); $(logs)"
 wait $ref_pid || fail "the reference run failed: $(cat "$WORK/ref.out")"
 jobs=$(find "$run/slurm" -name 'job-*.out' | wc -l)
 usr1=$(grep -c ' outcome=stopped ' "$run/chain.log") || :
