@@ -315,27 +315,14 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
 {
     wctx w = {path, err};
     int rc = TB_OK;
-    hid_t fapl = -1, fcpl = -1, fid = -1, g = -1;
+    hid_t fid = -1, g = -1;
     tb_h5image img = {NULL};
 
-    /* v110 objects everywhere: every object header and chunk index carries
-     * a checksum, so a flipped metadata byte is detected too; and a fixed
-     * format so that a newer HDF5 writes the same bytes. Times off on the
-     * root group (set through the file creation list) as on every object.
-     * The root's attributes stay in its object header, under its checksum:
-     * beyond 8 of them HDF5 would move them to a fractal heap whose blocks
-     * carry no checksum. */
-    /* built in memory and written out by tb_h5image_write (h5image.h): a
-     * full disk is then one clear errno, not a file stuck half-open in HDF5 */
-    fapl = tb_h5image_fapl();
-    fcpl = H5Pcreate(H5P_FILE_CREATE);
-    if (fapl < 0 || fcpl < 0 || H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
-        H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 || H5Pset_obj_track_times(fcpl, 0) < 0 ||
-        H5Pset_attr_phase_change(fcpl, 64, 32) < 0) {
-        rc = wfail(&w, "property lists");
-        goto done;
-    }
-    fid = tb_h5image_create(path, fcpl, fapl, &img);
+    /* the pinned format (h5util.h): every object header and chunk index
+     * carries a checksum, so a flipped metadata byte is detected too; built
+     * in memory and written out by tb_h5image_write (h5image.h), so a full
+     * disk is one clear errno, not a file stuck half-open in HDF5 */
+    fid = tb_h5_create_file(path, &img);
     if (fid < 0) { rc = wfail(&w, "create"); goto done; }
 
     int64_t n = s->n;
@@ -378,19 +365,6 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
 done:
     h5_close(&g, H5Gclose);
     tb_h5image_discard(fid, &img);
-    h5_close(&fcpl, H5Pclose);
-    h5_close(&fapl, H5Pclose);
-    return rc;
-}
-
-static int fsync_path(const char *path, int flags)
-{
-    int fd = open(path, flags);
-    if (fd < 0) return -1;
-    int rc = fsync(fd);
-    int e = errno;
-    close(fd);
-    errno = e;
     return rc;
 }
 
@@ -465,7 +439,7 @@ int tb_checkpoint_write(const tb_sim *s, const char *rundir, char *path_out, siz
     /* the rename is durable only once the folder is on disk; the new file
      * is complete either way, so it stays */
     tb_fault_point("checkpoint-dirsync");
-    if (fsync_path(dir, O_RDONLY | O_DIRECTORY) != 0)
+    if (tb_fsync_path(dir, O_RDONLY | O_DIRECTORY) != 0)
         return tb_fail(err, TB_EIO, "checkpoint %s written but folder %s not synced: %s", final, dir,
                        strerror(errno));
 

@@ -61,23 +61,27 @@ int tb_h5w_fail(tb_h5w *w, const char *stage)
     return w->rc;
 }
 
-hid_t tb_h5w_create(tb_h5w *w, const char *path)
+hid_t tb_h5_create_file(const char *path, tb_h5image *img)
 {
-    if (w->rc) return -1;
     /* v110 objects: every object header and chunk index has a checksum, and
      * the format stays the same under a newer HDF5; no times anywhere; more
      * than 8 attributes stay in the object header (under its checksum)
-     * instead of moving to a fractal heap */
-    /* built in memory, written out by tb_h5w_close (h5image.h) */
+     * instead of moving to a fractal heap. Built in memory (h5image.h). */
     hid_t fapl = tb_h5image_fapl(), fcpl = H5Pcreate(H5P_FILE_CREATE), fid = -1;
-    if (fapl < 0 || fcpl < 0 || H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
-        H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 || H5Pset_obj_track_times(fcpl, 0) < 0 ||
-        H5Pset_attr_phase_change(fcpl, 64, 32) < 0)
-        tb_h5w_fail(w, "property lists");
-    else if ((fid = tb_h5image_create(path, fcpl, fapl, &w->img)) < 0)
-        tb_h5w_fail(w, "create");
+    if (fapl >= 0 && fcpl >= 0 && H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0 &&
+        H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) >= 0 && H5Pset_obj_track_times(fcpl, 0) >= 0 &&
+        H5Pset_attr_phase_change(fcpl, 64, 32) >= 0)
+        fid = tb_h5image_create(path, fcpl, fapl, img);
     if (fcpl >= 0) H5Pclose(fcpl);
     if (fapl >= 0) H5Pclose(fapl);
+    return fid;
+}
+
+hid_t tb_h5w_create(tb_h5w *w, const char *path)
+{
+    if (w->rc) return -1;
+    hid_t fid = tb_h5_create_file(path, &w->img);
+    if (fid < 0) tb_h5w_fail(w, "create");
     return fid;
 }
 

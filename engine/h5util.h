@@ -43,6 +43,11 @@ typedef struct tb_h5w {
  * one only) and returns w->rc. */
 int tb_h5w_fail(tb_h5w *w, const char *stage);
 
+/* An in-memory file for `path` in our pinned format (libver v110, no
+ * times, attributes in object headers); written out by tb_h5image_write.
+ * -1 on failure (the reason on HDF5's error stack). */
+hid_t tb_h5_create_file(const char *path, tb_h5image *img);
+
 /* Creates `path` (truncating) with libver bounds (v110, v110), no times, and
  * the root's attributes kept in its object header. -1 on failure (recorded). */
 hid_t tb_h5w_create(tb_h5w *w, const char *path);

@@ -25,7 +25,7 @@ foreach(script ${SCRIPT_TESTS})
     set(cmd sh ${script})
   endif()
   add_test(NAME ${name} COMMAND ${cmd})
-  set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/scratch/${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
     "TUMBLER=$<TARGET_FILE:tumbler>;SRC=${CMAKE_SOURCE_DIR};WORK=${work};OMP_WAIT_POLICY=passive;HDF5_PLUGIN_PATH=$<TARGET_FILE_DIR:h5zstd_tumbler>")
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
