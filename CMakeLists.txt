@@ -29,6 +29,8 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# ARKODE (ERKStep), the reference integrator: Debian libsundials-dev 6.4
+find_package(SUNDIALS 6.4 REQUIRED CONFIG)
 
 # What a checkpoint records about the build that wrote it.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" TB_BT)
@@ -48,7 +50,8 @@ target_include_directories(tumbler_engine PUBLIC ${CMAKE_SOURCE_DIR}/engine ${HD
 target_compile_definitions(tumbler_engine PRIVATE
   TB_VERSION="${PROJECT_VERSION}" TB_BUILD_FLAGS="${TB_BUILD_FLAGS}")
 target_link_libraries(tumbler_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
-  PkgConfig::ZSTD PkgConfig::XXHASH ${HDF5_C_LIBRARIES} m)
+  PkgConfig::ZSTD PkgConfig::XXHASH ${HDF5_C_LIBRARIES}
+  SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared m)
 
 add_executable(tumbler ${CMAKE_SOURCE_DIR}/engine/main.c)
 target_link_libraries(tumbler PRIVATE tumbler_engine)

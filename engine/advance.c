@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include "arkode.h"
 #include "energy.h"
 #include "verlet.h"
 
@@ -37,8 +38,15 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     double max_overlap = 0.0;
     int64_t builds0 = s->builds;
     int rc = TB_OK;
-    while (s->step < opts->to_step) {
-        rc = tb_verlet_step(s, err);
+    /* [run] integrator = arkode: the reference integrator, created for this
+     * invocation from the state (its step-size history is not checkpointed) */
+    tb_arkode *ark = NULL;
+    if (s->scene.integrator == TB_INTEGRATOR_ARKODE && s->step < opts->to_step) {
+        tb_arkode_opts ao = tb_arkode_scene_opts(&s->scene);
+        rc = tb_arkode_create(&ark, s, &ao, err);
+    }
+    while (!rc && s->step < opts->to_step) {
+        rc = ark ? tb_arkode_step(ark, s, err) : tb_verlet_step(s, err);
         if (rc) break;
         if (s->step_overlap > max_overlap) max_overlap = s->step_overlap;
         if (opts->sample && (rc = opts->sample(s, opts->sample_ctx, err))) break;
@@ -65,6 +73,7 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
             }
         }
     }
+    tb_arkode_free(ark);
     rep->step1 = s->step;
     rep->e1 = tb_energy_compute(s);
     rep->wall_seconds = now_seconds() - t0;

@@ -30,7 +30,8 @@ enum vtype {
     V_WORD,    /* rough | smooth, stored as 1 | 0 */
     V_PATH,    /* a file name */
     V_DT,      /* auto | a number > 0 */
-    V_BOOL     /* yes | no, stored as 1 | 0 */
+    V_BOOL,    /* yes | no, stored as 1 | 0 */
+    V_INTEGRATOR /* verlet | arkode, stored as TB_INTEGRATOR_* */
 };
 
 enum bound { B_NONE, B_POS, B_NONNEG };
@@ -85,10 +86,14 @@ static const key_spec fill_keys[] = {
     {"particles", V_PATH, B_NONE, 0, 0},
     {NULL, 0, 0, 0, 0}};
 
-enum { RUN_DT, RUN_REVOLUTIONS };
+enum { RUN_DT, RUN_REVOLUTIONS, RUN_INTEGRATOR, RUN_RTOL, RUN_ATOL };
 static const key_spec run_keys[] = {
     {"dt", V_DT, B_POS, 1, 0},
     {"revolutions", V_COUNT, B_NONE, 1, 0},
+    /* ARKODE: a reference for small scenes (engine/arkode.h, docs/accuracy.md) */
+    {"integrator", V_INTEGRATOR, B_NONE, 0, TB_INTEGRATOR_VERLET},
+    {"rtol", V_NUM, B_POS, 0, 1e-6},
+    {"atol", V_NUM, B_POS, 0, 1e-8},
     {NULL, 0, 0, 0, 0}};
 
 /* [output]: what is recorded (docs/output.md); the counts are revolutions
@@ -392,6 +397,11 @@ static int handle_key(void *user, const char *sect, const char *key, const char 
         else if (!strcmp(value, "no")) s->num[k] = 0.0;
         else bad = "yes or no expected";
         break;
+    case V_INTEGRATOR:
+        if (!strcmp(value, "verlet")) s->num[k] = TB_INTEGRATOR_VERLET;
+        else if (!strcmp(value, "arkode")) s->num[k] = TB_INTEGRATOR_ARKODE;
+        else bad = "verlet or arkode expected";
+        break;
     case V_PATH:
         if (strlen(value) >= sizeof c->particles) bad = "path too long";
         else strcpy(c->particles, value);
@@ -603,6 +613,9 @@ static int build_scene(ctx *c, tb_scene *sc)
     sc->revolutions = (int64_t)run->uint[RUN_REVOLUTIONS];
     sc->dt_auto = run->num[RUN_DT] == 0.0;
     sc->dt = sc->dt_auto ? tb_scene_auto_dt(sc) : run->num[RUN_DT];
+    sc->integrator = (int)run->num[RUN_INTEGRATOR];
+    sc->rtol = run->num[RUN_RTOL];
+    sc->atol = run->num[RUN_ATOL];
     return build_output(c, find_section(c, SEC_OUTPUT), drum, sc);
 }
 
@@ -765,6 +778,11 @@ void tb_scene_physics_hash(const tb_scene *sc, char hex[33])
     put_f64(b, sc->lattice_density); put_u64(b, sc->seed);
     put_f64(b, sc->initial_speed); put_f64(b, sc->grow_time);
     put_f64(b, sc->dt);
+    /* only for ARKODE, so that every Verlet scene keeps its hash */
+    if (sc->integrator == TB_INTEGRATOR_ARKODE) {
+        put_str(b, "arkode");
+        put_f64(b, sc->rtol); put_f64(b, sc->atol);
+    }
 
     XXH128_canonical_t canon;
     XXH128_canonicalFromHash(&canon, XXH3_128bits(b->b, b->n));

@@ -34,6 +34,8 @@ typedef struct tb_output_spec {
     int64_t frame_every_steps;    /* frames every N steps */
 } tb_output_spec;
 
+enum { TB_INTEGRATOR_VERLET = 0, TB_INTEGRATOR_ARKODE = 1 };
+
 typedef struct tb_scene {
     char path[TB_PATH_MAX];   /* the file it was read from (for messages) */
 
@@ -65,6 +67,8 @@ typedef struct tb_scene {
     int dt_auto;              /* 1: dt chosen from the scene (see dt) */
     double dt;                /* the time step in use (auto resolved) */
     int64_t revolutions;      /* the run's target */
+    int integrator;           /* TB_INTEGRATOR_VERLET (production) or _ARKODE (reference) */
+    double rtol, atol;        /* ARKODE's tolerances (unused by Verlet) */
 
     /* [output] */
     tb_output_spec output;

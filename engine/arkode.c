@@ -1,0 +1,487 @@
+#include "arkode.h"
+
+#include <arkode/arkode_erkstep.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "contact.h"
+#include "energy.h"
+#include "neighbor.h"
+#include "verlet.h"
+
+/* [choice] Dormand-Prince 5(4): the cheapest pair per digit in the measured
+ * work-precision of docs/accuracy.md at the tolerances a reference needs. */
+#define TB_ARKODE_DEFAULT_TABLE ARKODE_DORMAND_PRINCE_7_4_5
+
+/* The list is rebuilt once some particle has moved skin/4 since the last
+ * build, so that within the next interval it may move another skin/4 before
+ * a pair could be missed; a move past skin/2 means the interval is too long. */
+#define TB_ARKODE_REBUILD_FRACTION 0.25
+
+struct tb_arkode {
+    tb_sim *s;
+    SUNContext ctx;
+    void *mem;
+    N_Vector y;
+    /* the layout of y: offsets in doubles */
+    int64_t n, npairs;
+    int64_t off_pos, off_vel, off_omega, off_u, off_wall, off_plate[2], off_acc, len;
+    /* scratch of the right-hand side */
+    tb_vec3 *f, *tq;
+    double *overlap;   /* per particle: largest overlap / d_ij in the last evaluation */
+    /* dissipated energy and wall work before y's accumulators, which count
+     * from the last pack (a start, reset or resize) */
+    double d_base, w_base;
+    long resizes, resets;
+    char msg[512];     /* ERKStep's last error message */
+};
+
+tb_arkode_opts tb_arkode_scene_opts(const tb_scene *sc)
+{
+    tb_arkode_opts o;
+    o.rtol = sc->rtol;
+    o.atol = sc->atol;
+    o.table = -1;
+    return o;
+}
+
+static void layout(tb_arkode *a)
+{
+    const tb_sim *s = a->s;
+    a->n = s->n;
+    a->npairs = s->has_history ? s->pairs.n : 0;
+    int64_t o = 0;
+    a->off_pos = o; o += 3 * a->n;
+    a->off_vel = o; o += 3 * a->n;
+    a->off_omega = o; o += 3 * a->n;
+    a->off_u = o; o += 3 * a->npairs;
+    a->off_wall = o; if (s->wall_u) o += 3 * a->n;
+    for (int k = 0; k < 2; k++) { a->off_plate[k] = o; if (s->plate_u[k]) o += 3 * a->n; }
+    a->off_acc = o; o += 2;
+    a->len = o;
+}
+
+static tb_vec3 *vecs(N_Vector y, int64_t off) { return (tb_vec3 *)(N_VGetArrayPointer(y) + off); }
+
+static void copy3(tb_vec3 *dst, const tb_vec3 *src, int64_t n)
+{
+    if (n > 0) memcpy(dst, src, (size_t)n * sizeof *dst);
+}
+
+/* sim -> y (the accumulators restart at zero) */
+static void pack(tb_arkode *a, N_Vector y)
+{
+    tb_sim *s = a->s;
+    copy3(vecs(y, a->off_pos), s->pos, a->n);
+    copy3(vecs(y, a->off_vel), s->vel, a->n);
+    copy3(vecs(y, a->off_omega), s->omega, a->n);
+    if (a->npairs) copy3(vecs(y, a->off_u), s->pairs.u, a->npairs);
+    if (s->wall_u) copy3(vecs(y, a->off_wall), s->wall_u, a->n);
+    for (int k = 0; k < 2; k++)
+        if (s->plate_u[k]) copy3(vecs(y, a->off_plate[k]), s->plate_u[k], a->n);
+    double *acc = N_VGetArrayPointer(y) + a->off_acc;
+    a->d_base = s->dissipated;
+    a->w_base = s->work_wall;
+    acc[0] = acc[1] = 0.0;
+}
+
+/* y -> sim */
+static void unpack(tb_arkode *a, N_Vector y)
+{
+    tb_sim *s = a->s;
+    copy3(s->pos, vecs(y, a->off_pos), a->n);
+    copy3(s->vel, vecs(y, a->off_vel), a->n);
+    copy3(s->omega, vecs(y, a->off_omega), a->n);
+    if (a->npairs) copy3(s->pairs.u, vecs(y, a->off_u), a->npairs);
+    if (s->wall_u) copy3(s->wall_u, vecs(y, a->off_wall), a->n);
+    for (int k = 0; k < 2; k++)
+        if (s->plate_u[k]) copy3(s->plate_u[k], vecs(y, a->off_plate[k]), a->n);
+    const double *acc = N_VGetArrayPointer(y) + a->off_acc;
+    s->dissipated = a->d_base + acc[0];
+    s->work_wall = a->w_base + acc[1];
+}
+
+/* What one contact adds to the rates: the force and torques from the shared
+ * kernel, du/dt = v^s, and the power that leaves the particles' and springs'
+ * energy: gamma_n vn^2 - f_t . w - k_g u . v^s. With w in place of v^s: u is a
+ * plain vector sum (MODEL.md), so it leaves the tangent plane as n turns and
+ * k_g u gets a normal part, whose work (f_t . n) vn is lost too; Verlet's
+ * step dissipation (contact.h) counts f_t . v^s only. */
+typedef struct contact_rate {
+    tb_contact_result r;
+    tb_vec3 vs;
+    double power;
+} contact_rate;
+
+static contact_rate contact_rate_eval(const tb_contact_params *cp, double gamma_s, double mu,
+                                      tb_vec3 n, double delta, double vn, tb_vec3 w,
+                                      const tb_vec3 *u, int transverse)
+{
+    contact_rate c;
+    /* the kernel with dt = 0 and no reset: u is a state here, not stepped */
+    tb_vec3 uc = u ? *u : v3(0.0, 0.0, 0.0);
+    c.r = tb_contact_eval(cp, gamma_s, mu, n, delta, vn, w, u ? &uc : NULL, transverse);
+    c.vs = v3_sub(w, v3_scale(n, v3_dot(w, n)));
+    c.power = cp->gamma_n * vn * vn;
+    if (transverse) {
+        c.power -= v3_dot(c.r.ft, w);
+        if (u) c.power -= cp->kg * v3_dot(uc, c.vs);
+    }
+    return c;
+}
+
+/* The rates of the whole state; the geometry of pairs and boundaries is that
+ * of forces.c and wall.c (tests/test_arkode_forces.c holds them equal). */
+static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
+{
+    tb_sim *s = a->s;
+    const tb_scene *sc = &s->scene;
+    const tb_vec3 *pos = vecs(y, a->off_pos), *vel = vecs(y, a->off_vel);
+    const tb_vec3 *om = vecs(y, a->off_omega);
+    const tb_vec3 *u = a->npairs ? vecs(y, a->off_u) : NULL;
+    tb_vec3 *du = a->npairs ? vecs(ydot, a->off_u) : NULL;
+    tb_contact_params cp;
+    cp.kn = sc->kn;
+    cp.gamma_n = sc->gamma_n;
+    cp.kg = sc->kg;
+    cp.reset2 = INFINITY;
+    cp.dt = 0.0;
+    double power = 0.0, work = 0.0;
+    for (int64_t p = 0; p < a->n; p++) {
+        a->f[p] = v3(0.0, 0.0, 0.0);
+        a->tq[p] = v3(0.0, 0.0, 0.0);
+        a->overlap[p] = 0.0;
+    }
+
+    const tb_pairlist *pl = &s->pairs;
+    for (int64_t k = 0; k < pl->n; k++) {
+        int32_t i = pl->i[k], j = pl->j[k];
+        if (du) du[k] = v3(0.0, 0.0, 0.0);
+        tb_vec3 r = v3_sub(pos[i], pos[j]);
+        double r2 = v3_dot(r, r);
+        double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
+        if (r2 >= dij * dij) continue;
+        double rij = sqrt(r2);
+        tb_vec3 n = v3_scale(r, 1.0 / rij);
+        double delta = dij - rij;
+        tb_vec3 v = v3_sub(vel[i], vel[j]);
+        double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
+        tb_vec3 w = v3_sub(v, v3_cross(v3_add(v3_scale(om[i], ai), v3_scale(om[j], aj)), n));
+        int ci = s->species[i], cj = s->species[j];
+        contact_rate c = contact_rate_eval(&cp, sc->gamma_s_pair[ci][cj], sc->mu_pair[ci][cj], n,
+                                           delta, v3_dot(n, v), s->has_transverse ? w : v,
+                                           u ? &u[k] : NULL, s->has_transverse);
+        a->f[i] = v3_add(a->f[i], c.r.f);
+        a->f[j] = v3_sub(a->f[j], c.r.f);
+        tb_vec3 nxft = v3_cross(n, c.r.ft);
+        a->tq[i] = v3_sub(a->tq[i], v3_scale(nxft, ai));
+        a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));
+        if (du) du[k] = c.vs;
+        power += c.power;
+        double ov = delta / dij;
+        if (ov > a->overlap[i]) a->overlap[i] = ov;
+        if (ov > a->overlap[j]) a->overlap[j] = ov;
+    }
+
+    double R = 0.5 * sc->diameter, L = sc->length, omega = sc->omega;
+    const tb_vec3 *uw = s->wall_u ? vecs(y, a->off_wall) : NULL;
+    tb_vec3 *duw = s->wall_u ? vecs(ydot, a->off_wall) : NULL;
+    for (int64_t p = 0; p < a->n; p++) {
+        int c = s->species[p];
+        double gs = sc->gamma_s_pair[c][c], mu = sc->mu_pair[c][c];
+        double ap = 0.5 * s->dcontact[p];
+        tb_vec3 rp = pos[p];
+        /* curved wall: n = -rho_hat, moving at omega z x R rho_hat */
+        double rho = sqrt(rp.x * rp.x + rp.y * rp.y);
+        double delta = rho + ap - R;
+        if (duw) duw[p] = v3(0.0, 0.0, 0.0);
+        if (delta > 0.0 && rho > 0.0) {
+            tb_vec3 rhat = v3(rp.x / rho, rp.y / rho, 0.0);
+            tb_vec3 n = v3(-rhat.x, -rhat.y, 0.0);
+            tb_vec3 vb = v3(-omega * R * rhat.y, omega * R * rhat.x, 0.0);
+            tb_vec3 w = v3_sub(v3_sub(vel[p], v3_scale(v3_cross(om[p], n), ap)), vb);
+            int rough = sc->wall_rough && s->has_transverse;
+            contact_rate cr = contact_rate_eval(&cp, gs, mu, n, delta, v3_dot(n, w), w,
+                                                uw ? &uw[p] : NULL, rough);
+            a->f[p] = v3_add(a->f[p], cr.r.f);
+            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.r.ft), -ap));
+            if (duw && rough) duw[p] = cr.vs;
+            power += cr.power;
+            work += v3_dot(cr.r.ft, vb);
+            double ov = delta / s->dcontact[p];
+            if (ov > a->overlap[p]) a->overlap[p] = ov;
+        }
+        /* end plates, turning with the drum when rough */
+        tb_vec3 vplate = sc->end_plates_rough ? v3(-omega * rp.y, omega * rp.x, 0.0) : v3(0, 0, 0);
+        for (int side = 0; side < 2; side++) {
+            const tb_vec3 *up = s->plate_u[side] ? vecs(y, a->off_plate[side]) : NULL;
+            tb_vec3 *dup = s->plate_u[side] ? vecs(ydot, a->off_plate[side]) : NULL;
+            if (dup) dup[p] = v3(0.0, 0.0, 0.0);
+            double d = side == 0 ? ap - rp.z : rp.z + ap - L;
+            if (!(d > 0.0)) continue;
+            tb_vec3 n = v3(0.0, 0.0, side == 0 ? 1.0 : -1.0);
+            tb_vec3 w = v3_sub(v3_sub(vel[p], v3_scale(v3_cross(om[p], n), ap)), vplate);
+            int rough = sc->end_plates_rough && s->has_transverse;
+            contact_rate cr = contact_rate_eval(&cp, gs, mu, n, d, v3_dot(n, w), w,
+                                                up ? &up[p] : NULL, rough);
+            a->f[p] = v3_add(a->f[p], cr.r.f);
+            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.r.ft), -ap));
+            if (dup && rough) dup[p] = cr.vs;
+            power += cr.power;
+            work += v3_dot(cr.r.ft, vplate);
+            double ov = d / s->dcontact[p];
+            if (ov > a->overlap[p]) a->overlap[p] = ov;
+        }
+        a->f[p].y -= s->mass[p] * sc->gravity;
+    }
+
+    tb_vec3 *dpos = vecs(ydot, a->off_pos), *dvel = vecs(ydot, a->off_vel);
+    tb_vec3 *dom = vecs(ydot, a->off_omega);
+    for (int64_t p = 0; p < a->n; p++) {
+        dpos[p] = vel[p];
+        dvel[p] = v3_scale(a->f[p], s->inv_mass[p]);
+        dom[p] = v3_scale(a->tq[p], s->inv_inertia[p]);
+    }
+    double *dacc = N_VGetArrayPointer(ydot) + a->off_acc;
+    dacc[0] = power;
+    dacc[1] = work;
+}
+
+int tb_arkode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data)
+{
+    (void)t;   /* autonomous within an interval: the diameters change only between */
+    rates(user_data, y, ydot);
+    return 0;
+}
+
+static void error_handler(int code, const char *module, const char *function, char *msg,
+                          void *data)
+{
+    tb_arkode *a = data;
+    snprintf(a->msg, sizeof a->msg, "%s %s (%d): %s", module, function, code, msg);
+}
+
+static int alloc_scratch(tb_arkode *a)
+{
+    size_t n = (size_t)a->s->n + 1;
+    a->f = calloc(n, sizeof *a->f);
+    a->tq = calloc(n, sizeof *a->tq);
+    a->overlap = calloc(n, sizeof *a->overlap);
+    return a->f && a->tq && a->overlap;
+}
+
+static int fail_sundials(tb_arkode *a, tb_error *err, const char *what, int flag)
+{
+    return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: ARKODE %s failed: %s%s%s",
+                   (long long)a->s->step, what, ERKStepGetReturnFlagName(flag),
+                   a->msg[0] ? ": " : "", a->msg);
+}
+
+int tb_arkode_create(tb_arkode **out, tb_sim *s, const tb_arkode_opts *opts, tb_error *err)
+{
+    *out = NULL;
+    if (!(opts->rtol > 0.0) || !(opts->atol > 0.0))
+        return tb_fail(err, TB_EINVAL, "%s: [run] rtol and atol must be > 0 for arkode (got %g, %g)",
+                       s->scene.path, opts->rtol, opts->atol);
+    tb_arkode *a = calloc(1, sizeof *a);
+    if (!a) return tb_fail(err, TB_ENOMEM, "out of memory for the ARKODE integrator");
+    a->s = s;
+    layout(a);
+    if (!alloc_scratch(a) || SUNContext_Create(NULL, &a->ctx) ||
+        !(a->y = N_VNew_Serial((sunindextype)a->len, a->ctx))) {
+        long long len = (long long)a->len;
+        tb_arkode_free(a);
+        return tb_fail(err, TB_ENOMEM, "out of memory for the ARKODE state (%lld values)", len);
+    }
+    pack(a, a->y);
+    double t0 = tb_sim_time(s);
+    a->mem = ERKStepCreate(tb_arkode_rhs, t0, a->y, a->ctx);
+    int flag = a->mem ? 0 : -1;
+    if (!flag) flag = ERKStepSetUserData(a->mem, a);
+    if (!flag) flag = ERKStepSetErrHandlerFn(a->mem, error_handler, a);
+    if (!flag) flag = ERKStepSStolerances(a->mem, opts->rtol, opts->atol);
+    if (!flag) flag = ERKStepSetTableNum(a->mem, opts->table >= 0 ? (ARKODE_ERKTableID)opts->table
+                                                                  : TB_ARKODE_DEFAULT_TABLE);
+    /* an interval is short; the count only guards against a stalled step */
+    if (!flag) flag = ERKStepSetMaxNumSteps(a->mem, 100000);
+    if (flag) {
+        tb_arkode_free(a);
+        return tb_fail(err, TB_EINVAL, "ARKODE setup failed (flag %d)", flag);
+    }
+    *out = a;
+    return TB_OK;
+}
+
+void tb_arkode_free(tb_arkode *a)
+{
+    if (!a) return;
+    if (a->mem) ERKStepFree(&a->mem);
+    if (a->y) N_VDestroy(a->y);
+    if (a->ctx) SUNContext_Free(&a->ctx);
+    free(a->f); free(a->tq); free(a->overlap);
+    free(a);
+}
+
+/* Drops a history (the spring energy is dissipated); 1 if it changed. */
+static int drop_history(tb_vec3 *u, double kg, double *diss)
+{
+    if (u->x == 0.0 && u->y == 0.0 && u->z == 0.0) return 0;
+    *diss += 0.5 * kg * v3_dot(*u, *u);
+    *u = v3(0.0, 0.0, 0.0);
+    return 1;
+}
+
+/* The history resets of MODEL.md, applied at the interval's end to the
+ * state in s: |u| > history_reset, or the contact gone. */
+static int apply_resets(tb_arkode *a)
+{
+    tb_sim *s = a->s;
+    const tb_scene *sc = &s->scene;
+    double reset2 = sc->history_reset * sc->history_reset, kg = sc->kg;
+    int changed = 0;
+    if (a->npairs) {
+        const tb_pairlist *pl = &s->pairs;
+        for (int64_t k = 0; k < pl->n; k++) {
+            tb_vec3 r = v3_sub(s->pos[pl->i[k]], s->pos[pl->j[k]]);
+            double dij = 0.5 * (s->dcontact[pl->i[k]] + s->dcontact[pl->j[k]]);
+            if (v3_dot(r, r) >= dij * dij || v3_dot(pl->u[k], pl->u[k]) > reset2)
+                changed |= drop_history(&pl->u[k], kg, &s->dissipated);
+        }
+    }
+    double R = 0.5 * sc->diameter;
+    for (int64_t p = 0; p < s->n; p++) {
+        tb_vec3 rp = s->pos[p];
+        double ap = 0.5 * s->dcontact[p];
+        double gap[3] = {sqrt(rp.x * rp.x + rp.y * rp.y) + ap - R, ap - rp.z,
+                         rp.z + ap - sc->length};
+        tb_vec3 *u[3] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
+        for (int k = 0; k < 3; k++) {
+            if (!u[k]) continue;
+            tb_vec3 *uk = &u[k][p];
+            if (!(gap[k] > 0.0) || v3_dot(*uk, *uk) > reset2) changed |= drop_history(uk, kg, &s->dissipated);
+        }
+    }
+    return changed;
+}
+
+static void set_contact_diameters(tb_sim *s)
+{
+    double g = tb_growth_scale(s, s->step);
+    for (int64_t p = 0; p < s->n; p++) s->dcontact[p] = g == 1.0 ? s->diameter[p] : s->diameter[p] * g;
+}
+
+/* Force, torque and overlaps at the state in a->y (which is s's state). */
+static void end_forces(tb_arkode *a)
+{
+    tb_sim *s = a->s;
+    N_Vector ydot = N_VClone(a->y);
+    if (!ydot) return;
+    rates(a, a->y, ydot);
+    N_VDestroy(ydot);
+    copy3(s->force, a->f, s->n);
+    copy3(s->torque, a->tq, s->n);
+    double over = 0.0;
+    for (int64_t p = 0; p < s->n; p++) {
+        if (s->p_overlap) s->p_overlap[p] = a->overlap[p];
+        if (a->overlap[p] > over) over = a->overlap[p];
+    }
+    s->step_overlap = over;
+    if (over > s->max_overlap) s->max_overlap = over;
+}
+
+static int check_state(const tb_arkode *a, tb_error *err)
+{
+    const tb_sim *s = a->s;
+    double R = 0.5 * s->scene.diameter, L = s->scene.length;
+    for (int64_t p = 0; p < s->n; p++) {
+        tb_vec3 r = s->pos[p], v = s->vel[p], w = s->omega[p];
+        double sum = r.x + r.y + r.z + v.x + v.y + v.z + w.x + w.y + w.z;
+        double rho2 = r.x * r.x + r.y * r.y, d = s->diameter[p];
+        if (!isfinite(sum))
+            return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: "
+                           "non-finite position/velocity/spin", (long long)s->step, s->id[p]);
+        if (rho2 > (R + d) * (R + d) || r.z < -d || r.z > L + d)
+            return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: "
+                           "position outside the drum (x %.6g %.6g %.6g)", (long long)s->step,
+                           s->id[p], r.x, r.y, r.z);
+    }
+    for (int64_t p = 0; p < s->n; p++)
+        if (a->overlap[p] > TB_BLOWUP_OVERLAP)
+            return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: overlap %.3g of the "
+                           "diameter at particle id %d (limit %.2g)", (long long)s->step,
+                           a->overlap[p], s->id[p], TB_BLOWUP_OVERLAP);
+    return TB_OK;
+}
+
+int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
+{
+    a->msg[0] = 0;
+    double t1 = (double)(s->step + 1) * s->dt, tret = 0.0;
+    int flag = ERKStepSetStopTime(a->mem, t1);
+    if (flag >= 0) flag = ERKStepEvolve(a->mem, t1, a->y, &tret, ARK_NORMAL);
+    if (flag < 0) return fail_sundials(a, err, "ERKStepEvolve", flag);
+    unpack(a, a->y);
+    s->step++;
+
+    int changed = apply_resets(a);
+    if (s->step <= s->grow_steps) {
+        /* the settling growth, as Verlet does it: its elastic work is exact */
+        double before = tb_energy_compute(s).elastic;
+        set_contact_diameters(s);
+        s->work_growth += tb_energy_compute(s).elastic - before;
+        changed = 1;
+    }
+    double quarter = TB_ARKODE_REBUILD_FRACTION * s->skin, disp2 = tb_neighbor_max_disp2(s);
+    if (disp2 > 4.0 * quarter * quarter)
+        return tb_fail(err, TB_EINVAL, "%s: [run] dt %.6g is too long for arkode: a particle "
+                       "moved %.3g (more than skin/4 = %.3g) in one step; use a shorter dt",
+                       s->scene.path, s->dt, sqrt(disp2) - quarter, quarter);
+    if (disp2 > quarter * quarter) {
+        int rc = tb_neighbor_build(s, err);
+        if (rc) return rc;
+        layout(a);
+        N_Vector y = N_VNew_Serial((sunindextype)a->len, a->ctx);
+        if (!y) return tb_fail(err, TB_ENOMEM, "out of memory for the ARKODE state");
+        N_VDestroy(a->y);
+        a->y = y;
+        pack(a, a->y);
+        /* the step size carries over (hscale 1): only the vector changes */
+        flag = ERKStepResize(a->mem, a->y, 1.0, tb_sim_time(s), NULL, NULL);
+        if (flag < 0) return fail_sundials(a, err, "ERKStepResize", flag);
+        a->resizes++;
+    } else if (changed) {
+        pack(a, a->y);
+        flag = ERKStepReset(a->mem, tb_sim_time(s), a->y);
+        if (flag < 0) return fail_sundials(a, err, "ERKStepReset", flag);
+        a->resets++;
+    }
+    end_forces(a);
+    return check_state(a, err);
+}
+
+void tb_arkode_get_stats(const tb_arkode *a, tb_arkode_stats *st)
+{
+    memset(st, 0, sizeof *st);
+    ERKStepGetNumSteps(a->mem, &st->steps);
+    ERKStepGetNumStepAttempts(a->mem, &st->attempts);
+    ERKStepGetNumRhsEvals(a->mem, &st->rhs_evals);
+    ERKStepGetLastStep(a->mem, &st->last_h);
+    st->resizes = a->resizes;
+    st->resets = a->resets;
+}
+
+int tb_arkode_forces(tb_sim *s, tb_error *err)
+{
+    tb_arkode_opts o = {1e-6, 1e-9, -1};
+    tb_arkode *a;
+    int rc = tb_arkode_create(&a, s, &o, err);
+    if (rc) return rc;
+    end_forces(a);
+    tb_arkode_free(a);
+    return TB_OK;
+}
+
+N_Vector tb_arkode_state(tb_arkode *a) { return a->y; }
+SUNContext tb_arkode_context(tb_arkode *a) { return a->ctx; }
