@@ -456,6 +456,7 @@ typedef struct rctx {
     hid_t fid;
     char *why;
     size_t whylen;
+    tb_scene scene;   /* the scene as the run has it (dt = auto resolved) */
 } rctx;
 
 static int refuse(rctx *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -749,6 +750,16 @@ static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
                     TB_CHECKPOINT_FORMAT);
         goto done;
     }
+    /* dt = auto is resolved once, when the run starts: a later build whose
+     * rule gives another value continues the run with the value it has */
+    tb_scene *scx = &r->scene;
+    *scx = *sc;
+    if (sc->dt_auto && (rc = read_attr_f64(r, "dt", &scx->dt))) goto done;
+    if (!(scx->dt > 0.0) || !isfinite(scx->dt)) {
+        rc = refuse(r, "dt = %g is not a positive number", scx->dt);
+        goto done;
+    }
+    sc = scx;
     char want_hash[33], got_hash[64];
     tb_scene_physics_hash(sc, want_hash);
     if ((rc = read_attr_str(r, "scene_hash", got_hash, sizeof got_hash))) goto done;
@@ -915,7 +926,7 @@ int tb_checkpoint_read_latest(tb_sim *s, const char *rundir, const tb_scene *sc,
     char build[4096] = "";
     for (long k = 0; k < count && good < 0; k++) {
         ckpt_path(paths[k], sizeof paths[k], dir, steps[k]);
-        rctx r = {paths[k], -1, why[k], sizeof why[k]};
+        rctx r = {.path = paths[k], .fid = -1, .why = why[k], .whylen = sizeof why[k]};
         if (read_one(s, &r, sc, build, sizeof build) == TB_OK) good = k;
     }
     tb_h5_quiet_end(&q);

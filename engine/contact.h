@@ -1,8 +1,11 @@
 /* One contact: the paper's Eq. 1 (normal) and Eq. 2 (transverse) with the
  * history u and its resets, shared by particle pairs and the walls. The
  * caller supplies the geometry (n from partner to particle, overlap delta),
- * the normal relative velocity vn = n . v_ij, and the relative velocity of
- * the contact points w (rotation included). */
+ * and the relative velocity of the contact points (rotation included) twice:
+ * w at the half step, which advances the history u (the midpoint rule), and
+ * wd, the one that enters the damping terms ([run] damping_velocity: the
+ * same half-step velocity, or the full-step velocity predicted from the last
+ * forces); vn = n . wd. */
 #ifndef TB_CONTACT_H
 #define TB_CONTACT_H
 
@@ -40,7 +43,7 @@ static inline tb_vec3 tb_cap(tb_vec3 t, double cap)
  * force; the caps never modify u. */
 static inline __attribute__((always_inline)) tb_contact_result tb_contact_eval(const tb_contact_params *cp, double gamma_s,
                                                 double mu, tb_vec3 n, double delta, double vn,
-                                                tb_vec3 w, tb_vec3 *u, int transverse)
+                                                tb_vec3 w, tb_vec3 wd, tb_vec3 *u, int transverse)
 {
     tb_contact_result r;
     /* Eq. 1, unclamped: the damping may make it slightly attractive */
@@ -51,10 +54,11 @@ static inline __attribute__((always_inline)) tb_contact_result tb_contact_eval(c
     if (!transverse) return r;
 
     tb_vec3 vs = v3_sub(w, v3_scale(n, v3_dot(w, n)));
+    tb_vec3 vsd = v3_sub(wd, v3_scale(n, v3_dot(wd, n)));
     double cap = mu * fabs(fn);
     /* damping term -gamma_s v^s, capped at mu |f_n| */
-    tb_vec3 fd = tb_cap(v3_scale(vs, -gamma_s), cap);
-    r.diss -= v3_dot(fd, vs) * cp->dt;
+    tb_vec3 fd = tb_cap(v3_scale(vsd, -gamma_s), cap);
+    r.diss -= v3_dot(fd, vsd) * cp->dt;
     r.ft = fd;
     if (u) {
         tb_vec3 uu = v3_add(*u, v3_scale(vs, cp->dt));

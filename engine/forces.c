@@ -17,10 +17,12 @@ tb_contact_params tb_forces_params(const tb_sim *s)
 }
 
 /* Pair k: Eq. 1 and Eq. 2 for particles i < j, result stored in slot k.
- * transverse/history are constants at each call site, so the compiler
- * drops what a scene does not need. */
+ * transverse/history/predicted are constants at each call site, so the
+ * compiler drops what a scene does not need. predicted: the damping terms
+ * see s->vel_damp/omega_damp (full step, predicted), otherwise the
+ * half-step velocities that also advance u. */
 static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
-                              int transverse, int history)
+                              int transverse, int history, int predicted)
 {
     tb_pairlist *pl = &s->pairs;
     int32_t i = pl->i[k], j = pl->j[k];
@@ -45,18 +47,24 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
     tb_vec3 n = v3_scale(r, 1.0 / rij);
     double delta = dij - rij;
     tb_vec3 v = v3_sub(s->vel[i], s->vel[j]);
-    double vn = v3_dot(n, v);
-    tb_vec3 w = v;
+    tb_vec3 vd = predicted ? v3_sub(s->vel_damp[i], s->vel_damp[j]) : v;
+    double vn = v3_dot(n, vd);
+    tb_vec3 w = v, wd = vd;
     double gs = 0.0, mu = 0.0;
     if (transverse) {
         double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
         tb_vec3 spin = v3_add(v3_scale(s->omega[i], ai), v3_scale(s->omega[j], aj));
         w = v3_sub(v, v3_cross(spin, n));
+        wd = w;
+        if (predicted) {
+            tb_vec3 spind = v3_add(v3_scale(s->omega_damp[i], ai), v3_scale(s->omega_damp[j], aj));
+            wd = v3_sub(vd, v3_cross(spind, n));
+        }
         int ci = s->species[i], cj = s->species[j];
         gs = s->scene.gamma_s_pair[ci][cj];
         mu = s->scene.mu_pair[ci][cj];
     }
-    tb_contact_result res = tb_contact_eval(cp, gs, mu, n, delta, vn, w,
+    tb_contact_result res = tb_contact_eval(cp, gs, mu, n, delta, vn, w, wd,
                                             history ? &pl->u[k] : NULL, transverse);
     pl->f[k] = res.f;
     pl->nxft[k] = v3_cross(n, res.ft);
@@ -64,18 +72,22 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
     pl->overlap[k] = delta / dij;
 }
 
+#define PAIR_LOOP(T, H, P)                                        \
+    do {                                                          \
+        _Pragma("omp for schedule(static)")                       \
+        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, T, H, P); \
+    } while (0)
+
 static void pair_pass(tb_sim *s, const tb_contact_params *cp)
 {
     int64_t m = s->pairs.n;
+    int pred = s->vel_damp != NULL;
     if (s->has_history) {
-#pragma omp for schedule(static)
-        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, 1, 1);
+        if (pred) PAIR_LOOP(1, 1, 1); else PAIR_LOOP(1, 1, 0);
     } else if (s->has_transverse) {
-#pragma omp for schedule(static)
-        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, 1, 0);
+        if (pred) PAIR_LOOP(1, 0, 1); else PAIR_LOOP(1, 0, 0);
     } else {
-#pragma omp for schedule(static)
-        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, 0, 0);
+        if (pred) PAIR_LOOP(0, 0, 1); else PAIR_LOOP(0, 0, 0);
     }
 }
 

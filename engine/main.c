@@ -220,7 +220,12 @@ static int open_run(const char *rundir, tb_scene *sc, tb_sim *s, char *ck, size_
     snprintf(path, sizeof path, "%s/scene.ini", rundir);
     int rc = tb_scene_load(path, sc, err);
     if (rc) return rc;
-    return tb_checkpoint_read_latest(s, rundir, sc, ck, cklen, err);
+    rc = tb_checkpoint_read_latest(s, rundir, sc, ck, cklen, err);
+    if (!rc && sc->dt_auto && s->dt != sc->dt)
+        fprintf(stderr, "tumbler: note: %s: dt = auto was resolved to %.17g when this run started; "
+                        "this build's rule gives %.17g; the run keeps its own\n", path, s->dt, sc->dt);
+    if (!rc) sc->dt = s->dt;
+    return rc;
 }
 
 /* Refuses to start hours of work that could not be saved: the next

@@ -30,7 +30,8 @@ enum vtype {
     V_WORD,    /* rough | smooth, stored as 1 | 0 */
     V_PATH,    /* a file name */
     V_DT,      /* auto | a number > 0 */
-    V_BOOL     /* yes | no, stored as 1 | 0 */
+    V_BOOL,    /* yes | no, stored as 1 | 0 */
+    V_DAMPV    /* predicted | half, stored as 1 | 0 */
 };
 
 enum bound { B_NONE, B_POS, B_NONNEG };
@@ -85,10 +86,11 @@ static const key_spec fill_keys[] = {
     {"particles", V_PATH, B_NONE, 0, 0},
     {NULL, 0, 0, 0, 0}};
 
-enum { RUN_DT, RUN_REVOLUTIONS };
+enum { RUN_DT, RUN_REVOLUTIONS, RUN_DAMPING_VELOCITY };
 static const key_spec run_keys[] = {
     {"dt", V_DT, B_POS, 1, 0},
     {"revolutions", V_COUNT, B_NONE, 1, 0},
+    {"damping_velocity", V_DAMPV, B_NONE, 0, 1},   /* predicted (docs/accuracy.md) */
     {NULL, 0, 0, 0, 0}};
 
 /* [output]: what is recorded (docs/output.md); the counts are revolutions
@@ -392,6 +394,11 @@ static int handle_key(void *user, const char *sect, const char *key, const char 
         else if (!strcmp(value, "no")) s->num[k] = 0.0;
         else bad = "yes or no expected";
         break;
+    case V_DAMPV:
+        if (!strcmp(value, "predicted")) s->num[k] = 1.0;
+        else if (!strcmp(value, "half")) s->num[k] = 0.0;
+        else bad = "predicted or half expected";
+        break;
     case V_PATH:
         if (strlen(value) >= sizeof c->particles) bad = "path too long";
         else strcpy(c->particles, value);
@@ -601,6 +608,7 @@ static int build_scene(ctx *c, tb_scene *sc)
     sc->history_reset = contact->num[CONTACT_HISTORY_RESET];
 
     sc->revolutions = (int64_t)run->uint[RUN_REVOLUTIONS];
+    sc->damping_predicted = run->num[RUN_DAMPING_VELOCITY] != 0.0;
     sc->dt_auto = run->num[RUN_DT] == 0.0;
     sc->dt = sc->dt_auto ? tb_scene_auto_dt(sc) : run->num[RUN_DT];
     return build_output(c, find_section(c, SEC_OUTPUT), drum, sc);
@@ -765,6 +773,7 @@ void tb_scene_physics_hash(const tb_scene *sc, char hex[33])
     put_f64(b, sc->lattice_density); put_u64(b, sc->seed);
     put_f64(b, sc->initial_speed); put_f64(b, sc->grow_time);
     put_f64(b, sc->dt);
+    put_u64(b, (uint64_t)sc->damping_predicted);
 
     XXH128_canonical_t canon;
     XXH128_canonicalFromHash(&canon, XXH3_128bits(b->b, b->n));

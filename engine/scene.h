@@ -65,6 +65,9 @@ typedef struct tb_scene {
     int dt_auto;              /* 1: dt chosen from the scene (see dt) */
     double dt;                /* the time step in use (auto resolved) */
     int64_t revolutions;      /* the run's target */
+    int damping_predicted;    /* 1: damping terms see the full-step velocity
+                                 predicted from the last forces; 0: the
+                                 half-step velocity (docs/accuracy.md) */
 
     /* [output] */
     tb_output_spec output;

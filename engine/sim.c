@@ -81,6 +81,7 @@ void tb_sim_free(tb_sim *s)
     free(s->id); free(s->species); free(s->diameter); free(s->dcontact);
     free(s->mass); free(s->inv_mass); free(s->inv_inertia);
     free(s->pos); free(s->vel); free(s->omega); free(s->force); free(s->torque);
+    free(s->vel_damp); free(s->omega_damp);
     free(s->pos_at_build); free(s->wall_u); free(s->plate_u[0]); free(s->plate_u[1]);
     free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
     free(s->nb_scratch);

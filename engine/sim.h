@@ -48,6 +48,10 @@ typedef struct tb_sim {
     double *mass, *inv_mass, *inv_inertia;
     tb_vec3 *pos, *vel, *omega;   /* omega: angular velocity */
     tb_vec3 *force, *torque;      /* at the current step (needed by Verlet) */
+    /* velocities the damping terms see in a force pass: NULL = the half-step
+     * vel/omega themselves; else the full-step ones predicted from the last
+     * forces (verlet.c; derived, never checkpointed) */
+    tb_vec3 *vel_damp, *omega_damp;
     tb_vec3 *wall_u;              /* history with the curved wall (or NULL) */
     tb_vec3 *plate_u[2];          /* histories with the plates z=0, z=L (or NULL) */
 

@@ -29,6 +29,14 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
 {
     size_t n = (size_t)s->n + 1;
     free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    free(s->vel_damp); free(s->omega_damp);
+    s->vel_damp = s->omega_damp = NULL;
+    if (s->scene.damping_predicted) {
+        s->vel_damp = calloc(n, sizeof(tb_vec3));
+        s->omega_damp = calloc(n, sizeof(tb_vec3));
+        if (!s->vel_damp || !s->omega_damp)
+            return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
+    }
     s->p_diss = calloc(n, sizeof(double));
     s->p_work = calloc(n, sizeof(double));
     s->p_overlap = calloc(n, sizeof(double));
@@ -40,9 +48,30 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     return tb_neighbor_build(s, err);
 }
 
+/* At step 0 the velocities are full-step ones already: the damping sees
+ * them as they are. */
 void tb_verlet_initial_forces(tb_sim *s)
 {
+    if (s->vel_damp)
+        for (int64_t p = 0; p < s->n; p++) {
+            s->vel_damp[p] = s->vel[p];
+            s->omega_damp[p] = s->omega[p];
+        }
     tb_forces_compute(s);
+}
+
+/* [run] damping_velocity = predicted: v(n+1) ~ v(n+1/2) + dt/2 F(n)/m (and
+ * the same for the spin), from the forces of the last step, which s->force
+ * still holds; second order in dt where the half-step velocity is first. */
+static void predict_damping_velocities(tb_sim *s)
+{
+    double h = 0.5 * s->dt;
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
+    for (int64_t p = 0; p < s->n; p++) {
+        double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
+        s->vel_damp[p] = v3_add(s->vel[p], v3_scale(s->force[p], hm));
+        s->omega_damp[p] = v3_add(s->omega[p], v3_scale(s->torque[p], hi));
+    }
 }
 
 static void half_kick(tb_sim *s)
@@ -116,6 +145,7 @@ int tb_verlet_step(tb_sim *s, tb_error *err)
         if (rc) return rc;
     }
     if (s->step <= s->grow_steps) grow(s);
+    if (s->vel_damp) predict_damping_velocities(s);
     tb_forces_compute(s);
     double step_overlap = s->step_overlap;
     half_kick(s);

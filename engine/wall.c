@@ -11,11 +11,15 @@ static void boundary_contact(const tb_sim *s, const tb_contact_params *cp, int64
     const tb_scene *sc = &s->scene;
     int c = s->species[p];
     double a = 0.5 * s->dcontact[p];
-    /* contact point moves at v_p + omega_p x (-a n) */
+    /* contact point moves at v_p + omega_p x (-a n); the damping terms see
+     * the predicted full-step velocities when the scene asks for them */
     tb_vec3 w = v3_sub(v3_sub(s->vel[p], v3_scale(v3_cross(s->omega[p], n), a)), vb);
-    double vn = v3_dot(n, w);
+    tb_vec3 wd = w;
+    if (s->vel_damp)
+        wd = v3_sub(v3_sub(s->vel_damp[p], v3_scale(v3_cross(s->omega_damp[p], n), a)), vb);
+    double vn = v3_dot(n, wd);
     tb_contact_result r = tb_contact_eval(cp, sc->gamma_s_pair[c][c], sc->mu_pair[c][c], n, delta,
-                                          vn, w, u, rough && s->has_transverse);
+                                          vn, w, wd, u, rough && s->has_transverse);
     acc->f = v3_add(acc->f, r.f);
     /* the transverse force acts at -a n from the centre */
     acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));

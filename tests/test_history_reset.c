@@ -15,7 +15,7 @@ int main(void)
     int resets = 0, first_reset = -1;
     for (int k = 1; k <= 100; k++) {
         double before = u.x;
-        tb_contact_result r = tb_contact_eval(&cp, 2.0, 0.5, n, 0.02, 0.0, w, &u, 1);
+        tb_contact_result r = tb_contact_eval(&cp, 2.0, 0.5, n, 0.02, 0.0, w, w, &u, 1);
         if (u.x == 0.0) {
             resets++;
             if (first_reset < 0) first_reset = k;
