@@ -1,0 +1,55 @@
+#!/bin/sh
+# The validation runs of issue 8 (docs/validation.md), driven by the workflow
+# itself: each run is a chain of `tumbler-chain step` calls of at most
+# --max-wall seconds, resumable at any time (run this again after a reboot or
+# in a later session: finished runs are skipped, the others continue from
+# their newest checkpoint).
+#   sh runs/validation/run.sh WORKDIR [LANE]
+# LANE: radial (the three radial seeds, then the two-component axial run),
+# axial (the three-species axial run), or both (default: two lanes at once,
+# one thread each, niced).
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/../.." && pwd)
+work=${1:?usage: run.sh WORKDIR [radial|axial|both]}
+lane=${2:-both}
+tumbler=${TUMBLER:-$src/build/tumbler}
+chain=$src/workflow/tumbler-chain
+mkdir -p "$work"
+
+revs_done() {   # "revolutions: D of T" -> D T
+    "$tumbler" info "$1" 2>/dev/null | sed -n 's/^revolutions: \([0-9]*\) of \([0-9]*\).*/\1 \2/p'
+}
+
+one_run() {
+    name=$1
+    dir=$work/$name
+    [ -d "$dir" ] || "$tumbler" init "$here/$name.scene" "$dir" > "$work/$name.init.log"
+    while :; do
+        set -- $(revs_done "$dir")
+        if [ $# -eq 2 ] && [ "$1" -ge "$2" ]; then
+            echo "$(date -u +%FT%TZ) $name: at its target ($1 of $2 revolutions)"
+            return 0
+        fi
+        rc=0
+        nice -n 19 "$chain" step "$dir" --max-wall 1800 --threads 1 --tumbler "$tumbler" || rc=$?
+        case $rc in
+        0) ;;
+        3|75) sleep 60 ;;
+        *) echo "$(date -u +%FT%TZ) $name: tumbler-chain step exited $rc: stopping this run" >&2
+           return 1 ;;
+        esac
+    done
+}
+
+radial_lane() {
+    for s in 1 2 3; do one_run radial-seed$s || :; done
+    one_run axial-2species
+}
+
+case $lane in
+radial) radial_lane ;;
+axial) one_run axial-3species ;;
+both) radial_lane & one_run axial-3species & wait ;;
+*) echo "run.sh: unknown lane $lane (radial, axial or both)" >&2; exit 1 ;;
+esac
