@@ -122,7 +122,7 @@ static contact_rate contact_rate_eval(const tb_contact_params *cp, double gamma_
     contact_rate c;
     /* the kernel with dt = 0 and no reset: u is a state here, not stepped */
     tb_vec3 uc = u ? *u : v3(0.0, 0.0, 0.0);
-    c.r = tb_contact_eval(cp, gamma_s, mu, n, delta, vn, w, u ? &uc : NULL, transverse);
+    c.r = tb_contact_eval(cp, gamma_s, mu, n, delta, vn, w, w, u ? &uc : NULL, transverse);
     c.vs = v3_sub(w, v3_scale(n, v3_dot(w, n)));
     c.power = cp->gamma_n * vn * vn;
     if (transverse) {

@@ -31,6 +31,7 @@ enum vtype {
     V_PATH,    /* a file name */
     V_DT,      /* auto | a number > 0 */
     V_BOOL,    /* yes | no, stored as 1 | 0 */
+    V_DAMPV,   /* predicted | half, stored as 1 | 0 */
     V_INTEGRATOR /* verlet | arkode, stored as TB_INTEGRATOR_* */
 };
 
@@ -86,10 +87,11 @@ static const key_spec fill_keys[] = {
     {"particles", V_PATH, B_NONE, 0, 0},
     {NULL, 0, 0, 0, 0}};
 
-enum { RUN_DT, RUN_REVOLUTIONS, RUN_INTEGRATOR, RUN_RTOL, RUN_ATOL };
+enum { RUN_DT, RUN_REVOLUTIONS, RUN_DAMPING_VELOCITY, RUN_INTEGRATOR, RUN_RTOL, RUN_ATOL };
 static const key_spec run_keys[] = {
     {"dt", V_DT, B_POS, 1, 0},
     {"revolutions", V_COUNT, B_NONE, 1, 0},
+    {"damping_velocity", V_DAMPV, B_NONE, 0, 1},   /* predicted (docs/accuracy.md) */
     /* ARKODE: a reference for small scenes (engine/arkode.h, docs/accuracy.md) */
     {"integrator", V_INTEGRATOR, B_NONE, 0, TB_INTEGRATOR_VERLET},
     {"rtol", V_NUM, B_POS, 0, 1e-6},
@@ -397,6 +399,11 @@ static int handle_key(void *user, const char *sect, const char *key, const char 
         else if (!strcmp(value, "no")) s->num[k] = 0.0;
         else bad = "yes or no expected";
         break;
+    case V_DAMPV:
+        if (!strcmp(value, "predicted")) s->num[k] = 1.0;
+        else if (!strcmp(value, "half")) s->num[k] = 0.0;
+        else bad = "predicted or half expected";
+        break;
     case V_INTEGRATOR:
         if (!strcmp(value, "verlet")) s->num[k] = TB_INTEGRATOR_VERLET;
         else if (!strcmp(value, "arkode")) s->num[k] = TB_INTEGRATOR_ARKODE;
@@ -611,6 +618,7 @@ static int build_scene(ctx *c, tb_scene *sc)
     sc->history_reset = contact->num[CONTACT_HISTORY_RESET];
 
     sc->revolutions = (int64_t)run->uint[RUN_REVOLUTIONS];
+    sc->damping_predicted = run->num[RUN_DAMPING_VELOCITY] != 0.0;
     sc->dt_auto = run->num[RUN_DT] == 0.0;
     sc->dt = sc->dt_auto ? tb_scene_auto_dt(sc) : run->num[RUN_DT];
     sc->integrator = (int)run->num[RUN_INTEGRATOR];
@@ -778,6 +786,7 @@ void tb_scene_physics_hash(const tb_scene *sc, char hex[33])
     put_f64(b, sc->lattice_density); put_u64(b, sc->seed);
     put_f64(b, sc->initial_speed); put_f64(b, sc->grow_time);
     put_f64(b, sc->dt);
+    put_u64(b, (uint64_t)sc->damping_predicted);
     /* only for ARKODE, so that every Verlet scene keeps its hash */
     if (sc->integrator == TB_INTEGRATOR_ARKODE) {
         put_str(b, "arkode");
