@@ -80,11 +80,11 @@ int study_plot(const char *csv, const char *png, const char *xcol, const char *y
     plinit();
     plschr(0, 0.8);
     pladv(0);
-    plvpor(0.1, 0.72, 0.12, 0.9);
+    plvpor(0.1, 0.66, 0.12, 0.9);
     plwind(xmin - 0.1, xmax + 0.1, ymin - 0.2, ymax + 0.2);
     plcol0(1);
     plbox("bclnst", 0, 0, "bclnstv", 0, 0);
-    pllab(xcol, ylabel, title);
+    pllab(strcmp(xcol, "cpu_s") ? xcol : "CPU seconds", ylabel, title);
     PLINT opt[MAXSERIES], col[MAXSERIES], tcol[MAXSERIES], pat[MAXSERIES], sty[MAXSERIES], snum[MAXSERIES];
     PLFLT scl[MAXSERIES], wid[MAXSERIES], lw[MAXSERIES], ssc[MAXSERIES];
     const char *text[MAXSERIES], *sym[MAXSERIES];
@@ -103,7 +103,23 @@ int study_plot(const char *csv, const char *png, const char *xcol, const char *y
     plcol0(1);
     pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
              PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02, 0.0, 0.06, 0, 1, 1, 0, 0, ns, opt,
-             1.0, 1.0, 2.0, 0.0, tcol, text, col, pat, scl, wid, col, sty, lw, col, ssc, snum, sym);
+             0.8, 1.0, 2.0, 0.0, tcol, text, col, pat, scl, wid, col, sty, lw, col, ssc, snum, sym);
     plend();
     return 0;
+}
+
+/* Under LeakSanitizer: PLplot, its cairo driver and the font stack keep
+ * allocations for the life of the process that plend() does not free; they
+ * are not ours (the same list as analysis/plot.c). */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void)
+{
+    return "leak:libplplot.so\n"
+           "leak:plplot5.15.0/drivers/cairo.so\n"
+           "leak:libpango-1.0.so\n"
+           "leak:libpangocairo-1.0.so\n"
+           "leak:libpangoft2-1.0.so\n"
+           "leak:libfontconfig.so\n"
+           "leak:libglib-2.0.so\n"
+           "leak:libltdl.so\n";
 }

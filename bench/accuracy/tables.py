@@ -103,74 +103,56 @@ def short_tables(rs):
     return "\n".join(out)
 
 
-def extrapolate(pts, order):
-    """Least-squares y = y0 + c h^order over the points (h, y, sem); y0 and its error."""
-    xs = [h ** order for h, _, _ in pts]
-    ys = [y for _, y, _ in pts]
-    n = len(xs)
-    mx, my = sum(xs) / n, sum(ys) / n
-    sxx = sum((x - mx) ** 2 for x in xs)
-    c = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else 0.0
-    y0 = my - c * mx
-    sem = math.sqrt(sum(s * s for _, _, s in pts) / n ** 2) if n else math.nan
-    return y0, sem
+STATS = [("ke", "mean KE per particle"), ("angle_deg", "angle of repose"),
+         ("flow", "flowing-layer speed")]
 
 
-STATS = [("ke", "ke_sem", "mean KE per particle"), ("angle_deg", "angle_sem", "angle of repose"),
-         ("flow", "flow_sem", "flowing-layer speed")]
+def drum_reference(rs):
+    """The dt -> 0 value of each statistic and its noise. The runs at
+    t_c/50..t_c/200 of both variants differ by far more than any trend in dt
+    (docs/accuracy.md), so their mean is the estimate and their spread (one
+    standard deviation of a single run) the noise of one window."""
+    fine = [r for r in rs if r["method"].startswith("verlet") and num(r["param"]) >= 50
+            and not math.isnan(num(r["ke"]))]
+    ref = {}
+    for col, _ in STATS:
+        ys = [num(r[col]) for r in fine]
+        m = sum(ys) / len(ys)
+        sd = math.sqrt(sum((y - m) ** 2 for y in ys) / (len(ys) - 1)) if len(ys) > 1 else math.nan
+        ref[col] = (m, sd, len(ys))
+    return ref
 
 
-def drum_long(rs):
-    """Per variant: the deviations from the dt -> 0 extrapolation, and the pass marks."""
-    res = {}
-    for method, name, order in VARIANTS:
-        d = by(rs, method)
-        fine = [f for f in FRACTIONS if f >= 50 and f in d and not math.isnan(num(d[f]["ke"]))]
-        ext = {}
-        for col, semcol, _ in STATS:
-            pts = [(1.0 / f, num(d[f][col]), num(d[f][semcol])) for f in fine]
-            ext[col] = extrapolate(pts, order)
-        res[method] = (d, ext)
-    return res
-
-
-def drum_passes(r, ext):
-    """Within 1 % of the extrapolation, or (when the noise is larger) within 2 sigma."""
-    ok = True
-    for col, semcol, _ in STATS:
-        y, s = num(r[col]), num(r[semcol])
-        y0, s0 = ext[col]
-        if math.isnan(y):
-            return False
-        dev = abs(y - y0) / abs(y0)
-        noise = 2 * math.sqrt((0 if math.isnan(s) else s) ** 2 + s0 ** 2) / abs(y0)
-        ok = ok and dev <= max(CRITERIA["drum"], noise)
-    return ok
+def drum_resolved(r, ref):
+    """True when some statistic differs from the fine-dt mean by more than twice
+    the run-to-run noise (a dt effect the study can see)."""
+    if math.isnan(num(r["ke"])):
+        return True
+    return any(abs(num(r[c]) - ref[c][0]) > 2 * ref[c][1] for c, _ in STATS)
 
 
 def long_tables(rs):
-    res = drum_long(rs)
-    out = []
+    ref = drum_reference(rs)
+    out = ["Fine-dt mean (t_c/50 … t_c/200, both variants, "
+           f"{ref['ke'][2]} runs) ± the spread of one run: "
+           + ", ".join(f"{lab} {ref[c][0]:.4g} ± {ref[c][1]:.2g} ({100 * ref[c][1] / ref[c][0]:.1f} %)"
+                       for c, lab in STATS), ""]
     for method, name, order in VARIANTS:
-        d, ext = res[method]
-        out += [f"Verlet, damping velocity `{name}` (extrapolated in dt^{order} over t_c/50..t_c/200: "
-                + ", ".join(f"{lab} {ext[c][0]:.4g} ± {ext[c][1]:.2g}" for c, _, lab in STATS) + ")", "",
-                "| dt | mean KE | angle of repose | flow speed | energy residual / rev | CPU s | within bound |",
+        d = by(rs, method)
+        out += [f"Verlet, damping velocity `{name}`:", "",
+                "| dt | mean KE | angle of repose (°) | flow speed | energy residual / rev | CPU s | differs beyond 2σ |",
                 "|---|---|---|---|---|---|---|"]
         for f in FRACTIONS:
             r = d.get(f)
             if not r:
                 continue
             if math.isnan(num(r["ke"])):
-                out.append(f"| t_c/{f:g} | blow-up | | | | | no |")
+                out.append(f"| t_c/{f:g} | blow-up | | | | | yes |")
                 continue
-            cells = []
-            for col, semcol, _ in STATS:
-                y0 = ext[col][0]
-                cells.append(f"{num(r[col]):.4g} ({pct((num(r[col]) - y0) / y0, 1)} ± {100 * num(r[semcol]) / abs(y0):.1f} %)")
+            cells = [f"{num(r[c]):.4g} ({pct((num(r[c]) - ref[c][0]) / ref[c][0], 1)})" for c, _ in STATS]
             out.append(f"| t_c/{f:g} | " + " | ".join(cells) +
                        f" | {num(r['residual_per_rev']):.3g} | {num(r['cpu_s']):.3g} | "
-                       f"{'yes' if drum_passes(r, ext) else 'no'} |")
+                       f"{'yes' if drum_resolved(r, ref) else 'no'} |")
         out.append("")
     return "\n".join(out).rstrip()
 
@@ -185,31 +167,32 @@ def stiff_tables(rs):
 
 def bound(head, obl, lng):
     """Per variant, the largest dt (smallest fraction F) such that F and every
-    finer dt meet every criterion; and its cost against t_c/200."""
-    drum = drum_long(lng)
+    finer dt meet the criteria of problems 1 and 2; its cost against t_c/200
+    from the drum's CPU times. The drum statistics cannot be resolved to
+    CRITERIA["drum"] (docs/accuracy.md), so they only report whether the chosen
+    dt differs from the fine-dt runs beyond the noise."""
+    ref = drum_reference(lng)
     result = {}
     for method, name, _ in VARIANTS:
-        h, o = by(head, method), by(obl, method)
-        d, ext = drum[method]
+        h, o, d = by(head, method), by(obl, method), by(lng, method)
         marks = {}
         for f in FRACTIONS:
-            a, b, r = h.get(f), o.get(f), d.get(f)
-            if not a or not b or not r:
-                marks[f] = False
-                continue
-            marks[f] = (abs(num(a["e_err"])) <= CRITERIA["e"] and abs(num(a["tc_err"])) <= CRITERIA["tc"]
-                        and abs(num(b["speed_err"])) <= CRITERIA["speed"]
-                        and abs(num(b["spin_err"])) <= CRITERIA["spin"]
-                        and abs(num(b["angle_err_deg"])) <= CRITERIA["angle_deg"] and drum_passes(r, ext))
+            a, b = h.get(f), o.get(f)
+            marks[f] = bool(a and b and abs(num(a["e_err"])) <= CRITERIA["e"]
+                            and abs(num(a["tc_err"])) <= CRITERIA["tc"]
+                            and abs(num(b["speed_err"])) <= CRITERIA["speed"]
+                            and abs(num(b["spin_err"])) <= CRITERIA["spin"]
+                            and abs(num(b["angle_err_deg"])) <= CRITERIA["angle_deg"])
         fmin = None
         for f in reversed(FRACTIONS):
             if not marks[f]:
                 break
             fmin = f
-        cost = None
+        cost = resolved = None
         if fmin is not None and fmin in d and 200 in d:
             cost = num(d[200]["cpu_s"]) / num(d[fmin]["cpu_s"])
-        result[method] = (name, fmin, cost, marks)
+            resolved = drum_resolved(d[fmin], ref)
+        result[method] = (name, fmin, cost, resolved)
     return result
 
 
@@ -227,9 +210,10 @@ def main():
     b = bound(head, obl, lng)
     best = min((v for v in b.values() if v[1]), key=lambda v: (v[1], v[0] != "predicted"), default=None)
     lines = []
-    for method, (name, fmin, cost, marks) in b.items():
+    for method, (name, fmin, cost, resolved) in b.items():
         lines.append(f"- `damping_velocity = {name}`: " +
-                     (f"dt ≤ **t_c/{fmin:g}**; t_c/200 costs {cost:.1f}× as much CPU (drum, measured)"
+                     (f"dt ≤ t_c/{fmin:g}; t_c/200 costs {cost:.1f}× its CPU time (drum, measured); its drum "
+                      f"statistics {'differ' if resolved else 'do not differ'} from the fine-dt runs beyond the noise"
                       if fmin else "no dt in the range meets every tolerance"))
     text = ""
     if best:
