@@ -34,7 +34,9 @@ struct tb_arkode {
     /* dissipated energy and wall work before y's accumulators, which count
      * from the last pack (a start, reset or resize) */
     double d_base, w_base;
-    long resizes, resets;
+    long resizes, resets, root_resets;
+    int *rootdir, *rootsfound;   /* per history slot, for ERKStep's root finding */
+    int nroots;
     char msg[512];     /* ERKStep's last error message */
 };
 
@@ -256,6 +258,54 @@ int tb_arkode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data)
     return 0;
 }
 
+/* Every history slot (pairs, wall, plates: contiguous in y from off_u) in
+ * the order of y. */
+static int64_t history_slots(const tb_arkode *a) { return (a->off_acc - a->off_u) / 3; }
+
+static tb_vec3 *history_slot(tb_arkode *a, int64_t k)
+{
+    tb_sim *s = a->s;
+    if (k < a->npairs) return &s->pairs.u[k];
+    k -= a->npairs;
+    tb_vec3 *u[3] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
+    for (int q = 0; q < 3; q++) {
+        if (!u[q]) continue;
+        if (k < s->n) return &u[q][k];
+        k -= s->n;
+    }
+    return NULL;
+}
+
+/* g_k = history_reset^2 - |u_k|^2: ERKStep stops where some |u| reaches the
+ * reset, so that the reset happens there rather than at the interval's end. */
+static int reset_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user_data)
+{
+    (void)t;
+    tb_arkode *a = user_data;
+    double r = a->s->scene.history_reset, reset2 = r * r;
+    const tb_vec3 *u = vecs(y, a->off_u);
+    for (int64_t k = 0; k < a->nroots; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
+    return 0;
+}
+
+/* (Re)arms the root finding for the current layout (after a start or resize). */
+static int arm_roots(tb_arkode *a)
+{
+    int64_t n = history_slots(a);
+    if (n > INT32_MAX) return -1;
+    free(a->rootdir);
+    free(a->rootsfound);
+    a->nroots = (int)n;
+    a->rootdir = malloc(((size_t)n + 1) * sizeof *a->rootdir);
+    a->rootsfound = malloc(((size_t)n + 1) * sizeof *a->rootsfound);
+    if (!a->rootdir || !a->rootsfound) return -1;
+    for (int64_t k = 0; k < n; k++) a->rootdir[k] = -1;   /* only |u| growing through the reset */
+    int flag = ERKStepRootInit(a->mem, a->nroots, n ? reset_roots : NULL);
+    if (!flag && n) flag = ERKStepSetRootDirection(a->mem, a->rootdir);
+    if (!flag && n) flag = ERKStepSetNoInactiveRootWarn(a->mem);
+    return flag;
+}
+
 static void error_handler(int code, const char *module, const char *function, char *msg,
                           void *data)
 {
@@ -306,6 +356,11 @@ int tb_arkode_create(tb_arkode **out, tb_sim *s, const tb_arkode_opts *opts, tb_
                                                                   : TB_ARKODE_DEFAULT_TABLE);
     /* an interval is short; the count only guards against a stalled step */
     if (!flag) flag = ERKStepSetMaxNumSteps(a->mem, 100000);
+    /* a contact onset is a jump in the force (Eq. 1's damping starts at
+     * -gamma_n vn): at tight tolerances the step must shrink by many decades
+     * to pass it, more than ERKStep's default 7 failed attempts allow */
+    if (!flag) flag = ERKStepSetMaxErrTestFails(a->mem, 40);
+    if (!flag) flag = arm_roots(a);
     if (flag) {
         tb_arkode_free(a);
         return tb_fail(err, TB_EINVAL, "ARKODE setup failed (flag %d)", flag);
@@ -321,6 +376,7 @@ void tb_arkode_free(tb_arkode *a)
     if (a->y) N_VDestroy(a->y);
     if (a->ctx) SUNContext_Free(&a->ctx);
     free(a->f); free(a->tq); free(a->overlap);
+    free(a->rootdir); free(a->rootsfound);
     free(a);
 }
 
@@ -333,8 +389,10 @@ static int drop_history(tb_vec3 *u, double kg, double *diss)
     return 1;
 }
 
-/* The history resets of MODEL.md, applied at the interval's end to the
- * state in s: |u| > history_reset, or the contact gone. */
+/* The history resets of MODEL.md at the interval's end, on the state in s:
+ * the contact gone, or |u| > history_reset (found inside the interval by
+ * the root finding already; this catches what it could not, e.g. a u that
+ * entered the list above the limit). */
 static int apply_resets(tb_arkode *a)
 {
     tb_sim *s = a->s;
@@ -419,9 +477,23 @@ int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
 {
     a->msg[0] = 0;
     double t1 = (double)(s->step + 1) * s->dt, tret = 0.0;
-    int flag = ERKStepSetStopTime(a->mem, t1);
-    if (flag >= 0) flag = ERKStepEvolve(a->mem, t1, a->y, &tret, ARK_NORMAL);
-    if (flag < 0) return fail_sundials(a, err, "ERKStepEvolve", flag);
+    for (;;) {
+        int flag = ERKStepSetStopTime(a->mem, t1);
+        if (flag >= 0) flag = ERKStepEvolve(a->mem, t1, a->y, &tret, ARK_NORMAL);
+        if (flag < 0) return fail_sundials(a, err, "ERKStepEvolve", flag);
+        if (flag != ARK_ROOT_RETURN) break;
+        /* some |u| reached history_reset inside the interval: reset it there */
+        unpack(a, a->y);
+        if (ERKStepGetRootInfo(a->mem, a->rootsfound) < 0)
+            return fail_sundials(a, err, "ERKStepGetRootInfo", -1);
+        for (int k = 0; k < a->nroots; k++)
+            if (a->rootsfound[k]) drop_history(history_slot(a, k), s->scene.kg, &s->dissipated);
+        pack(a, a->y);
+        flag = ERKStepReset(a->mem, tret, a->y);
+        if (flag < 0) return fail_sundials(a, err, "ERKStepReset", flag);
+        a->root_resets++;
+        if (tret >= t1) break;
+    }
     unpack(a, a->y);
     s->step++;
 
@@ -448,12 +520,13 @@ int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
         a->y = y;
         pack(a, a->y);
         /* the step size carries over (hscale 1): only the vector changes */
-        flag = ERKStepResize(a->mem, a->y, 1.0, tb_sim_time(s), NULL, NULL);
+        int flag = ERKStepResize(a->mem, a->y, 1.0, tb_sim_time(s), NULL, NULL);
+        if (flag >= 0 && arm_roots(a)) flag = -1;
         if (flag < 0) return fail_sundials(a, err, "ERKStepResize", flag);
         a->resizes++;
     } else if (changed) {
         pack(a, a->y);
-        flag = ERKStepReset(a->mem, tb_sim_time(s), a->y);
+        int flag = ERKStepReset(a->mem, tb_sim_time(s), a->y);
         if (flag < 0) return fail_sundials(a, err, "ERKStepReset", flag);
         a->resets++;
     }
@@ -470,6 +543,7 @@ void tb_arkode_get_stats(const tb_arkode *a, tb_arkode_stats *st)
     ERKStepGetLastStep(a->mem, &st->last_h);
     st->resizes = a->resizes;
     st->resets = a->resets;
+    st->root_resets = a->root_resets;
 }
 
 int tb_arkode_forces(tb_sim *s, tb_error *err)
