@@ -276,33 +276,57 @@ static tb_vec3 *history_slot(tb_arkode *a, int64_t k)
     return NULL;
 }
 
-/* g_k = history_reset^2 - |u_k|^2: ERKStep stops where some |u| reaches the
- * reset, so that the reset happens there rather than at the interval's end. */
+/* Two root functions per history slot k (nh slots): g_k = history_reset^2 -
+ * |u_k|^2, falling through zero where |u| reaches the reset; and g_{nh+k},
+ * the slot's gap (distance minus contact distance), rising through zero
+ * where its contact ends. ERKStep stops at either, so that the history is
+ * reset where it happens rather than at the interval's end. */
 static int reset_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user_data)
 {
     (void)t;
     tb_arkode *a = user_data;
-    double r = a->s->scene.history_reset, reset2 = r * r;
-    const tb_vec3 *u = vecs(y, a->off_u);
-    for (int64_t k = 0; k < a->nroots; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
+    const tb_sim *s = a->s;
+    const tb_scene *sc = &s->scene;
+    double reset2 = sc->history_reset * sc->history_reset;
+    int64_t nh = a->nroots / 2;
+    const tb_vec3 *u = vecs(y, a->off_u), *pos = vecs(y, a->off_pos);
+    for (int64_t k = 0; k < nh; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
+    double *gap = g + nh;
+    for (int64_t k = 0; k < a->npairs; k++) {
+        int32_t i = s->pairs.i[k], j = s->pairs.j[k];
+        tb_vec3 r = v3_sub(pos[i], pos[j]);
+        double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
+        gap[k] = v3_dot(r, r) - dij * dij;
+    }
+    int64_t k = a->npairs;
+    double R = 0.5 * sc->diameter;
+    if (s->wall_u)
+        for (int64_t p = 0; p < s->n; p++, k++)
+            gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];
+    for (int side = 0; side < 2; side++)
+        if (s->plate_u[side])
+            for (int64_t p = 0; p < s->n; p++, k++)
+                gap[k] = side == 0 ? pos[p].z - 0.5 * s->dcontact[p]
+                                   : sc->length - pos[p].z - 0.5 * s->dcontact[p];
     return 0;
 }
 
 /* (Re)arms the root finding for the current layout (after a start or resize). */
 static int arm_roots(tb_arkode *a)
 {
-    int64_t n = history_slots(a);
-    if (n > INT32_MAX) return -1;
+    int64_t nh = history_slots(a);
+    if (2 * nh > INT32_MAX) return -1;
     free(a->rootdir);
     free(a->rootsfound);
-    a->nroots = (int)n;
-    a->rootdir = malloc(((size_t)n + 1) * sizeof *a->rootdir);
-    a->rootsfound = malloc(((size_t)n + 1) * sizeof *a->rootsfound);
+    a->nroots = (int)(2 * nh);
+    a->rootdir = malloc(((size_t)a->nroots + 1) * sizeof *a->rootdir);
+    a->rootsfound = malloc(((size_t)a->nroots + 1) * sizeof *a->rootsfound);
     if (!a->rootdir || !a->rootsfound) return -1;
-    for (int64_t k = 0; k < n; k++) a->rootdir[k] = -1;   /* only |u| growing through the reset */
-    int flag = ERKStepRootInit(a->mem, a->nroots, n ? reset_roots : NULL);
-    if (!flag && n) flag = ERKStepSetRootDirection(a->mem, a->rootdir);
-    if (!flag && n) flag = ERKStepSetNoInactiveRootWarn(a->mem);
+    /* |u| growing through the reset; a gap opening */
+    for (int64_t k = 0; k < nh; k++) { a->rootdir[k] = -1; a->rootdir[nh + k] = 1; }
+    int flag = ERKStepRootInit(a->mem, a->nroots, nh ? reset_roots : NULL);
+    if (!flag && nh) flag = ERKStepSetRootDirection(a->mem, a->rootdir);
+    if (!flag && nh) flag = ERKStepSetNoInactiveRootWarn(a->mem);
     return flag;
 }
 
@@ -390,9 +414,9 @@ static int drop_history(tb_vec3 *u, double kg, double *diss)
 }
 
 /* The history resets of MODEL.md at the interval's end, on the state in s:
- * the contact gone, or |u| > history_reset (found inside the interval by
- * the root finding already; this catches what it could not, e.g. a u that
- * entered the list above the limit). */
+ * the contact gone, or |u| > history_reset (both found inside the interval
+ * by the root finding already; this catches what it could not, such as a
+ * contact that ended and began again between two of ERKStep's steps). */
 static int apply_resets(tb_arkode *a)
 {
     tb_sim *s = a->s;
@@ -482,16 +506,21 @@ int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
         if (flag >= 0) flag = ERKStepEvolve(a->mem, t1, a->y, &tret, ARK_NORMAL);
         if (flag < 0) return fail_sundials(a, err, "ERKStepEvolve", flag);
         if (flag != ARK_ROOT_RETURN) break;
-        /* some |u| reached history_reset inside the interval: reset it there */
+        /* a history reached history_reset, or a contact ended, inside the
+         * interval: reset it there (a contact that ends with u = 0 changes nothing) */
         unpack(a, a->y);
         if (ERKStepGetRootInfo(a->mem, a->rootsfound) < 0)
             return fail_sundials(a, err, "ERKStepGetRootInfo", -1);
+        int changed = 0, nh = a->nroots / 2;
         for (int k = 0; k < a->nroots; k++)
-            if (a->rootsfound[k]) drop_history(history_slot(a, k), s->scene.kg, &s->dissipated);
-        pack(a, a->y);
-        flag = ERKStepReset(a->mem, tret, a->y);
-        if (flag < 0) return fail_sundials(a, err, "ERKStepReset", flag);
-        a->root_resets++;
+            if (a->rootsfound[k])
+                changed |= drop_history(history_slot(a, k % nh), s->scene.kg, &s->dissipated);
+        if (changed) {
+            pack(a, a->y);
+            flag = ERKStepReset(a->mem, tret, a->y);
+            if (flag < 0) return fail_sundials(a, err, "ERKStepReset", flag);
+            a->root_resets++;
+        }
         if (tret >= t1) break;
     }
     unpack(a, a->y);

@@ -5,12 +5,12 @@
  *
  * One engine step of dt is one sampling interval: ERKStep integrates from
  * t = step dt to (step+1) dt with its own adaptive steps (never across the
- * interval's end). A history reaching |u| = history_reset is found by
- * ERKStep's root finding and reset where it happens; the other discrete
- * parts of the model are applied at the interval's end: the reset of a
- * history whose contact has gone, the settling growth, and a neighbour-list
- * rebuild after which the problem is resized (ERKStepResize) with u carried
- * for the surviving pairs. docs/accuracy.md measures what this costs
+ * interval's end). A history reaching |u| = history_reset, or whose
+ * contact ends, is found by ERKStep's root finding and reset where that
+ * happens; the other discrete parts of the model are applied at the
+ * interval's end: the settling growth, and a neighbour-list rebuild after
+ * which the problem is resized (ERKStepResize) with u carried for the
+ * surviving pairs. docs/accuracy.md measures what this costs
  * against a smaller interval. */
 #ifndef TB_ARKODE_H
 #define TB_ARKODE_H
@@ -48,7 +48,7 @@ typedef struct tb_arkode_stats {
     long rhs_evals;       /* right-hand side evaluations by ERKStep */
     long resizes;         /* problem resizes after a list rebuild */
     long resets;          /* restarts at an interval's end after a discrete change */
-    long root_resets;     /* restarts inside an interval where some |u| reached history_reset */
+    long root_resets;     /* restarts inside an interval at a located reset (|u| or separation) */
     double last_h;        /* the last internal step size */
 } tb_arkode_stats;
 
