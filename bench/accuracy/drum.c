@@ -1,7 +1,7 @@
 /* Problems 3 and 4 of the study: a small drum (bench/accuracy/drum.scene),
  * settled for one revolution with the production settings and checkpointed;
  * every method restarts from that checkpoint. Short horizon: positions after
- * HORIZON time units against a tight ARKODE reference. Long window: the
+ * HORIZON_TC collision times against a tight ARKODE reference. Long window: the
  * statistics the science uses and the energy-balance residual per
  * revolution, for Verlet over dt. */
 #include <arkode/arkode_erkstep.h>
@@ -18,7 +18,7 @@
 #include "study.h"
 #include "verlet.h"
 
-#define HORIZON 0.5        /* time units: about 8 collision times */
+#define HORIZON_TC 8       /* the short horizon in collision times: 8 F steps at dt = t_c/F */
 #define SAMPLE_EVERY 0.25  /* time units between samples of the statistics */
 #define BLOCKS 8           /* for the statistical error of the means */
 
@@ -127,7 +127,7 @@ static double total_energy(const tb_sim *s)
     return e.kinetic + e.rotational + e.potential + e.elastic;
 }
 
-/* Positions after HORIZON against the reference: ARKODE at a tight tolerance
+/* Positions after HORIZON_TC collision times against the reference: ARKODE at a tight tolerance
  * and the shortest sampling interval. The same at longer intervals measures
  * what applying resets and rebuilds only at interval ends costs. */
 static int short_horizon(FILE *out, const tb_scene *sc, const char *scratch)
@@ -154,7 +154,8 @@ static int short_horizon(FILE *out, const tb_scene *sc, const char *scratch)
         tb_sim s;
         tb_arkode *ark = NULL;
         if (restart(&s, sc, scratch, m, &ark, &err)) { fprintf(stderr, "%s\n", err.msg); return 1; }
-        int64_t steps = (int64_t)llround(HORIZON / s.dt);
+        /* the same end time 8 t_c for every method */
+        int64_t steps = (int64_t)llround(HORIZON_TC * m->fraction);
         double cpu0 = study_cpu();
         int rc = 0;
         while (!rc && s.step < steps) rc = study_step(&s, ark, &err);

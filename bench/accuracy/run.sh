@@ -31,7 +31,7 @@ echo "accuracy: the drum (settling, short horizon, ${REVS:-2} revolutions of sta
 echo "accuracy: plots"
 "$bin" plot "$out/headon.csv" "$out/headon.png" cpu_s e_err "Head-on collision: restitution" "|e - e_exact| / e_exact"
 "$bin" plot "$out/oblique.csv" "$out/oblique.png" cpu_s max_err "Oblique impact on the rough wall" "max rel. error (speed, spin)"
-"$bin" plot "$out/drum_short.csv" "$out/drum_short.png" cpu_s rms_err_d "Drum: positions after 0.5 time units" "rms error / d_s"
+"$bin" plot "$out/drum_short.csv" "$out/drum_short.png" cpu_s rms_err_d "Drum: positions after 8 t_c" "rms error / d_s"
 "$bin" plot "$out/drum_long.csv" "$out/drum_residual.png" cpu_s residual_per_rev "Drum: energy residual per revolution" "|residual| / (N m g D)"
 elapsed=$(( $(date +%s) - start ))
 python3 "$here/tables.py" "$top/docs/accuracy.md" "$out" "$elapsed"
