@@ -94,8 +94,8 @@ static const key_spec run_keys[] = {
     {"damping_velocity", V_DAMPV, B_NONE, 0, 1},   /* predicted (docs/accuracy.md) */
     /* ARKODE: a reference for small scenes (engine/arkode.h, docs/accuracy.md) */
     {"integrator", V_INTEGRATOR, B_NONE, 0, TB_INTEGRATOR_VERLET},
-    {"rtol", V_NUM, B_POS, 0, 1e-6},
-    {"atol", V_NUM, B_POS, 0, 1e-8},
+    {"rtol", V_NUM, B_POS, 0, 1e-8},
+    {"atol", V_NUM, B_POS, 0, 1e-11},
     {NULL, 0, 0, 0, 0}};
 
 /* [output]: what is recorded (docs/output.md); the counts are revolutions

@@ -191,8 +191,7 @@ int study_oblique(FILE *out)
 {
     double d = lightest_d(), meff = 0.5 * d * d * d, kn = 1000.0, gn = 5.0;
     double beta = gn / (2.0 * meff), tc = M_PI / sqrt(kn / meff - beta * beta);
-    /* the reference: the chosen pair at a tolerance below the rest (tighter ones
-     * stall on the force jump at the contact onset) */
+    /* the reference: the chosen pair at a tolerance below every measured one */
     study_method ref = {M_ARKODE, 0, 1e-11, ARKODE_DORMAND_PRINCE_7_4_5, "reference"};
     impact R = oblique_once(&ref, 0, tc);
     if (R.failed) { fprintf(stderr, "oblique: the reference failed\n"); return 1; }
