@@ -44,6 +44,11 @@ file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.c)
 list(REMOVE_ITEM ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/engine/main.c
      ${CMAKE_SOURCE_DIR}/engine/h5zstd_plugin.c)
 add_library(tumbler_engine STATIC ${ENGINE_SOURCES})
+# The lane kernel's selects compute both sides; without this GCC keeps them
+# as branches (FP traps) and does not vectorise below AVX-512. No value
+# changes: it permits no reassociation, contraction or reciprocal.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/engine/pair_lanes.c PROPERTIES
+  COMPILE_OPTIONS -fno-trapping-math)
 target_include_directories(tumbler_engine PUBLIC ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(tumbler_engine PRIVATE
   TB_VERSION="${PROJECT_VERSION}" TB_BUILD_FLAGS="${TB_BUILD_FLAGS}")

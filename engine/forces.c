@@ -3,6 +3,7 @@
 #include <math.h>
 #include <omp.h>
 
+#include "pair_lanes.h"
 #include "wall.h"
 
 tb_contact_params tb_forces_params(const tb_sim *s)
@@ -30,17 +31,17 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
     double r2 = v3_dot(r, r);
     double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
     if (r2 >= dij * dij) {
-        double dropped = 0.0;
+        uint8_t state = TB_APART;
         if (history) {
             tb_vec3 u = pl->u[k];
-            /* history resets on separation; its spring energy is lost */
-            dropped = 0.5 * cp->kg * v3_dot(u, u);
-            pl->u[k] = v3(0.0, 0.0, 0.0);
+            if (u.x != 0.0 || u.y != 0.0 || u.z != 0.0) {
+                /* history resets on separation; its spring energy is lost */
+                pl->out[k].diss = 0.5 * cp->kg * v3_dot(u, u);
+                pl->u[k] = v3(0.0, 0.0, 0.0);
+                state = TB_SEPARATED;
+            }
         }
-        pl->f[k] = v3(0.0, 0.0, 0.0);
-        pl->nxft[k] = v3(0.0, 0.0, 0.0);
-        pl->diss[k] = dropped;
-        pl->overlap[k] = 0.0;
+        pl->contact[k] = state;
         return;
     }
     double rij = sqrt(r2);
@@ -66,10 +67,12 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
     }
     tb_contact_result res = tb_contact_eval(cp, gs, mu, n, delta, vn, w, wd,
                                             history ? &pl->u[k] : NULL, transverse);
-    pl->f[k] = res.f;
-    pl->nxft[k] = v3_cross(n, res.ft);
-    pl->diss[k] = res.diss;
-    pl->overlap[k] = delta / dij;
+    tb_pair_out *o = &pl->out[k];
+    o->f = res.f;
+    o->nxft = v3_cross(n, res.ft);
+    o->diss = res.diss;
+    o->overlap = delta / dij;
+    pl->contact[k] = TB_TOUCH;
 }
 
 #define PAIR_LOOP(T, H, P)                                        \
@@ -82,7 +85,9 @@ static void pair_pass(tb_sim *s, const tb_contact_params *cp)
 {
     int64_t m = s->pairs.n;
     int pred = s->vel_damp != NULL;
-    if (s->has_history) {
+    if (s->has_history && !s->pairs_scalar) {
+        tb_pair_lanes_pass(s, cp);
+    } else if (s->has_history) {
         if (pred) PAIR_LOOP(1, 1, 1); else PAIR_LOOP(1, 1, 0);
     } else if (s->has_transverse) {
         if (pred) PAIR_LOOP(1, 0, 1); else PAIR_LOOP(1, 0, 0);
@@ -104,18 +109,22 @@ static void gather_pass(tb_sim *s, const tb_contact_params *cp)
         double diss = 0.0, over = 0.0;
         for (int64_t e = pl->gstart[p]; e < pl->gstart[p + 1]; e++) {
             int64_t sk = pl->gpair[e];
-            if (sk > 0) {
-                int64_t k = sk - 1;
-                f = v3_add(f, pl->f[k]);
-                /* each pair's dissipation and overlap counted once, at its i */
-                diss += pl->diss[k];
-                if (pl->overlap[k] > over) over = pl->overlap[k];
-            } else {
-                int64_t k = -sk - 1;
-                f = v3_sub(f, pl->f[k]);
-            }
-            /* tau = -a (n x f_t) on both particles of the pair */
-            t = v3_sub(t, v3_scale(pl->nxft[sk > 0 ? sk - 1 : -sk - 1], ap));
+            int64_t k = sk > 0 ? sk - 1 : -sk - 1;
+            /* selects, not branches: whether a pair touches is a coin flip
+             * the branch predictor loses; out[k] is always initialised */
+            uint8_t state = pl->contact[k];
+            const tb_pair_out *o = &pl->out[k];
+            int touch = state == TB_TOUCH, mine = sk > 0;
+            /* each pair's dissipation and overlap counted once, at its i */
+            double dk = o->diss;
+            diss = mine && state != TB_APART ? diss + dk : diss;
+            double ok = o->overlap;
+            over = mine && touch && ok > over ? ok : over;
+            tb_vec3 fk = o->f, tk = o->nxft;
+            tb_vec3 fplus = v3_add(f, fk), fminus = v3_sub(f, fk);
+            tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));  /* tau = -a (n x f_t) on both */
+            f = touch ? (mine ? fplus : fminus) : f;
+            t = touch ? tnew : t;
         }
         tb_wall_result wr = tb_wall_forces(s, cp, p);
         f = v3_add(f, wr.f);

@@ -28,13 +28,15 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
         total *= s->ncell[a];
     }
     free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
-    free(s->nb_scratch);
+    free(s->nb_scratch); free(s->cell_xyzd);
+    s->cell_xyzd = malloc(((size_t)s->n + 1) * 4 * sizeof *s->cell_xyzd);
     s->nb_scratch = malloc(((size_t)s->n + 1) * TB_NB_STRIDE * sizeof *s->nb_scratch);
     s->cell_start = calloc((size_t)total + 1, sizeof *s->cell_start);
     s->cell_items = calloc((size_t)s->n + 1, sizeof *s->cell_items);
     s->cell_of = calloc((size_t)s->n + 1, sizeof *s->cell_of);
     s->pair_count = calloc((size_t)s->n + 1, sizeof *s->pair_count);
-    if (!s->cell_start || !s->cell_items || !s->cell_of || !s->pair_count || !s->nb_scratch)
+    if (!s->cell_start || !s->cell_items || !s->cell_of || !s->pair_count || !s->nb_scratch ||
+        !s->cell_xyzd)
         return tb_fail(err, TB_ENOMEM, "out of memory for %ld cells", total);
     return TB_OK;
 }
@@ -68,6 +70,15 @@ static void bin_particles(tb_sim *s)
     for (int64_t p = 0; p < s->n; p++) s->cell_items[fillp[s->cell_of[p]]++] = (int32_t)p;
     for (int64_t c = ncells; c > 0; c--) s->cell_start[c] = s->cell_start[c - 1];
     s->cell_start[0] = 0;
+    /* the scan reads candidates cell by cell: give it their coordinates and
+     * diameters contiguously, in cell order */
+    for (int64_t q = 0; q < s->n; q++) {
+        int32_t p = s->cell_items[q];
+        s->cell_xyzd[4 * q + 0] = s->pos[p].x;
+        s->cell_xyzd[4 * q + 1] = s->pos[p].y;
+        s->cell_xyzd[4 * q + 2] = s->pos[p].z;
+        s->cell_xyzd[4 * q + 3] = s->diameter[p];
+    }
 }
 
 /* Visits the partners j > i of particle i within d_ij + skin, storing the
@@ -93,9 +104,9 @@ static int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int64_t c
                 for (int32_t q = s->cell_start[cc]; q < s->cell_start[cc + 1]; q++) {
                     int32_t j = s->cell_items[q];
                     if (j <= i) continue;
-                    double ddx = ri.x - s->pos[j].x, ddy = ri.y - s->pos[j].y,
-                           ddz = ri.z - s->pos[j].z;
-                    double cut = 0.5 * (di + s->diameter[j]) + s->skin;
+                    const double *c4 = s->cell_xyzd + 4 * (int64_t)q;
+                    double ddx = ri.x - c4[0], ddy = ri.y - c4[1], ddz = ri.z - c4[2];
+                    double cut = 0.5 * (di + c4[3]) + s->skin;
                     if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) {
                         if (out && count < cap) out[count] = j;
                         count++;

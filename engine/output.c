@@ -134,7 +134,7 @@ static int64_t wall_contacts(const tb_sim *s)
 static int64_t pair_contacts(const tb_sim *s)
 {
     int64_t c = 0;
-    for (int64_t k = 0; k < s->pairs.n; k++) c += s->pairs.overlap[k] > 0.0;
+    for (int64_t k = 0; k < s->pairs.n; k++) c += s->pairs.contact[k] == TB_TOUCH;
     return c;
 }
 

@@ -84,6 +84,7 @@ void tb_sim_free(tb_sim *s)
     free(s->vel_damp); free(s->omega_damp);
     free(s->pos_at_build); free(s->wall_u); free(s->plate_u[0]); free(s->plate_u[1]);
     free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
+    free(s->cell_xyzd);
     free(s->nb_scratch);
     free(s->p_diss); free(s->p_work); free(s->p_overlap);
     free(s->segments);

@@ -19,15 +19,28 @@ typedef struct { double x, y, z; } tb_vec3;
 /* Neighbour list of pairs i < j (by particle index) within d_ij + skin,
  * sorted by (i, j). Each entry carries the contact history u_ij of MODEL.md;
  * entries not in contact hold u = 0 (history resets on separation). */
+/* One pair's share of a force pass: a cache line. */
+typedef struct tb_pair_out {
+    tb_vec3 f;           /* total force on i (minus on j) */
+    tb_vec3 nxft;        /* n x f_t: torque on i is -a_i (n x f_t), on j -a_j (n x f_t) */
+    double diss;         /* energy dissipated in this contact in this step */
+    double overlap;      /* overlap / d_ij */
+} tb_pair_out;
+
+/* contact[k]: apart (out[k] not written), touching (out[k] whole), or
+ * separated in this step with its history's spring energy dropped (only
+ * out[k].diss). */
+enum { TB_APART = 0, TB_TOUCH = 1, TB_SEPARATED = 2 };
+
 typedef struct tb_pairlist {
     int64_t n, cap;
     int32_t *i, *j;
     tb_vec3 *u;          /* transverse history u_ij (NULL when not kept) */
-    /* per-pair results of the force pass, gathered per particle afterwards */
-    tb_vec3 *f;          /* total force on i (minus on j) */
-    tb_vec3 *nxft;       /* n x f_t: torque on i is -a_i (n x f_t), on j -a_j (n x f_t) */
-    double *diss;        /* power dissipated in this contact (>= 0 mostly) */
-    double *overlap;     /* overlap / d_ij, 0 when apart */
+    /* per-pair results of the force pass, gathered per particle afterwards:
+     * contact[k] says what out[k] holds, so that the ~half of the entries
+     * that are apart cost one byte, not a cache line */
+    uint8_t *contact;    /* TB_APART, TB_TOUCH, TB_SEPARATED */
+    struct tb_pair_out *out;
     /* per-particle gather index (CSR, partner-id order): for particle p the
      * entries gstart[p] .. gstart[p+1]-1 of gpair hold signed pair slots:
      * k+1 when p is the pair's i, -(k+1) when p is its j. */
@@ -67,6 +80,8 @@ typedef struct tb_sim {
     /* switches derived from the scene (what the hot loop may leave out) */
     int has_transverse;   /* some gamma_s or mu*k_g term can be non-zero */
     int has_history;      /* k_g > 0 and some mu > 0: u is kept */
+    int pairs_scalar;     /* tests only: the scalar pair kernel even where the
+                             lane kernel applies (pair_lanes.h); same bits */
 
     /* derived structures */
     double skin;
@@ -78,6 +93,7 @@ typedef struct tb_sim {
     int ncell[3];
     double cell_size, cell_origin[3];
     int32_t *cell_start, *cell_items, *cell_of;
+    double *cell_xyzd;            /* x, y, z, d of cell_items[q] at 4q (scan order) */
     int64_t *pair_count;          /* per-particle scratch for list builds */
     int32_t *nb_scratch;          /* partners found by the build's scan */
     /* per-particle diagnostics of the last force pass */

@@ -47,11 +47,14 @@ tb_wall_result tb_wall_forces(tb_sim *s, const tb_contact_params *cp, int64_t p)
     double R = 0.5 * sc->diameter;
     double omega = sc->omega;
 
-    /* curved wall */
-    double rho = sqrt(r.x * r.x + r.y * r.y);
-    double delta = rho + a - R;
+    /* curved wall: most particles are well inside, known without a root
+     * (the margin keeps the exact test's answer for those it skips) */
+    double rho2 = r.x * r.x + r.y * r.y;
+    double inner = R - a;
     tb_vec3 *uw = s->wall_u ? &s->wall_u[p] : NULL;
-    if (delta > 0.0 && rho > 0.0) {
+    double rho = inner > 0.0 && rho2 < inner * inner * (1.0 - 1e-12) ? 0.0 : sqrt(rho2);
+    double delta = rho + a - R;
+    if (rho > 0.0 && delta > 0.0) {
         tb_vec3 rhat = v3(r.x / rho, r.y / rho, 0.0);
         tb_vec3 n = v3(-rhat.x, -rhat.y, 0.0);
         tb_vec3 vb = v3(-omega * R * rhat.y, omega * R * rhat.x, 0.0);  /* omega z x R rho_hat */
