@@ -1,12 +1,16 @@
 # tumbler-analyze: reads a run's output (or any H5MD file), writes PNG + CSV
 # products (docs/analysis.md). It shares only the zstd filter with the engine.
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+# Sphere images (render.c) are written with libpng (libpng-dev, which
+# libplplot-dev already pulls in through freetype).
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
 add_executable(tumbler-analyze main.c frames.c plot.c spacetime.c profiles.c radial.c
+               render.c render_cmd.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
-target_link_libraries(tumbler-analyze PRIVATE PkgConfig::PLPLOT PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
+target_link_libraries(tumbler-analyze PRIVATE PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
 install(PROGRAMS $<TARGET_FILE:tumbler-analyze> DESTINATION bin)
 
 # Its tests are tests/test_analyze*.py, picked up by tests/CMakeLists.txt;

@@ -341,9 +341,10 @@ def test_bad_input():
 
     analyze(status=1)
     r = analyze("--help")
-    check("spacetime" in r.stdout and "radial" in r.stdout and "render" not in r.stdout,
+    check("spacetime" in r.stdout and "radial" in r.stdout and "nosuchcommand" not in r.stdout,
           "--help lists the commands: %r" % r.stdout)
     analyze("render", status=1)
+    analyze("nosuchcommand", status=1)
     analyze("profiles", "--help")
     analyze("profiles", os.path.join(WORK, "prof.h5"), status=1)              # no --at
     analyze("profiles", os.path.join(WORK, "prof.h5"), "--at", "x", status=1)

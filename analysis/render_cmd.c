@@ -1,0 +1,252 @@
+/* render: one frame as a person would see it (the paper's Figs. 7, 8, 10):
+ * the drum from above or below, one species alone (seen from above, the
+ * others transparent), or thin cross-sections seen along the axis. The CSV
+ * says, per species, how many particles were drawn and how many are seen
+ * (own at least one pixel), and the fraction of the covered pixels each
+ * species owns: the surface composition a camera would measure. */
+#include "render.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: tumbler-analyze render INPUT --at REV --view VIEW [--colours paper|rgb] [-o OUT]\n"
+    "Shaded, depth-correct sphere images of the last frame at or before revolution REV.\n"
+    "VIEW: top (looking down, along -y), bottom (looking up, along +y), species:NAME (that\n"
+    "species alone, from above), slices:Z1,Z2,... (slabs one largest diameter thick centred\n"
+    "at each z, seen along the axis, side by side). Colours: paper (b copper, m silver,\n"
+    "s gold; the default) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
+    "(visible particles per species; default render.*).\n";
+
+#define MAX_SLICES 16
+
+typedef struct {
+    an_view view;
+    int only;                 /* species index for species:NAME, else -1 */
+    const char *only_name;
+    int nslices;
+    double z[MAX_SLICES];
+    const char *spec;         /* the --view text */
+} view_opts;
+
+static int parse_view(const char *s, view_opts *v)
+{
+    memset(v, 0, sizeof *v);
+    v->only = -1;
+    v->spec = s;
+    if (!strcmp(s, "top")) { v->view = AN_VIEW_TOP; return AN_OK; }
+    if (!strcmp(s, "bottom")) { v->view = AN_VIEW_BOTTOM; return AN_OK; }
+    if (!strncmp(s, "species:", 8) && s[8]) {
+        v->view = AN_VIEW_TOP;
+        v->only_name = s + 8;
+        return AN_OK;
+    }
+    if (!strncmp(s, "slices:", 7)) {
+        v->view = AN_VIEW_AXIAL;
+        const char *p = s + 7;
+        for (;;) {                /* Z1,Z2,...: every item a number, no empty ones */
+            char *end;
+            errno = 0;
+            double z = strtod(p, &end);
+            if (errno || end == p || !isfinite(z) || (*end && *end != ',')) break;
+            if (v->nslices == MAX_SLICES) {
+                fprintf(stderr, "tumbler-analyze: --view %s: at most %d slices\n", s, MAX_SLICES);
+                return AN_USAGE;
+            }
+            v->z[v->nslices++] = z;
+            if (!*end) return AN_OK;
+            p = end + 1;
+        }
+    }
+    fprintf(stderr, "tumbler-analyze: bad --view %s (top, bottom, species:NAME or slices:Z1,Z2,...)\n%s", s, usage);
+    return AN_USAGE;
+}
+
+/* Per species of one panel: drawn, seen (at least one pixel), pixels. */
+static void count_visible(const an_run *r, const an_image *im, const an_camera *cam,
+                          const unsigned char *keep, long long drawn[], long long seen[], long long pix[])
+{
+    long long N = r->nparticles;
+    unsigned char *hit = calloc((size_t)(N ? N : 1), 1);
+    for (int c = 0; c < AN_MAX_SPECIES; c++) drawn[c] = seen[c] = pix[c] = 0;
+    for (long long p = 0; p < N; p++)
+        if (!keep || keep[p]) drawn[r->species_of[p]]++;
+    for (int j = cam->y0; j < cam->y0 + cam->h && j < im->height; j++)
+        for (int i = cam->x0; i < cam->x0 + cam->w && i < im->width; i++) {
+            int p = im->who[(size_t)j * (size_t)im->width + (size_t)i];
+            if (p < 0) continue;
+            pix[r->species_of[p]]++;
+            if (hit && !hit[p]) {
+                hit[p] = 1;
+                seen[r->species_of[p]]++;
+            }
+        }
+    free(hit);
+}
+
+static void csv_panel(FILE *f, const an_run *r, const char *panel, double zlo, double zhi,
+                      const long long drawn[], const long long seen[], const long long pix[])
+{
+    long long tot = 0;
+    for (int c = 0; c < r->nspecies; c++) tot += pix[c];
+    for (int c = 0; c < r->nspecies; c++) {
+        fprintf(f, "%s,%.6g,%.6g,%s,%lld,%lld,%lld,", panel, zlo, zhi, r->species[c], drawn[c], seen[c], pix[c]);
+        if (tot > 0) fprintf(f, "%.6f", (double)pix[c] / (double)tot);
+        fprintf(f, "\n");
+    }
+}
+
+/* Removes --view and --colours from argv (the shared parser takes the rest). */
+static int take_own(int argc, char **argv, char **rest, int *nrest, const char **view, int *paper)
+{
+    *nrest = 0;
+    *view = NULL;
+    *paper = 1;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--view") || !strcmp(argv[i], "--colours") || !strcmp(argv[i], "--colors")) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tumbler-analyze: %s needs a value\n%s", argv[i], usage);
+                return AN_USAGE;
+            }
+            if (!strcmp(argv[i], "--view")) *view = argv[i + 1];
+            else if (!strcmp(argv[i + 1], "paper")) *paper = 1;
+            else if (!strcmp(argv[i + 1], "rgb")) *paper = 0;
+            else {
+                fprintf(stderr, "tumbler-analyze: bad value for %s: %s (paper or rgb)\n%s", argv[i], argv[i + 1], usage);
+                return AN_USAGE;
+            }
+            i++;
+        } else {
+            rest[(*nrest)++] = argv[i];
+        }
+    }
+    return AN_OK;
+}
+
+int an_render_main(int argc, char **argv)
+{
+    char **rest = malloc(sizeof *rest * (size_t)(argc + 1));
+    if (!rest) return AN_IO;
+    int nrest, paper, rc;
+    const char *vspec;
+    an_opts o;
+    if ((rc = take_own(argc, argv, rest, &nrest, &vspec, &paper)) ||
+        (rc = an_parse(nrest, rest, AN_OPT_AT, usage, "render", &o))) {
+        free(rest);
+        return rc < 0 ? AN_OK : rc;
+    }
+    free(rest);
+    if (!vspec) {
+        fprintf(stderr, "tumbler-analyze: --view is required\n%s", usage);
+        return AN_USAGE;
+    }
+    view_opts v;
+    if ((rc = parse_view(vspec, &v))) return rc;
+    char png[4200], csv[4200];
+    if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
+
+    an_run r;
+    if ((rc = an_run_open(&r, o.input))) return rc;
+    if ((rc = an_run_need_frames(&r, "render"))) goto out_run;
+    if (v.only_name) {
+        for (int c = 0; c < r.nspecies; c++)
+            if (!strcmp(r.species[c], v.only_name)) v.only = c;
+        if (v.only < 0) {
+            fprintf(stderr, "tumbler-analyze: %s: --view %s: no species %s in particles/all/species (it has",
+                    r.path, vspec, v.only_name);
+            for (int c = 0; c < r.nspecies; c++) fprintf(stderr, " %s", r.species[c]);
+            fprintf(stderr, ")\n");
+            rc = AN_BAD_INPUT;
+            goto out_run;
+        }
+    }
+    long long t, first = an_select(&r, r.frame_time, r.nframes, o.at, 1, &t, "frame");
+    if (first < 0) { rc = AN_BAD_INPUT; goto out_run; }
+
+    long long N = r.nparticles;
+    float *pos = malloc(sizeof *pos * 3 * (size_t)N);
+    unsigned char *col = malloc(3 * (size_t)N), *keep = malloc((size_t)N);
+    an_image im = {0};
+    FILE *f = NULL;
+    if (!pos || !col || !keep) { fprintf(stderr, "tumbler-analyze: out of memory\n"); rc = AN_IO; goto out; }
+    int got = an_run_frame(&r, t, pos);
+    if (got == AN_BAD_INPUT) { rc = got; goto out; }
+    if (got == 1) {
+        fprintf(stderr, "tumbler-analyze: %s: the frame at step %lld is missing (its segment file is gone)\n",
+                r.path, r.frame_step[t]);
+        rc = AN_BAD_INPUT;
+        goto out;
+    }
+    double L, D, rev = an_run_rev(&r, r.frame_time[t]);
+    an_render_drum_size(&r, pos, &L, &D);
+    an_render_colours(&r, paper, col);
+    double dmax = 0;
+    for (long long p = 0; p < N; p++) dmax = fmax(dmax, r.diameter[p]);
+    for (int s = 0; s < v.nslices; s++)
+        if (!(v.z[s] >= 0 && v.z[s] <= L)) {
+            fprintf(stderr, "tumbler-analyze: %s: --view %s: z = %g is outside the drum (0..%g)\n",
+                    r.path, vspec, v.z[s], L);
+            rc = AN_BAD_INPUT;
+            goto out;
+        }
+
+    if (!(f = fopen(csv, "w"))) { perror(csv); rc = AN_IO; goto out; }
+    fprintf(f, "# tumbler-analyze render: %s\n", r.path);
+    fprintf(f, "# view %s, frame at %s %.6g (step %lld), colours %s; drawn: particles in the view, "
+               "visible: own at least one pixel, pixel_fraction: share of the covered pixels\n",
+            vspec, an_run_rev_unit(&r), rev, r.frame_step[t], paper ? "paper" : "rgb");
+    fprintf(f, "panel,z_lo [d],z_hi [d],species,drawn [1],visible [1],pixels [1],pixel_fraction [1]\n");
+
+    long long drawn[AN_MAX_SPECIES], seen[AN_MAX_SPECIES], pix[AN_MAX_SPECIES];
+    long long ndrawn = 0, nseen = 0;
+    int margin = 10, w, h;
+    if (v.view == AN_VIEW_AXIAL) {
+        double scale = an_render_slice_scale(D);
+        an_camera_image_size(v.view, L, D, scale, margin, v.nslices, &w, &h);
+        if ((rc = an_image_init(&im, w, h))) goto out;
+        for (int s = 0; s < v.nslices; s++) {
+            double zlo = v.z[s] - 0.5 * dmax, zhi = v.z[s] + 0.5 * dmax;
+            for (long long p = 0; p < N; p++) keep[p] = pos[3 * p + 2] >= zlo && pos[3 * p + 2] < zhi;
+            an_camera cam;
+            an_camera_slice(&cam, D, scale, margin, s);
+            an_render_spheres(&im, &cam, pos, r.diameter, N, keep, col);
+            an_render_outline(&im, &cam, L, D);
+            count_visible(&r, &im, &cam, keep, drawn, seen, pix);
+            char panel[64];
+            snprintf(panel, sizeof panel, "z=%g", v.z[s]);
+            csv_panel(f, &r, panel, zlo, zhi, drawn, seen, pix);
+            for (int c = 0; c < r.nspecies; c++) { ndrawn += drawn[c]; nseen += seen[c]; }
+        }
+    } else {
+        double scale = an_render_drum_scale(L);
+        an_camera_image_size(v.view, L, D, scale, margin, 1, &w, &h);
+        if ((rc = an_image_init(&im, w, h))) goto out;
+        for (long long p = 0; p < N; p++) keep[p] = v.only < 0 || r.species_of[p] == v.only;
+        an_camera cam;
+        an_camera_drum(&cam, v.view, L, D, scale, margin);
+        an_render_spheres(&im, &cam, pos, r.diameter, N, keep, col);
+        an_render_outline(&im, &cam, L, D);
+        count_visible(&r, &im, &cam, keep, drawn, seen, pix);
+        csv_panel(f, &r, v.view == AN_VIEW_BOTTOM ? "bottom" : v.only < 0 ? "top" : vspec, 0, L, drawn, seen, pix);
+        for (int c = 0; c < r.nspecies; c++) { ndrawn += drawn[c]; nseen += seen[c]; }
+    }
+    if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
+    f = NULL;
+    if ((rc = an_image_write_png(&im, png))) goto out;
+    printf("render: view %s of the frame at %s %g (step %lld): %lld particles drawn, %lld visible, %d x %d pixels\n",
+           vspec, an_run_rev_unit(&r), rev, r.frame_step[t], ndrawn, nseen, w, h);
+    printf("wrote %s\nwrote %s\n", png, csv);
+
+out:
+    if (f) fclose(f);
+    an_image_free(&im);
+    free(pos);
+    free(col);
+    free(keep);
+out_run:
+    an_run_close(&r);
+    return rc;
+}
