@@ -22,6 +22,8 @@ static const char usage_main[] =
     "                                     prints the fitted dynamic angle of repose\n"
     "  render INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours paper|rgb]\n"
     "                                     shaded, depth-correct sphere images of one frame\n"
+    "  bands INPUT [--species-threshold F] [--min-width W] [--min-life N]\n"
+    "                                     axial bands over time and their merge events\n"
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
@@ -101,6 +103,7 @@ static const struct {
     {"profiles", an_profiles_main},
     {"radial", an_radial_main},
     {"render", an_render_main},
+    {"bands", an_bands_main},
 };
 
 int main(int argc, char **argv)

@@ -1,0 +1,193 @@
+/* bands: the axial bands over time (species, extent, width), the band
+ * count, and the merge events found automatically (band_track.c): when,
+ * where, which bands merged and which vanished. */
+#include "bands.h"
+
+#include <errno.h>
+#include <plplot.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: tumbler-analyze bands INPUT [--species-threshold F] [--min-width W] [--min-life N] [-o OUT]\n"
+    "Axial bands at every profile (observables/axial_volume): runs of slices of one majority\n"
+    "species (a slice's majority must hold a volume fraction >= F, default 0: plain majority;\n"
+    "others are split between their neighbours), bands narrower than W d absorbed (default 2),\n"
+    "tracked by overlap; a merge event: two bands of one species become one as the bands\n"
+    "between them vanish (one of which lived >= N samples, default 3). Writes OUT.png (bands\n"
+    "over time), OUT.csv (every band at every sample), OUT-events.csv (default bands.*).\n";
+
+/* Options of this command and merge's: returns AN_OK, AN_USAGE; argv's
+ * other arguments go to rest for the shared parser. */
+int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *o, char **rest, int *nrest)
+{
+    an_band_opts_default(o);
+    *nrest = 0;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        int thr = !strcmp(a, "--species-threshold"), mw = !strcmp(a, "--min-width"), ml = !strcmp(a, "--min-life");
+        if (!thr && !mw && !ml) {
+            rest[(*nrest)++] = argv[i];
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "tumbler-analyze: %s needs a value\n%s", a, usage_text);
+            return AN_USAGE;
+        }
+        const char *val = argv[++i];
+        char *end;
+        errno = 0;
+        double x = strtod(val, &end);
+        int ok = !errno && end != val && !*end;
+        if (thr) { ok = ok && x >= 0 && x <= 1; o->threshold = x; }
+        if (mw) { ok = ok && x >= 0 && x < 1e9; o->min_width = x; }
+        if (ml) { ok = ok && x >= 0 && x <= 1e9 && x == (long long)x; o->min_life = (int)x; }
+        if (!ok) {
+            fprintf(stderr, "tumbler-analyze: bad value for %s: %s\n%s", a, val, usage_text);
+            return AN_USAGE;
+        }
+    }
+    return AN_OK;
+}
+
+static void print_event(FILE *out, const an_run *r, const an_band_series *s, const an_band_event *e)
+{
+    fprintf(out, "merge %d at %s %g (after %g), z %.4g: %s bands #%d and #%d became #%d; vanished:", e->number,
+            an_run_rev_unit(r), s->samples[e->after].rev, s->samples[e->before].rev, e->z, r->species[e->species],
+            e->id_a, e->id_b, e->id_merged);
+    for (int v = 0; v < e->nvanished; v++) {
+        const an_band *b = &s->vanished[e->vanished_first + v];
+        fprintf(out, " %s #%d (z %.4g..%.4g)", r->species[b->species], b->id, b->z_lo, b->z_hi);
+    }
+    fprintf(out, "\n");
+}
+
+static int write_csvs(const char *csv, const char *ev, const an_run *r, const an_band_series *s, const an_band_opts *o)
+{
+    FILE *f = fopen(csv, "w");
+    if (!f) { perror(csv); return AN_IO; }
+    fprintf(f, "# tumbler-analyze bands: %s\n", r->path);
+    fprintf(f, "# species threshold %g, min width %g d, min life %d samples; band: its id (kept by overlap)\n",
+            o->threshold, o->min_width, o->min_life);
+    fprintf(f, "revolution [%s],step [1],band [1],species,z_lo [d],z_hi [d],width [d]\n", an_run_rev_unit(r));
+    for (long long t = 0; t < s->nsamples; t++) {
+        const an_band_sample *sm = &s->samples[t];
+        for (int j = 0; j < sm->count; j++) {
+            const an_band *b = &s->bands[sm->first + j];
+            fprintf(f, "%.6f,%lld,%d,%s,%.6g,%.6g,%.6g\n", sm->rev, sm->step, b->id, r->species[b->species],
+                    b->z_lo, b->z_hi, b->z_hi - b->z_lo);
+        }
+    }
+    if (fclose(f) != 0) { perror(csv); return AN_IO; }
+    if (!(f = fopen(ev, "w"))) { perror(ev); return AN_IO; }
+    fprintf(f, "# tumbler-analyze bands: merge events of %s\n", r->path);
+    fprintf(f, "# revolution: the first sample after the merge; z: the middle of the gap between the merging bands;"
+               " vanished: species#band[z_lo:z_hi] at the sample before\n");
+    fprintf(f, "event [1],revolution [%s],revolution_before [%s],step [1],z [d],z_lo [d],z_hi [d],species,"
+               "band_a [1],band_b [1],merged [1],vanished\n", an_run_rev_unit(r), an_run_rev_unit(r));
+    for (int i = 0; i < s->nevents; i++) {
+        const an_band_event *e = &s->events[i];
+        fprintf(f, "%d,%.6f,%.6f,%lld,%.6g,%.6g,%.6g,%s,%d,%d,%d,", e->number, s->samples[e->after].rev,
+                s->samples[e->before].rev, s->samples[e->after].step, e->z, e->z_lo, e->z_hi,
+                r->species[e->species], e->id_a, e->id_b, e->id_merged);
+        for (int v = 0; v < e->nvanished; v++) {
+            const an_band *b = &s->vanished[e->vanished_first + v];
+            fprintf(f, "%s%s#%d[%.6g:%.6g]", v ? ";" : "", r->species[b->species], b->id, b->z_lo, b->z_hi);
+        }
+        fprintf(f, "\n");
+    }
+    if (fclose(f) != 0) { perror(ev); return AN_IO; }
+    return AN_OK;
+}
+
+static int draw(const char *png, const an_run *r, const an_band_series *s)
+{
+    int rc = an_plot_begin(png, 1200, 600);
+    if (rc) return rc;
+    an_plot_species_colours(r);
+    double L = r->box[2] > 0 ? r->box[2] : r->nslices * r->slice_width;
+    long long T = s->nsamples;
+    double step = T > 1 ? s->samples[1].rev - s->samples[0].rev : 1.0;
+    double x0 = s->samples[0].rev - step, x1 = s->samples[T - 1].rev;
+    plvpor(AN_VP_XMIN, AN_VP_XMAX, AN_VP_YMIN, AN_VP_YMAX);
+    plwind(x0, x1, 0, L);
+    for (long long t = 0; t < T; t++) {    /* column t spans (rev t-1, rev t], as spacetime */
+        const an_band_sample *sm = &s->samples[t];
+        double xl = t > 0 ? s->samples[t - 1].rev : x0, xr = sm->rev;
+        for (int j = 0; j < sm->count; j++) {
+            const an_band *b = &s->bands[sm->first + j];
+            PLFLT xs[4] = {xl, xr, xr, xl}, ys[4] = {b->z_lo, b->z_lo, b->z_hi, b->z_hi};
+            plcol0(2 + b->species);
+            plfill(4, xs, ys);
+        }
+    }
+    plcol0(1);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    pllab(r->omega > 0 ? "revolutions" : "time [MD units] (no omega in the file)", "axial position z [d]",
+          "axial bands; merge events numbered (circles)");
+    for (int i = 0; i < s->nevents; i++) {
+        const an_band_event *e = &s->events[i];
+        PLFLT ex = s->samples[e->after].rev, ez = e->z;
+        plcol0(1);
+        plssym(0, 1.6);
+        plpoin(1, &ex, &ez, 4);
+        char num[16];
+        snprintf(num, sizeof num, "%d", e->number);
+        plptex(ex, ez + 0.03 * L, 1, 0, 0.5, num);
+    }
+    an_plot_legend(r, 1);
+    an_plot_end();
+    return AN_OK;
+}
+
+int an_bands_main(int argc, char **argv)
+{
+    char **rest = malloc(sizeof *rest * (size_t)(argc + 1));
+    if (!rest) return AN_IO;
+    an_band_opts bo;
+    an_opts o;
+    int nrest, rc;
+    if ((rc = an_bands_parse(argc, argv, usage, &bo, rest, &nrest)) ||
+        (rc = an_parse(nrest, rest, 0, usage, "bands", &o))) {
+        free(rest);
+        return rc < 0 ? AN_OK : rc;
+    }
+    free(rest);
+    char png[4200], csv[4200], ev[4200];
+    if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
+    if ((size_t)snprintf(ev, sizeof ev, "%s-events.csv", o.out) >= sizeof ev) return AN_USAGE;
+
+    an_run r;
+    if ((rc = an_run_open(&r, o.input))) return rc;
+    an_band_series s;
+    if ((rc = an_run_need_profiles(&r, "bands")) || (rc = an_bands_track(&r, &bo, &s))) goto out_run;
+    if (s.missing)
+        fprintf(stderr, "tumbler-analyze: warning: %lld of %lld profiles are missing (segment files gone?): left out\n",
+                s.missing, r.nprofiles);
+    if ((rc = write_csvs(csv, ev, &r, &s, &bo)) || (rc = draw(png, &r, &s))) goto out;
+
+    long long T = s.nsamples;
+    int cmin = 1 << 30, cmax = 0;
+    for (long long t = 0; t < T; t++) {
+        if (s.samples[t].count < cmin) cmin = s.samples[t].count;
+        if (s.samples[t].count > cmax) cmax = s.samples[t].count;
+    }
+    printf("bands: %lld samples, %s %g..%g: %d bands at the first, %d at the last (min %d, max %d); %d merge events\n",
+           T, an_run_rev_unit(&r), s.samples[0].rev, s.samples[T - 1].rev, s.samples[0].count,
+           s.samples[T - 1].count, cmin, cmax, s.nevents);
+    printf("band count:");
+    int shown = T < 12 ? (int)T : 12;
+    for (int i = 0; i < shown; i++) {
+        long long t = shown > 1 ? (T - 1) * i / (shown - 1) : 0;
+        printf("%s %s %g: %d", i ? "," : "", an_run_rev_unit(&r), s.samples[t].rev, s.samples[t].count);
+    }
+    printf("\n");
+    for (int i = 0; i < s.nevents; i++) print_event(stdout, &r, &s, &s.events[i]);
+    printf("wrote %s\nwrote %s\nwrote %s\n", png, csv, ev);
+out:
+    an_bands_free(&s);
+out_run:
+    an_run_close(&r);
+    return rc;
+}

@@ -1,0 +1,74 @@
+/* Axial bands and their merge events (band_track.c), from the axial volume
+ * profiles; used by `bands` (bands.c) and `merge` (merge.c). The rules are
+ * in docs/analysis.md ("bands"). */
+#ifndef AN_BANDS_H
+#define AN_BANDS_H
+
+#include "analyze.h"
+
+/* One band at one sample: a run of slices of one majority species. */
+typedef struct {
+    int species;
+    int id;                   /* kept from sample to sample by overlap */
+    int k_lo, k_hi;           /* its slices, inclusive */
+    double z_lo, z_hi;        /* d */
+} an_band;
+
+typedef struct {
+    long long profile;        /* index in observables/axial_volume */
+    long long step;
+    double rev;
+    long long first;          /* its bands: bands[first .. first + count) */
+    int count;
+} an_band_sample;
+
+/* Two bands of one species (a, b) become one (merged) between samples
+ * before and after, as the bands between them vanish. */
+typedef struct {
+    int number;               /* 1.. in time order */
+    long long before, after;  /* indices into an_band_series.samples */
+    int species;
+    int id_a, id_b, id_merged;
+    double z;                 /* the middle of the gap between a and b, at `before` */
+    double z_lo, z_hi;        /* a's z_lo .. b's z_hi, at `before` */
+    long long vanished_first; /* the vanished bands at `before`: vanished[first .. first + n) */
+    int nvanished;
+} an_band_event;
+
+typedef struct {
+    double threshold;         /* a slice's majority needs this volume fraction (0: plain majority) */
+    double min_width;         /* d; narrower bands are absorbed (below) */
+    int min_life;             /* samples a vanishing band must have lived for a merge event */
+} an_band_opts;
+
+typedef struct {
+    an_band *bands;
+    long long nbands;
+    an_band_sample *samples;
+    long long nsamples;
+    an_band_event *events;
+    int nevents;
+    an_band *vanished;
+    long long nvanished;
+    long long *birth;         /* per id: the sample index where it appeared */
+    int nids;
+    long long missing;        /* profiles left out: their segment file is gone */
+} an_band_series;
+
+void an_band_opts_default(an_band_opts *o);
+/* Streams every profile of r; AN_OK, AN_BAD_INPUT (unreadable, none left)
+ * or AN_IO (memory). */
+int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s);
+void an_bands_free(an_band_series *s);
+
+/* The band of sample s with this id, or NULL. */
+const an_band *an_bands_find(const an_band_series *s, long long sample, int id);
+/* The last sample whose revolution is at or before rev (to a step); -1 if none. */
+long long an_bands_sample_at(const an_run *r, const an_band_series *s, double rev);
+
+/* The band options (--species-threshold, --min-width, --min-life) of
+ * `bands` and `merge`; the other arguments are copied to rest. AN_OK or
+ * AN_USAGE (message printed with usage_text). */
+int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *o, char **rest, int *nrest);
+
+#endif
