@@ -89,6 +89,7 @@ int an_profiles_main(int argc, char **argv);
 int an_radial_main(int argc, char **argv);
 int an_render_main(int argc, char **argv);
 int an_bands_main(int argc, char **argv);
+int an_merge_main(int argc, char **argv);
 
 /* The free-surface fit (radial.c), exposed for tests and docs: bins of
  * width bin in x, surface height per bin = max(y + d/2); a line through the
@@ -97,7 +98,6 @@ int an_surface_fit(const float *pos, const double *diam, long long n,
                    double bin, double *slope, double *intercept,
                    double *xlo, double *xhi);
 
-#endif
 
 /* Command-line options shared by the products (main.c). */
 enum { AN_OPT_AT = 1, AN_OPT_AVERAGE = 2, AN_OPT_SLICE = 4 };
@@ -118,3 +118,5 @@ int an_parse(int argc, char **argv, int allowed, const char *usage, const char *
 #define AN_VP_XMAX 0.82
 #define AN_VP_YMIN 0.14
 #define AN_VP_YMAX 0.90
+
+#endif

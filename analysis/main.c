@@ -24,6 +24,8 @@ static const char usage_main[] =
     "                                     shaded, depth-correct sphere images of one frame\n"
     "  bands INPUT [--species-threshold F] [--min-width W] [--min-life N]\n"
     "                                     axial bands over time and their merge events\n"
+    "  merge INPUT --event K | --from REV1 --to REV2 --z Z1,Z2\n"
+    "                                     where the particles of a band merge went (Fig. 11)\n"
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
@@ -104,6 +106,7 @@ static const struct {
     {"radial", an_radial_main},
     {"render", an_render_main},
     {"bands", an_bands_main},
+    {"merge", an_merge_main},
 };
 
 int main(int argc, char **argv)

@@ -1,0 +1,411 @@
+/* merge: the paper's Fig. 11. The particles of the two merging bands and
+ * of the bands that vanish between them are identified in a frame before
+ * the event (by species and axial position: every particle of the band's
+ * species inside its axial extent, at any depth; for m only the inner
+ * halves of its bands), and located in a frame after it: per species, the
+ * fractions that ended in the merged band, in each of its neighbours, and
+ * elsewhere. Images of each set before and after (render.h). Particle
+ * identity is the index in particles/all (the engine never reorders). */
+#include "bands.h"
+#include "render.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: tumbler-analyze merge INPUT --event K [band options] [-o OUT]\n"
+    "       tumbler-analyze merge INPUT --from REV1 --to REV2 --z Z1,Z2 [band options] [-o OUT]\n"
+    "Tracks the particles of a band merge (the paper's Fig. 11): merge event K of `bands`\n"
+    "(same band options: --species-threshold, --min-width, --min-life), or the bands at REV1\n"
+    "whose centres lie in Z1..Z2 (the first and last of one species merge, those between\n"
+    "vanish) followed to REV2. Prints and writes to OUT.csv, per species, the fractions of\n"
+    "the tracked particles in the merged band, its neighbours and elsewhere; images\n"
+    "OUT-before-all.png, OUT-after-all.png, OUT-before-X.png, OUT-after-X.png per species X.\n";
+
+typedef struct {
+    int event;                /* --event K, 0 if not given */
+    double from, to, z1, z2;  /* explicit window; from < 0 if not given */
+    int has_to, has_z;
+} merge_opts;
+
+static int parse_own(int argc, char **argv, merge_opts *m, char **rest, int *nrest)
+{
+    memset(m, 0, sizeof *m);
+    m->from = -1;
+    int n = 0;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        int ev = !strcmp(a, "--event"), fr = !strcmp(a, "--from"), to = !strcmp(a, "--to"), z = !strcmp(a, "--z");
+        if (!ev && !fr && !to && !z) {
+            rest[n++] = argv[i];
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "tumbler-analyze: %s needs a value\n%s", a, usage);
+            return AN_USAGE;
+        }
+        const char *val = argv[++i];
+        char *end;
+        errno = 0;
+        int ok;
+        if (z) {
+            m->z1 = strtod(val, &end);
+            ok = !errno && end != val && *end == ',';
+            if (ok) {
+                const char *p = end + 1;
+                m->z2 = strtod(p, &end);
+                ok = !errno && end != p && !*end && isfinite(m->z1) && isfinite(m->z2) && m->z2 > m->z1;
+            }
+            m->has_z = 1;
+        } else {
+            double x = strtod(val, &end);
+            ok = !errno && end != val && !*end && isfinite(x) && x >= 0;
+            if (ev) { ok = ok && x >= 1 && x <= 1e9 && x == (long long)x; m->event = (int)x; }
+            if (fr) m->from = x;
+            if (to) { m->to = x; m->has_to = 1; }
+        }
+        if (!ok) {
+            fprintf(stderr, "tumbler-analyze: bad value for %s: %s\n%s", a, val, usage);
+            return AN_USAGE;
+        }
+    }
+    *nrest = n;
+    int expl = m->from >= 0 || m->has_to || m->has_z;
+    if (m->event && expl) {
+        fprintf(stderr, "tumbler-analyze: give --event K or --from/--to/--z, not both\n%s", usage);
+        return AN_USAGE;
+    }
+    if (!m->event && !(m->from >= 0 && m->has_to && m->has_z)) {
+        fprintf(stderr, "tumbler-analyze: need --event K, or all of --from REV1 --to REV2 --z Z1,Z2\n%s", usage);
+        return AN_USAGE;
+    }
+    if (!m->event && !(m->to > m->from)) {
+        fprintf(stderr, "tumbler-analyze: --to must be after --from\n%s", usage);
+        return AN_USAGE;
+    }
+    return AN_OK;
+}
+
+/* Frames: the last at or before rev (dir < 0) or the first at or after it. */
+static long long frame_near(const an_run *r, double rev, int dir)
+{
+    double tol = 1e-6 + (r->omega > 0 ? r->dt * r->omega / (2 * M_PI) : 0);
+    long long k = -1;
+    for (long long t = 0; t < r->nframes; t++) {
+        double fr = an_run_rev(r, r->frame_time[t]);
+        if (isnan(fr)) continue;
+        if (dir < 0 && fr <= rev + tol) k = t;
+        if (dir > 0 && fr >= rev - tol && k < 0) k = t;
+    }
+    return k;
+}
+
+/* The part of band b whose particles of species `name` are tracked: all of
+ * it, or for m its inner half (the half nearer the event's middle zc; the
+ * middle half if it holds zc). */
+static void tracked_range(const an_run *r, const an_band *b, double zc, double *lo, double *hi)
+{
+    *lo = b->z_lo;
+    *hi = b->z_hi;
+    if (strcmp(r->species[b->species], "m")) return;
+    double mid = 0.5 * (b->z_lo + b->z_hi), q = 0.25 * (b->z_hi - b->z_lo);
+    if (b->z_hi <= zc) *lo = mid;
+    else if (b->z_lo >= zc) *hi = mid;
+    else { *lo = b->z_lo + q; *hi = b->z_hi - q; }
+}
+
+typedef struct {
+    int species;
+    int merging;              /* 1: the merging species, 0: a vanishing one */
+    char bands[512];          /* description of the tracked ranges */
+    long long n, in_merged, in_left, in_right, elsewhere;
+} track_set;
+
+static int in_band(const an_band *b, double z)
+{
+    return b && z >= b->z_lo && z < b->z_hi;
+}
+
+static int read_frame(const an_run *r, long long t, float *pos)
+{
+    int got = an_run_frame(r, t, pos);
+    if (got == 1) {
+        fprintf(stderr, "tumbler-analyze: %s: the frame at step %lld is missing (its segment file is gone)\n",
+                r->path, r->frame_step[t]);
+        return AN_BAD_INPUT;
+    }
+    return got;
+}
+
+int an_merge_main(int argc, char **argv)
+{
+    char **rest = malloc(sizeof *rest * (size_t)(argc + 1)), **rest2 = malloc(sizeof *rest2 * (size_t)(argc + 1));
+    if (!rest || !rest2) { free(rest); free(rest2); return AN_IO; }
+    merge_opts m;
+    an_band_opts bo;
+    an_opts o;
+    int n1, n2, rc;
+    if ((rc = an_bands_parse(argc, argv, usage, &bo, rest, &n1)) ||
+        (rc = parse_own(n1, rest, &m, rest2, &n2)) ||
+        (rc = an_parse(n2, rest2, 0, usage, "merge", &o))) {
+        free(rest);
+        free(rest2);
+        return rc < 0 ? AN_OK : rc;
+    }
+    free(rest);
+    free(rest2);
+    char csv[4200], png[4300];
+    if ((rc = an_out_paths(o.out, png, csv, sizeof csv))) return rc;
+
+    an_run r;
+    if ((rc = an_run_open(&r, o.input))) return rc;
+    an_band_series s;
+    memset(&s, 0, sizeof s);
+    float *before = NULL, *after = NULL;
+    unsigned char *col = NULL, *keep = NULL;
+    FILE *f = NULL;
+    if ((rc = an_run_need_profiles(&r, "merge")) || (rc = an_run_need_frames(&r, "merge")) ||
+        (rc = an_bands_track(&r, &bo, &s)))
+        goto out;
+
+    /* the bands before (sample tb): a, b of one species, those between vanish */
+    long long tb = -1, ta = -1, fb = -1, fa = -1;
+    an_band A, B, V[64];
+    int nv = 0;
+    if (m.event) {
+        if (m.event > s.nevents) {
+            fprintf(stderr, "tumbler-analyze: %s: --event %d: the run has %d merge event%s (see `bands`)\n",
+                    r.path, m.event, s.nevents, s.nevents == 1 ? "" : "s");
+            rc = AN_BAD_INPUT;
+            goto out;
+        }
+        const an_band_event *e = &s.events[m.event - 1];
+        /* before: the last sample where the vanishing bands were at their
+         * widest together, with both merging bands present */
+        double wbest = -1;
+        for (long long t = 0; t <= e->before; t++) {
+            if (!an_bands_find(&s, t, e->id_a) || !an_bands_find(&s, t, e->id_b)) continue;
+            double w = 0;
+            int all = 1;
+            for (int v = 0; v < e->nvanished; v++) {
+                const an_band *b = an_bands_find(&s, t, s.vanished[e->vanished_first + v].id);
+                if (b) w += b->z_hi - b->z_lo;
+                else all = 0;
+            }
+            if (all && w >= wbest) { wbest = w; tb = t; }
+        }
+        if (tb < 0) tb = e->before;
+        A = *an_bands_find(&s, e->before, e->id_a);
+        B = *an_bands_find(&s, e->before, e->id_b);
+        if (an_bands_find(&s, tb, e->id_a)) A = *an_bands_find(&s, tb, e->id_a);
+        if (an_bands_find(&s, tb, e->id_b)) B = *an_bands_find(&s, tb, e->id_b);
+        for (int v = 0; v < e->nvanished && nv < 64; v++) {
+            const an_band *b = an_bands_find(&s, tb, s.vanished[e->vanished_first + v].id);
+            V[nv++] = b ? *b : s.vanished[e->vanished_first + v];
+        }
+        double rb = s.samples[tb].rev, rm = s.samples[e->after].rev;
+        fb = frame_near(&r, rb, -1);
+        /* after: as long after the merge as the vanishing took, or the last frame */
+        fa = frame_near(&r, rm + (rm - rb), 1);
+        if (fa < 0) {
+            fa = frame_near(&r, INFINITY, -1);
+            if (fa >= 0 && an_run_rev(&r, r.frame_time[fa]) < rm - 1e-9) fa = -1;
+        }
+        if (fb < 0 || fa < 0) {
+            fprintf(stderr, "tumbler-analyze: %s: merge event %d (%s %g..%g) needs a frame at or before %s %g and one "
+                            "at or after %g; the frames are at %s %g..%g\n",
+                    r.path, m.event, an_run_rev_unit(&r), rb, rm, an_run_rev_unit(&r), rb, rm, an_run_rev_unit(&r),
+                    an_run_rev(&r, r.frame_time[0]), an_run_rev(&r, r.frame_time[r.nframes - 1]));
+            rc = AN_BAD_INPUT;
+            goto out;
+        }
+    } else {
+        tb = an_bands_sample_at(&r, &s, m.from);
+        fb = frame_near(&r, m.from, -1);
+        fa = frame_near(&r, m.to, -1);
+        if (tb < 0 || fb < 0 || fa < 0 || fa == fb) {
+            fprintf(stderr, "tumbler-analyze: %s: --from %g --to %g: needs a profile and a frame at or before %g and "
+                            "a later frame at or before %g\n", r.path, m.from, m.to, m.from, m.to);
+            rc = AN_BAD_INPUT;
+            goto out;
+        }
+        const an_band_sample *sm = &s.samples[tb];
+        int first = -1, last = -1;
+        for (int j = 0; j < sm->count; j++) {
+            const an_band *b = &s.bands[sm->first + j];
+            double c = 0.5 * (b->z_lo + b->z_hi);
+            if (c < m.z1 || c > m.z2) continue;
+            if (first < 0) first = j;
+            last = j;
+        }
+        int bad = first < 0 || last - first < 2 ||
+                  s.bands[sm->first + first].species != s.bands[sm->first + last].species;
+        for (int j = first + 1; !bad && j < last; j++)
+            if (s.bands[sm->first + j].species == s.bands[sm->first + first].species) bad = 1;
+        if (bad || last - first - 1 > 64) {
+            fprintf(stderr, "tumbler-analyze: %s: --z %g,%g at %s %g: the bands whose centres lie there must be two "
+                            "of one species with only other species between; they are:",
+                    r.path, m.z1, m.z2, an_run_rev_unit(&r), sm->rev);
+            for (int j = first; j >= 0 && j <= last; j++) {
+                const an_band *b = &s.bands[sm->first + j];
+                fprintf(stderr, " %s (z %g..%g)", r.species[b->species], b->z_lo, b->z_hi);
+            }
+            fprintf(stderr, "%s\n", first < 0 ? " none" : "");
+            rc = AN_BAD_INPUT;
+            goto out;
+        }
+        A = s.bands[sm->first + first];
+        B = s.bands[sm->first + last];
+        for (int j = first + 1; j < last; j++) V[nv++] = s.bands[sm->first + j];
+    }
+    double rev_b = an_run_rev(&r, r.frame_time[fb]), rev_a = an_run_rev(&r, r.frame_time[fa]);
+    ta = an_bands_sample_at(&r, &s, rev_a);
+    if (ta < 0) ta = s.nsamples - 1;
+    double zc = 0.5 * (A.z_hi + B.z_lo);
+
+    /* the merged band after: the one of the merging species overlapping
+     * A..B most; its neighbours */
+    const an_band_sample *sa = &s.samples[ta];
+    int jm = -1;
+    double best = 0;
+    for (int j = 0; j < sa->count; j++) {
+        const an_band *b = &s.bands[sa->first + j];
+        double ov = fmin(b->z_hi, B.z_hi) - fmax(b->z_lo, A.z_lo);
+        if (b->species == A.species && ov > best) { best = ov; jm = j; }
+    }
+    if (jm < 0) {
+        fprintf(stderr, "tumbler-analyze: %s: at %s %g no %s band overlaps z %g..%g, where the %s bands merged\n",
+                r.path, an_run_rev_unit(&r), sa->rev, r.species[A.species], A.z_lo, B.z_hi, r.species[A.species]);
+        rc = AN_BAD_INPUT;
+        goto out;
+    }
+    const an_band *M = &s.bands[sa->first + jm];
+    const an_band *Lb = jm > 0 ? M - 1 : NULL, *Rb = jm + 1 < sa->count ? M + 1 : NULL;
+
+    long long N = r.nparticles;
+    before = malloc(sizeof *before * 3 * (size_t)N);
+    after = malloc(sizeof *after * 3 * (size_t)N);
+    col = malloc(3 * (size_t)N);
+    keep = malloc((size_t)N);
+    if (!before || !after || !col || !keep) { fprintf(stderr, "tumbler-analyze: out of memory\n"); rc = AN_IO; goto out; }
+    if ((rc = read_frame(&r, fb, before)) || (rc = read_frame(&r, fa, after))) goto out;
+
+    /* the sets: the merging species from A and B, each vanishing species
+     * from its vanished bands */
+    track_set set[AN_MAX_SPECIES];
+    int nset = 0;
+    const an_band *src[66];
+    int nsrc = 0;
+    src[nsrc++] = &A;
+    src[nsrc++] = &B;
+    for (int v = 0; v < nv; v++) src[nsrc++] = &V[v];
+    for (int i = 0; i < nsrc; i++) {
+        int c = src[i]->species, k;
+        for (k = 0; k < nset && set[k].species != c; k++) {}
+        if (k == nset) {
+            memset(&set[k], 0, sizeof set[k]);
+            set[k].species = c;
+            set[k].merging = c == A.species;
+            nset++;
+        }
+        double lo, hi;
+        tracked_range(&r, src[i], zc, &lo, &hi);
+        size_t len = strlen(set[k].bands);
+        snprintf(set[k].bands + len, sizeof set[k].bands - len, "%s#%d[%.6g:%.6g]", len ? ";" : "", src[i]->id, lo, hi);
+    }
+    for (long long p = 0; p < N; p++) {
+        int c = r.species_of[p], k;
+        for (k = 0; k < nset && set[k].species != c; k++) {}
+        if (k == nset) continue;
+        double z = before[3 * p + 2];
+        int tracked = 0;
+        for (int i = 0; i < nsrc && !tracked; i++) {
+            if (src[i]->species != c) continue;
+            double lo, hi;
+            tracked_range(&r, src[i], zc, &lo, &hi);
+            tracked = z >= lo && z < hi;
+        }
+        if (!tracked) continue;
+        double za = after[3 * p + 2];
+        set[k].n++;
+        if (in_band(M, za)) set[k].in_merged++;
+        else if (in_band(Lb, za)) set[k].in_left++;
+        else if (in_band(Rb, za)) set[k].in_right++;
+        else set[k].elsewhere++;
+    }
+
+    if (!(f = fopen(csv, "w"))) { perror(csv); rc = AN_IO; goto out; }
+    fprintf(f, "# tumbler-analyze merge: %s\n", r.path);
+    fprintf(f, "# before: frame at %s %.6g (step %lld), bands of the profile at %.6g; after: frame at %.6g (step %lld), "
+               "bands of the profile at %.6g\n", an_run_rev_unit(&r), rev_b, r.frame_step[fb], s.samples[tb].rev,
+            rev_a, r.frame_step[fa], sa->rev);
+    fprintf(f, "# merged band: %s #%d z %.6g..%.6g; left neighbour: ", r.species[M->species], M->id, M->z_lo, M->z_hi);
+    if (Lb) fprintf(f, "%s #%d z %.6g..%.6g", r.species[Lb->species], Lb->id, Lb->z_lo, Lb->z_hi);
+    else fprintf(f, "none");
+    fprintf(f, "; right neighbour: ");
+    if (Rb) fprintf(f, "%s #%d z %.6g..%.6g\n", r.species[Rb->species], Rb->id, Rb->z_lo, Rb->z_hi);
+    else fprintf(f, "none\n");
+    fprintf(f, "# tracked: particles of the species inside these axial ranges before (m: inner halves only)\n");
+    fprintf(f, "species,role,tracked_ranges,particles [1],in_merged [1],in_left [1],in_right [1],elsewhere [1],"
+               "frac_merged [1],frac_left [1],frac_right [1],frac_elsewhere [1]\n");
+    for (int k = 0; k < nset; k++) {
+        const track_set *t = &set[k];
+        double d = t->n > 0 ? (double)t->n : 1;
+        fprintf(f, "%s,%s,%s,%lld,%lld,%lld,%lld,%lld,%.6f,%.6f,%.6f,%.6f\n", r.species[t->species],
+                t->merging ? "merging" : "vanishing", t->bands, t->n, t->in_merged, t->in_left, t->in_right,
+                t->elsewhere, t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
+    }
+    if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
+    f = NULL;
+
+    printf("merge: %s bands #%d (z %.4g..%.4g) and #%d (z %.4g..%.4g) at %s %g -> #%d (z %.4g..%.4g) at %g; vanished:",
+           r.species[A.species], A.id, A.z_lo, A.z_hi, B.id, B.z_lo, B.z_hi, an_run_rev_unit(&r), rev_b, M->id,
+           M->z_lo, M->z_hi, rev_a);
+    for (int v = 0; v < nv; v++) printf(" %s #%d (z %.4g..%.4g)", r.species[V[v].species], V[v].id, V[v].z_lo, V[v].z_hi);
+    printf("\n");
+    for (int k = 0; k < nset; k++) {
+        const track_set *t = &set[k];
+        double d = t->n > 0 ? (double)t->n : 1;
+        printf("merge: %s (%s, %lld particles): %.3f in the merged band, %.3f in the left neighbour, %.3f in the right, "
+               "%.3f elsewhere\n", r.species[t->species], t->merging ? "merging" : "vanishing", t->n,
+               t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
+    }
+
+    /* images: everything, then each set alone, before and after */
+    an_render_colours(&r, 1, col);
+    for (int k = -1; k < nset; k++) {
+        for (long long p = 0; p < N; p++) keep[p] = 1;
+        if (k >= 0) {
+            for (long long p = 0; p < N; p++) {
+                keep[p] = 0;
+                if (r.species_of[p] != set[k].species) continue;
+                double z = before[3 * p + 2];
+                for (int i = 0; i < nsrc && !keep[p]; i++) {
+                    if (src[i]->species != set[k].species) continue;
+                    double lo, hi;
+                    tracked_range(&r, src[i], zc, &lo, &hi);
+                    keep[p] = z >= lo && z < hi;
+                }
+            }
+        }
+        for (int when = 0; when < 2; when++) {
+            snprintf(png, sizeof png, "%s-%s-%s.png", o.out, when ? "after" : "before", k < 0 ? "all" : r.species[set[k].species]);
+            if ((rc = an_render_drum_png(png, &r, when ? after : before, AN_VIEW_TOP, keep, col))) goto out;
+            printf("wrote %s\n", png);
+        }
+    }
+    printf("wrote %s\n", csv);
+
+out:
+    if (f) fclose(f);
+    free(before);
+    free(after);
+    free(col);
+    free(keep);
+    an_bands_free(&s);
+    an_run_close(&r);
+    return rc;
+}
