@@ -1,0 +1,217 @@
+"""tumbler-analyze bands and merge on synthetic runs with known answers.
+
+- A banded profile series (60 slices of width 1): s 0-12 (with a one-slice b
+  blip at 5-6, absorbed by the minimum width), m 12-20, b 20-32, m 32-36,
+  s 36-48, b 48-60: six bands with those bounds at every sample; eight with
+  --min-width 0; none with --species-threshold 0.9 (no slice that pure).
+- A merge: s 0-6 | b 6-16 | m 16-(22+t) | s (22+t)-(32-t) | m (32-t)-38 |
+  b 38-48 | s 48-60 at samples t = 0..4 (revolutions 1..5), the s band gone
+  from t = 5 (revolution 6) on: one event, at revolution 6, z = 27, m bands
+  merged, s vanished; frames at revolutions 1 and 10 whose particles were
+  placed so that the tracked fractions are known (m: only the inner halves
+  19-22 and 32-35 of its bands count).
+- Bad input: --event beyond the count, no profiles, no frames, wrong shape,
+  an empty run, --z not spanning a merge: exit 2 with a message.
+"""
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from analyze_common import analyze, check, h5py, names_attr, read_csv, NAMES, WORK, np  # noqa: E402
+
+SP = {"b": 0, "m": 1, "s": 2}
+
+
+def profile(layout, S=60):
+    """Volumes (K, S): the layout's species holds 3, the others 1 and 0.5."""
+    v = np.zeros((3, S))
+    for lo, hi, c in layout:
+        for k in range(lo, hi):
+            v[:, k] = 1.0
+            v[(SP[c] + 1) % 3, k] = 0.5
+            v[SP[c], k] = 3.0
+    return v
+
+
+def write_run(path, layouts, frames=None, species=None, frame_revs=None):
+    T = len(layouts)
+    with h5py.File(path, "w") as f:
+        f.attrs["dt"] = 0.01
+        f.attrs["omega"] = 2 * math.pi            # one revolution per time unit
+        f.create_group("h5md").attrs["version"] = np.array([1, 0], dtype=np.int32)
+        f.create_dataset("particles/all/box/edges", data=np.array([10.0, 10.0, 60.0]))
+        g = f.create_group("observables/axial_volume")
+        g.attrs["slice_width"] = 1.0
+        g.attrs["nslices"] = 60
+        names_attr(g, NAMES)
+        g["value"] = np.array([profile(l) for l in layouts]).reshape((T, 3, 60))
+        g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
+        g["time"] = np.arange(1, T + 1, dtype=np.float64)
+        if frames is not None:
+            a = f["particles/all"]
+            a["species"] = np.asarray(species, dtype=np.int32)
+            names_attr(a["species"], NAMES)
+            a["diameter"] = np.ones(len(species))
+            a["position/value"] = np.asarray(frames, dtype=np.float32)
+            a["position/step"] = np.asarray(frame_revs, dtype=np.int64) * 100
+            a["position/time"] = np.asarray(frame_revs, dtype=np.float64)
+
+
+def bands_at(rows, rev):
+    return [(r[3], float(r[4]), float(r[5])) for r in rows if abs(float(r[0]) - rev) < 1e-9]
+
+
+def test_banded():
+    layout = [(0, 5, "s"), (5, 6, "b"), (6, 12, "s"), (12, 20, "m"), (20, 32, "b"), (32, 36, "m"),
+              (36, 48, "s"), (48, 60, "b")]
+    path = os.path.join(WORK, "banded.h5")
+    write_run(path, [layout] * 3)
+    out = os.path.join(WORK, "banded")
+    r = analyze("bands", path, "-o", out)
+    for suffix in (".png", ".csv", "-events.csv"):
+        check("wrote %s%s" % (out, suffix) in r.stdout, "bands did not say it wrote %s%s: %r" % (out, suffix, r.stdout))
+    check("6 bands at the first, 6 at the last" in r.stdout and "0 merge events" in r.stdout,
+          "banded summary: %r" % r.stdout)
+    comments, head, rows = read_csv(out + ".csv")
+    check(head == ["revolution [rev]", "step [1]", "band [1]", "species", "z_lo [d]", "z_hi [d]", "width [d]"],
+          "bands CSV header %s" % head)
+    want = [("s", 0, 12), ("m", 12, 20), ("b", 20, 32), ("m", 32, 36), ("s", 36, 48), ("b", 48, 60)]
+    for rev in (1, 2, 3):
+        check(bands_at(rows, rev) == want, "bands at rev %d: %s, built %s" % (rev, bands_at(rows, rev), want))
+    ids = [r[2] for r in rows]
+    check(ids[:6] == ids[6:12] == ids[12:], "band ids not kept from sample to sample: %s" % ids)
+    check(all(abs(float(r[6]) - (float(r[5]) - float(r[4]))) < 1e-9 for r in rows), "width = z_hi - z_lo")
+    comments, head, ev = read_csv(out + "-events.csv")
+    check(ev == [], "events in a static pattern: %s" % ev)
+
+    analyze("bands", path, "--min-width", 0, "-o", out)
+    comments, head, rows = read_csv(out + ".csv")
+    check(len(bands_at(rows, 1)) == 8 and bands_at(rows, 1)[1] == ("b", 5, 6),
+          "min width 0 keeps the blip: %s" % bands_at(rows, 1))
+    r = analyze("bands", path, "--species-threshold", 0.9, "-o", out)
+    check("0 bands at the first" in r.stdout, "threshold 0.9 (slices hold 3/4.5 = 0.67): %r" % r.stdout)
+
+
+def merge_layout(t):
+    if t < 5:
+        return [(0, 6, "s"), (6, 16, "b"), (16, 22 + t, "m"), (22 + t, 32 - t, "s"), (32 - t, 38, "m"),
+                (38, 48, "b"), (48, 60, "s")]
+    return [(0, 6, "s"), (6, 16, "b"), (16, 38, "m"), (38, 48, "b"), (48, 60, "s")]
+
+
+def spread(n, lo, hi):
+    return [lo + (i + 0.5) * (hi - lo) / n for i in range(n)]
+
+
+def merge_frames():
+    """Particles (species, z before, z after); the tracked ones' destinations
+    are chosen so that the fractions are known."""
+    parts = []
+    # m, outer halves of its bands (16-19, 35-38): not tracked
+    parts += [("m", z, 30.0) for z in spread(10, 16, 19) + spread(10, 35, 38)]
+    # m, inner halves (19-22, 32-35): 20 tracked: 14 merged (16-38), 4 left (b 6-16), 2 right (b 38-48)
+    dest = spread(14, 16, 38) + spread(4, 6, 16) + spread(2, 38, 48)
+    parts += [("m", zb, za) for zb, za in zip(spread(10, 19, 22) + spread(10, 32, 35), dest)]
+    # s of the vanishing band (22-32): 40: 20 merged, 6 left, 6 right, 8 elsewhere (s 0-6, 48-60)
+    dest = spread(20, 16, 38) + spread(6, 6, 16) + spread(6, 38, 48) + spread(4, 0, 6) + spread(4, 48, 60)
+    parts += [("s", zb, za) for zb, za in zip(spread(40, 22, 32), dest)]
+    # the rest stays put: b bands, outer s bands
+    parts += [("b", z, z) for z in spread(10, 6, 16) + spread(10, 38, 48)]
+    parts += [("s", z, z) for z in spread(10, 0, 6) + spread(10, 48, 60)]
+    species = [SP[c] for c, _, _ in parts]
+    before = [(0.0, -3.0, zb) for _, zb, _ in parts]
+    after = [(0.0, -3.0, za) for _, _, za in parts]
+    return species, [before, after]
+
+
+def test_merge():
+    path = os.path.join(WORK, "merging.h5")
+    species, frames = merge_frames()
+    write_run(path, [merge_layout(t) for t in range(10)], frames, species, [1, 10])
+    out = os.path.join(WORK, "merging")
+    r = analyze("bands", path, "-o", out)
+    check("7 bands at the first, 5 at the last" in r.stdout and "1 merge events" in r.stdout,
+          "merging summary: %r" % r.stdout)
+    comments, head, ev = read_csv(out + "-events.csv")
+    check(head[:8] == ["event [1]", "revolution [rev]", "revolution_before [rev]", "step [1]", "z [d]",
+                       "z_lo [d]", "z_hi [d]", "species"] and head[-1] == "vanished", "events header %s" % head)
+    check(len(ev) == 1, "one merge event expected: %s" % ev)
+    e = ev[0]
+    check(e[0] == "1" and float(e[1]) == 6 and float(e[2]) == 5 and float(e[4]) == 27 and e[7] == "m",
+          "event: %s; want revolution 6 (after 5), z 27, m bands" % e)
+    check(float(e[5]) == 16 and float(e[6]) == 38, "event extent %s..%s, want 16..38" % (e[5], e[6]))
+    check(e[11].startswith("s#") and e[11].endswith("[26:28]") and ";" not in e[11], "vanished %s" % e[11])
+    check(e[8] != e[9] and e[10] in (e[8], e[9]), "merged band keeps one of the ids: %s" % e)
+    check(any(l.startswith("merge 1 at rev 6") and "z 27" in l for l in r.stdout.splitlines()),
+          "merge event line on stdout: %r" % r.stdout)
+
+    want = {"m": ("merging", 20, (0.7, 0.2, 0.1, 0.0)), "s": ("vanishing", 40, (0.5, 0.15, 0.15, 0.2))}
+    for args, tag in ((["--event", 1], "event"), (["--from", 1, "--to", 10, "--z", "16,38"], "explicit")):
+        out = os.path.join(WORK, "m-" + tag)
+        r = analyze("merge", path, *args, "-o", out)
+        comments, head, rows = read_csv(out + ".csv")
+        check(head[:4] == ["species", "role", "tracked_ranges", "particles [1]"] and head[-1] == "frac_elsewhere [1]",
+              "merge CSV header %s" % head)
+        got = {row[0]: row for row in rows}
+        check(sorted(got) == ["m", "s"], "%s: tracked sets %s, want m and s" % (tag, sorted(got)))
+        for c, (role, n, fr) in want.items():
+            row = got[c]
+            check(row[1] == role and int(row[3]) == n, "%s: %s set %s, want %s of %d" % (tag, c, row, role, n))
+            f = tuple(float(x) for x in row[8:12])
+            check(max(abs(a - b) for a, b in zip(f, fr)) < 1e-6, "%s: %s fractions %s, built %s" % (tag, c, f, fr))
+        check("[19:22]" in got["m"][2] and "[32:35]" in got["m"][2], "m inner halves: %s" % got["m"][2])
+        for name in ("before-all", "after-all", "before-m", "after-m", "before-s", "after-s"):
+            png = "%s-%s.png" % (out, name)
+            check("wrote " + png in r.stdout and os.path.getsize(png) > 1000, "%s: no %s" % (tag, png))
+        check("wrote %s.csv" % out in r.stdout, "merge wrote line for the CSV: %r" % r.stdout)
+
+    # bad input
+    r = analyze("merge", path, "--event", 2, "-o", out, status=2)
+    check("has 1 merge event" in r.stderr, "--event beyond the count: %r" % r.stderr)
+    r = analyze("merge", path, "--from", 1, "--to", 10, "--z", "0,12", "-o", out, status=2)
+    check("must be two of one species" in r.stderr, "--z spanning no merge: %r" % r.stderr)
+    noframes = os.path.join(WORK, "noframes.h5")
+    write_run(noframes, [merge_layout(t) for t in range(10)])
+    r = analyze("merge", noframes, "--event", 1, "-o", out, status=2)
+    check("needs frames" in r.stderr, "merge without frames: %r" % r.stderr)
+    analyze("merge", path, "-o", out, status=1)                                  # neither form
+    analyze("merge", path, "--event", 1, "--from", 1, "-o", out, status=1)
+    analyze("merge", path, "--from", 5, "--to", 2, "--z", "1,2", "-o", out, status=1)
+    analyze("merge", path, "--event", 0, "-o", out, status=1)
+
+
+def test_bad_input():
+    out = os.path.join(WORK, "bad")
+    frames_only = os.path.join(WORK, "frames_only.h5")
+    with h5py.File(frames_only, "w") as f:
+        a = f.create_group("particles/all")
+        a["species"] = np.zeros(2, dtype=np.int32)
+        a["diameter"] = np.ones(2)
+        a["position/value"] = np.zeros((1, 2, 3), dtype=np.float32)
+        a["position/step"] = np.array([1], dtype=np.int64)
+    r = analyze("bands", frames_only, "-o", out, status=2)
+    check("needs observables/axial_volume" in r.stderr, "bands without profiles: %r" % r.stderr)
+    shape = os.path.join(WORK, "bandshape.h5")
+    with h5py.File(shape, "w") as f:
+        f["observables/axial_volume/value"] = np.zeros((2, 60))
+    r = analyze("bands", shape, "-o", out, status=2)
+    check("T x K x S" in r.stderr, "wrong shape: %r" % r.stderr)
+    empty = os.path.join(WORK, "bandempty.h5")
+    write_run(empty, [])
+    r = analyze("bands", empty, "-o", out, status=2)
+    check("no samples" in r.stderr, "empty run: %r" % r.stderr)
+    r = analyze("bands", os.path.join(WORK, "nonexistent.h5"), "-o", out, status=2)
+    analyze("bands", empty, "--min-width", "x", "-o", out, status=1)
+    analyze("bands", empty, "--species-threshold", 2, "-o", out, status=1)
+    analyze("bands", os.path.join(WORK, "banded.h5"), "-o", "/nonexistent/dir/x", status=3)
+
+
+def main():
+    test_banded()
+    test_merge()
+    test_bad_input()
+    print("test_analyze_bands: all checks passed")
+
+
+main()
