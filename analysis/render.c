@@ -294,9 +294,10 @@ int an_render_drum_png(const char *png, const an_run *r, const float *pos, an_vi
 
 double an_render_drum_scale(double L)
 {
-    /* 1200 pixels along the drum, within 2..60 pixels per d */
+    /* 1200 pixels along the drum, within 6..60 pixels per d (a sphere of
+     * d_s stays a shaded disk, not a dot, on a long drum) */
     double s = 1200 / L;
-    return s < 2 ? 2 : s > 60 ? 60 : s;
+    return s < 6 ? 6 : s > 60 ? 60 : s;
 }
 
 double an_render_slice_scale(double D)

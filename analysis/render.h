@@ -83,7 +83,7 @@ void an_render_species_rgb(const an_run *r, int c, int paper, unsigned char rgb[
  * extent (the axis at the origin). */
 void an_render_drum_size(const an_run *r, const float *pos, double *L, double *D);
 
-/* Pixels per d: 1200 pixels along a drum of length L (within 2..60), and
+/* Pixels per d: 1200 pixels along a drum of length L (within 6..60), and
  * 480 across a cross-section of diameter D. */
 double an_render_drum_scale(double L);
 double an_render_slice_scale(double D);
