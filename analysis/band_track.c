@@ -221,6 +221,10 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
     memset(s, 0, sizeof *s);
     caps cp = {0};
     int K = r->nspecies, S = r->nslices, rc = AN_OK;
+    if (S < 1 || K < 1) {
+        fprintf(stderr, "tumbler-analyze: %s: observables/axial_volume/value has no slices or no species\n", r->path);
+        return AN_BAD_INPUT;
+    }
     double *vol = malloc(sizeof *vol * (size_t)K * (size_t)S);
     int *label = malloc(sizeof *label * (size_t)S);
     an_band *cur = malloc(sizeof *cur * (size_t)S);

@@ -201,6 +201,7 @@ void an_render_spheres(an_image *im, const an_camera *cam, const float *pos, con
         double rad = 0.5 * diam[p];
         /* at least the pixel holding the centre, however small the sphere */
         double rp = fmax(rad * cam->scale, 0.5);
+        if (!(fabs(px) < 1e7 && fabs(py) < 1e7 && rp < 1e7)) continue;   /* far off the image: no int overflow */
         int i0 = (int)floor(px - rp), i1 = (int)ceil(px + rp), j0 = (int)floor(py - rp), j1 = (int)ceil(py + rp);
         if (i0 < cx0) i0 = cx0;
         if (j0 < cy0) j0 = cy0;
