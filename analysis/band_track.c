@@ -130,7 +130,7 @@ static double overlap(const an_band *a, const an_band *b)
 /* Growable arrays. */
 static int reserve(void **p, long long *cap, long long need, size_t elem)
 {
-    if (need <= *cap) return 0;
+    if (need <= *cap && *p) return 0;   /* allocated even when empty: no NULL + 0 */
     long long c = *cap ? *cap : 64;
     while (c < need) c *= 2;
     void *q = realloc(*p, elem * (size_t)c);
@@ -253,7 +253,7 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
         ns->rev = an_run_rev(r, r->profile_time[p]);
         ns->first = s->nbands;
         ns->count = nc;
-        memcpy(s->bands + s->nbands, cur, sizeof *cur * (size_t)nc);
+        if (nc > 0) memcpy(s->bands + s->nbands, cur, sizeof *cur * (size_t)nc);
         s->nbands += nc;
         s->nsamples++;
     }
