@@ -374,7 +374,19 @@ int an_merge_main(int argc, char **argv)
                t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
     }
 
-    /* images: everything, then each set alone, before and after */
+    /* images: everything, then each set alone, before and after; marked
+     * with the affected bands' edges before, the merged band's and its
+     * neighbours' after */
+    double mb[2 * 66], ma[4];
+    int nmb = 0, nma = 0;
+    for (int i = 0; i < nsrc; i++) {
+        mb[nmb++] = src[i]->z_lo;
+        mb[nmb++] = src[i]->z_hi;
+    }
+    if (Lb) ma[nma++] = Lb->z_lo;
+    ma[nma++] = M->z_lo;
+    ma[nma++] = M->z_hi;
+    if (Rb) ma[nma++] = Rb->z_hi;
     an_render_colours(&r, 1, col);
     for (int k = -1; k < nset; k++) {
         for (long long p = 0; p < N; p++) keep[p] = 1;
@@ -393,7 +405,9 @@ int an_merge_main(int argc, char **argv)
         }
         for (int when = 0; when < 2; when++) {
             snprintf(png, sizeof png, "%s-%s-%s.png", o.out, when ? "after" : "before", k < 0 ? "all" : r.species[set[k].species]);
-            if ((rc = an_render_drum_png(png, &r, when ? after : before, AN_VIEW_TOP, keep, col))) goto out;
+            if ((rc = an_render_drum_png(png, &r, when ? after : before, AN_VIEW_TOP, keep, col,
+                                         when ? ma : mb, when ? nma : nmb)))
+                goto out;
             printf("wrote %s\n", png);
         }
     }

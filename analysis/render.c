@@ -273,8 +273,29 @@ void an_render_drum_size(const an_run *r, const float *pos, double *L, double *D
     if (!(*D > 0)) *D = rmax > 0 ? 2 * rmax : 1;
 }
 
+void an_render_zmarks(an_image *im, const an_camera *cam, double D, const double *z, int n)
+{
+    if (cam->view == AN_VIEW_AXIAL) return;
+    for (int m = 0; m < n; m++) {
+        double xa, ya, xb, yb;
+        to_pixel(cam, z[m], -0.5 * D, &xa, &ya);
+        to_pixel(cam, z[m], 0.5 * D, &xb, &yb);
+        if (!(fabs(xa) < 1e7)) continue;
+        int x = (int)floor(xa);
+        if (x < 0 || x >= im->width) continue;
+        for (int y = (int)floor(yb); y <= (int)floor(ya); y++) {
+            if (y < 0 || y >= im->height) continue;
+            size_t i = (size_t)y * (size_t)im->width + (size_t)x;
+            if (im->who[i] >= 0) continue;
+            im->rgb[3 * i] = AN_MARK_R;
+            im->rgb[3 * i + 1] = AN_MARK_G;
+            im->rgb[3 * i + 2] = AN_MARK_B;
+        }
+    }
+}
+
 int an_render_drum_png(const char *png, const an_run *r, const float *pos, an_view view,
-                       const unsigned char *keep, const unsigned char *col)
+                       const unsigned char *keep, const unsigned char *col, const double *zmarks, int nmarks)
 {
     double L, D;
     an_render_drum_size(r, pos, &L, &D);
@@ -288,6 +309,7 @@ int an_render_drum_png(const char *png, const an_run *r, const float *pos, an_vi
     an_camera_drum(&cam, view, L, D, scale, margin);
     an_render_spheres(&im, &cam, pos, r->diameter, r->nparticles, keep, col);
     an_render_outline(&im, &cam, L, D);
+    an_render_zmarks(&im, &cam, D, zmarks, nmarks);
     rc = an_image_write_png(&im, png);
     an_image_free(&im);
     return rc;

@@ -49,6 +49,9 @@ typedef struct {
 #define AN_BG_R 24
 #define AN_BG_G 24
 #define AN_BG_B 28
+#define AN_MARK_R 70            /* axial marks (an_render_zmarks) */
+#define AN_MARK_G 110
+#define AN_MARK_B 160
 
 int an_image_init(an_image *im, int width, int height);
 void an_image_free(an_image *im);
@@ -88,9 +91,14 @@ void an_render_drum_size(const an_run *r, const float *pos, double *L, double *D
 double an_render_drum_scale(double L);
 double an_render_slice_scale(double D);
 
+/* Marks the axial positions z[0..n-1] (top and bottom views): one-pixel
+ * lines across the drum, behind the spheres (band edges in `merge`). */
+void an_render_zmarks(an_image *im, const an_camera *cam, double D, const double *z, int n);
+
 /* One complete image of the drum seen along `view` (top or bottom) with the
- * kept particles, written to png: what `merge` uses. */
+ * kept particles and the marks (n may be 0), written to png: what `merge`
+ * uses. */
 int an_render_drum_png(const char *png, const an_run *r, const float *pos, an_view view,
-                       const unsigned char *keep, const unsigned char *col);
+                       const unsigned char *keep, const unsigned char *col, const double *zmarks, int nmarks);
 
 #endif

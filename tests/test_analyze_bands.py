@@ -18,7 +18,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from analyze_common import analyze, check, h5py, names_attr, read_csv, NAMES, WORK, np  # noqa: E402
+from analyze_common import analyze, check, h5py, names_attr, read_csv, read_png, NAMES, WORK, np  # noqa: E402
 
 SP = {"b": 0, "m": 1, "s": 2}
 
@@ -165,6 +165,19 @@ def test_merge():
             png = "%s-%s.png" % (out, name)
             check("wrote " + png in r.stdout and os.path.getsize(png) > 1000, "%s: no %s" % (tag, png))
         check("wrote %s.csv" % out in r.stdout, "merge wrote line for the CSV: %r" % r.stdout)
+    # the set images draw only the set: 20 pixels per d along the drum (1200 / 60),
+    # 10 of margin; spheres of radius 10 pixels; marks and outline are not spheres
+    flat = {(24, 24, 28), (110, 110, 120), (70, 110, 160)}
+    for name, ranges in (("before-s", [(22, 32)]), ("before-m", [(19, 22), (32, 35)])):
+        w, h, px = read_png("%s-%s.png" % (out, name))
+        cols = sorted({x for row in px for x, c in enumerate(row) if c not in flat})
+        inside = [any(10 + (lo - 0.5) * 20 <= x <= 10 + (hi + 0.5) * 20 for lo, hi in ranges) for x in cols]
+        check(cols and all(inside), "%s: sphere pixels outside z %s: columns %s..%s"
+              % (name, ranges, cols[:1], cols[-1:]))
+    w, h, px = read_png("%s-after-all.png" % out)
+    marks = sorted({x for x, c in enumerate(px[20]) if c == (70, 110, 160)})   # x = 4.5: no sphere there
+    check(all(any(abs(x - (10 + z * 20)) <= 1 for x in marks) for z in (6, 16, 38, 48)),
+          "after-all: marks at the merged band and its neighbours (z 6, 16, 38, 48): columns %s" % marks)
 
     # bad input
     r = analyze("merge", path, "--event", 2, "-o", out, status=2)
