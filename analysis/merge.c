@@ -73,6 +73,8 @@ static int parse_own(int argc, char **argv, merge_opts *m, char **rest, int *nre
         }
     }
     *nrest = n;
+    for (int i = 0; i < n; i++)      /* --help: the shared parser prints the usage */
+        if (!strcmp(rest[i], "--help") || !strcmp(rest[i], "-h")) return AN_OK;
     int expl = m->from >= 0 || m->has_to || m->has_z;
     if (m->event && expl) {
         fprintf(stderr, "tumbler-analyze: give --event K or --from/--to/--z, not both\n%s", usage);

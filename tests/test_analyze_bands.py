@@ -188,6 +188,9 @@ def test_merge():
     write_run(noframes, [merge_layout(t) for t in range(10)])
     r = analyze("merge", noframes, "--event", 1, "-o", out, status=2)
     check("needs frames" in r.stderr, "merge without frames: %r" % r.stderr)
+    for cmd in ("bands", "merge"):
+        r = analyze(cmd, "--help")
+        check(r.stdout.startswith("usage: tumbler-analyze " + cmd), "%s --help: %r" % (cmd, r.stdout))
     analyze("merge", path, "-o", out, status=1)                                  # neither form
     analyze("merge", path, "--event", 1, "--from", 1, "-o", out, status=1)
     analyze("merge", path, "--from", 5, "--to", 2, "--z", "1,2", "-o", out, status=1)

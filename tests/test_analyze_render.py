@@ -150,6 +150,8 @@ def main():
     write_frames(empty, np.zeros((0, 3, 3)), species, diam, 5.0, 20.0)
     r = analyze("render", empty, "--at", 1, "--view", "top", "-o", out, status=2)
     check("needs frames" in r.stderr, "empty run: %r" % r.stderr)
+    r = analyze("render", "--help")
+    check(r.stdout.startswith("usage: tumbler-analyze render"), "render --help: %r" % r.stdout)
     analyze("render", path, "--at", 1, "-o", out, status=1)                        # no --view
     analyze("render", path, "--at", 1, "--view", "side", "-o", out, status=1)
     analyze("render", path, "--at", 1, "--view", "slices:1,,2", "-o", out, status=1)
