@@ -204,7 +204,13 @@ int an_merge_main(int argc, char **argv)
         B = *an_bands_find(&s, e->before, e->id_b);
         if (an_bands_find(&s, tb, e->id_a)) A = *an_bands_find(&s, tb, e->id_a);
         if (an_bands_find(&s, tb, e->id_b)) B = *an_bands_find(&s, tb, e->id_b);
-        for (int v = 0; v < e->nvanished && nv < 64; v++) {
+        if (e->nvanished > 64) {
+            fprintf(stderr, "tumbler-analyze: %s: merge event %d has %d vanished bands; at most 64 are tracked\n",
+                    r.path, m.event, e->nvanished);
+            rc = AN_BAD_INPUT;
+            goto out;
+        }
+        for (int v = 0; v < e->nvanished; v++) {
             const an_band *b = an_bands_find(&s, tb, s.vanished[e->vanished_first + v].id);
             V[nv++] = b ? *b : s.vanished[e->vanished_first + v];
         }
