@@ -98,7 +98,6 @@ int an_surface_fit(const float *pos, const double *diam, long long n,
                    double bin, double *slope, double *intercept,
                    double *xlo, double *xhi);
 
-
 /* Command-line options shared by the products (main.c). */
 enum { AN_OPT_AT = 1, AN_OPT_AVERAGE = 2, AN_OPT_SLICE = 4 };
 typedef struct {

@@ -341,7 +341,7 @@ def test_bad_input():
 
     analyze(status=1)
     r = analyze("--help")
-    check("spacetime" in r.stdout and "radial" in r.stdout and "nosuchcommand" not in r.stdout,
+    check(all(c in r.stdout for c in ("spacetime", "radial", "render", "bands", "merge")),
           "--help lists the commands: %r" % r.stdout)
     analyze("render", status=1)
     analyze("nosuchcommand", status=1)
