@@ -20,6 +20,7 @@ static const char usage_main[] =
     "  radial INPUT --at REV [--average N] [--slice-width W]\n"
     "                                     volume fractions in slices parallel to the free surface;\n"
     "                                     prints the fitted dynamic angle of repose\n"
+    "  surface INPUT --species NAME       one species' axial volume fraction against time, a 3-D surface\n"
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
@@ -98,6 +99,7 @@ static const struct {
     {"spacetime", an_spacetime_main},
     {"profiles", an_profiles_main},
     {"radial", an_radial_main},
+    {"surface", an_surface_main},
 };
 
 int main(int argc, char **argv)

@@ -101,6 +101,7 @@ int an_profiles_main(int argc, char **argv)
     an_plot_legend(&r, 0);
     an_plot_end();
     printf("profiles: %d samples, %s %g..%g: %s, %s\n", used, an_run_rev_unit(&r), r0, r1, png, csv);
+    printf("wrote %s\nwrote %s\n", png, csv);
 
 out:
     if (f) fclose(f);

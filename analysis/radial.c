@@ -226,6 +226,8 @@ int an_radial_main(int argc, char **argv)
     }
     printf("radial: %d frames, %s %g..%g: dynamic angle of repose %.3f deg (sd %.3f): %s, %s\n",
            used, an_run_rev_unit(&r), r0, r1, mean, sd, png, csv);
+    if (ns > 1) printf("wrote %s\n", png);
+    printf("wrote %s\n", csv);
 
 out:
     if (f) fclose(f);

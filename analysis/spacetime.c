@@ -150,6 +150,7 @@ int an_spacetime_main(int argc, char **argv)
     an_plot_legend(&r, 1);
     an_plot_end();
     printf("spacetime: %lld samples x %d slices, revolutions %g..%g: %s, %s\n", T, S, rev[0], rev[T - 1], png, csv);
+    printf("wrote %s\nwrote %s\n", png, csv);
 
 out:
     if (f) fclose(f);

@@ -1,0 +1,219 @@
+/* surface: the axial distribution of one species against time as a 3-D
+ * surface (the paper's Fig. 3): revolutions along x, axial position z along
+ * y, the species' volume fraction phi = V_species / V_all of each slice as
+ * the height and the colour. Profiles stream one at a time; the CSV has
+ * every sample, the picture at most SURFACE_MAX_COLUMNS columns in time,
+ * each the volume-weighted fraction over its run of successive samples (a
+ * run of thousands of samples would otherwise draw sub-pixel facets). */
+#include "analyze.h"
+
+#include <math.h>
+#include <plplot.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SURFACE_MAX_COLUMNS 300
+
+static const char usage[] =
+    "usage: tumbler-analyze surface INPUT --species NAME [-o OUT]\n"
+    "The volume fraction of species NAME in each axial slice against time\n"
+    "(observables/axial_volume) as a 3-D surface with a colour bar: OUT.png (default\n"
+    "surface-NAME.png) and OUT.csv, one row per sample and slice: revolution, step,\n"
+    "slice bounds, phi_NAME. The picture bins time into at most 300 columns.\n";
+
+/* --species is this command's own option: taken out of argv before the
+ * shared parser sees the rest. */
+static int take_species(int *argc, char **argv, const char **species)
+{
+    int n = 0;
+    *species = NULL;
+    for (int i = 0; i < *argc; i++) {
+        if (!strcmp(argv[i], "--species")) {
+            if (i + 1 >= *argc) {
+                fprintf(stderr, "tumbler-analyze: --species needs a value\n%s", usage);
+                return AN_USAGE;
+            }
+            *species = argv[++i];
+            continue;
+        }
+        argv[n++] = argv[i];
+    }
+    *argc = n;
+    return AN_OK;
+}
+
+static int species_index(const an_run *r, const char *name)
+{
+    for (int c = 0; c < r->nspecies; c++)
+        if (!strcmp(r->species[c], name)) return c;
+    fprintf(stderr, "tumbler-analyze: %s: no species \"%s\" in the run; it has", r->path, name);
+    for (int c = 0; c < r->nspecies; c++) fprintf(stderr, " %s", r->species[c]);
+    fprintf(stderr, "\n");
+    return -1;
+}
+
+/* Colour map 1 for the fraction: dark violet (0) through blue and green to
+ * yellow (1), monotonic in lightness, so height and colour read alike. The
+ * species is in the title; its own colour (b red, ...) would leave too
+ * little contrast between 0 and 1. */
+static void surface_colours(void)
+{
+    static const PLFLT at[5] = {0, 0.25, 0.5, 0.75, 1};
+    static const PLFLT red[5] = {68 / 255.0, 59 / 255.0, 33 / 255.0, 94 / 255.0, 253 / 255.0};
+    static const PLFLT green[5] = {1 / 255.0, 82 / 255.0, 145 / 255.0, 201 / 255.0, 231 / 255.0};
+    static const PLFLT blue[5] = {84 / 255.0, 139 / 255.0, 140 / 255.0, 98 / 255.0, 37 / 255.0};
+    plscmap1n(256);
+    plscmap1l(1, 5, at, red, green, blue, NULL);
+}
+
+static void surface_colour_bar(void)
+{
+    PLFLT w, h;
+    PLINT label_opts[1] = {PL_COLORBAR_LABEL_RIGHT};
+    const char *labels[1] = {"volume fraction"};
+    const char *axis_opts[1] = {"bcvtm"};
+    PLFLT ticks[1] = {0.2};
+    PLINT sub_ticks[1] = {2};
+    PLINT n_values[1] = {2};
+    PLFLT range[2] = {0, 1};
+    const PLFLT *values[1] = {range};
+    plcol0(1);
+    plcolorbar(&w, &h, PL_COLORBAR_GRADIENT | PL_COLORBAR_BOUNDING_BOX, PL_POSITION_RIGHT | PL_POSITION_VIEWPORT,
+               0.04, 0.0, 0.03, 0.6, 0, 1, 1, 0, 0, 1, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks,
+               n_values, values);
+}
+
+int an_surface_main(int argc, char **argv)
+{
+    const char *name;
+    int rc = take_species(&argc, argv, &name);
+    if (rc) return rc;
+    char dflt[128];
+    snprintf(dflt, sizeof dflt, "surface-%s", name ? name : "");
+    an_opts o;
+    rc = an_parse(argc, argv, 0, usage, dflt, &o);
+    if (rc) return rc < 0 ? AN_OK : rc;
+    if (!name) {
+        fprintf(stderr, "tumbler-analyze: --species NAME is required\n%s", usage);
+        return AN_USAGE;
+    }
+    char png[4200], csv[4200];
+    if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
+
+    an_run r;
+    if ((rc = an_run_open(&r, o.input))) return rc;
+    if ((rc = an_run_need_profiles(&r, "surface"))) goto out_run;
+    int sp = species_index(&r, name);
+    if (sp < 0) { rc = AN_BAD_INPUT; goto out_run; }
+
+    int K = r.nspecies, S = r.nslices;
+    long long T = r.nprofiles, present = 0;
+    for (long long t = 0; t < T; t++)
+        if (!isnan(r.profile_time[t])) present++;
+    int ncol = present < SURFACE_MAX_COLUMNS ? (int)present : SURFACE_MAX_COLUMNS;
+    double *vol = malloc(sizeof *vol * (size_t)K * (size_t)S);
+    /* per column: species volume, total volume per slice; revolutions */
+    double *acc_sp = calloc((size_t)(ncol ? ncol : 1) * (size_t)S, sizeof *acc_sp);
+    double *acc_all = calloc((size_t)(ncol ? ncol : 1) * (size_t)S, sizeof *acc_all);
+    double *col_rev = calloc((size_t)(ncol ? ncol : 1), sizeof *col_rev);
+    int *col_n = calloc((size_t)(ncol ? ncol : 1), sizeof *col_n);
+    PLFLT **zrow = malloc(sizeof *zrow * (size_t)(ncol ? ncol : 1));
+    PLFLT *zmid = malloc(sizeof *zmid * (size_t)S);
+    FILE *f = NULL;
+    if (!vol || !acc_sp || !acc_all || !col_rev || !col_n || !zrow || !zmid) {
+        fprintf(stderr, "tumbler-analyze: out of memory\n");
+        rc = AN_IO;
+        goto out;
+    }
+    if (!(f = fopen(csv, "w"))) { perror(csv); rc = AN_IO; goto out; }
+    fprintf(f, "# tumbler-analyze surface: %s\n", r.path);
+    fprintf(f, "# species %s: phi = V_%s / sum V per slice and sample (empty: no volume in the slice)\n", name, name);
+    fprintf(f, "revolution [%s],step [1],z_lo [d],z_hi [d],phi_%s [1]\n", an_run_rev_unit(&r), name);
+
+    double L = r.box[2] > 0 ? r.box[2] : S * r.slice_width;
+    long long lost = 0, missing = 0, i = 0;
+    for (long long t = 0; t < T; t++) {
+        if (isnan(r.profile_time[t])) { lost++; continue; }   /* its segment file is gone */
+        int got = an_run_profile(&r, t, vol);
+        if (got == AN_BAD_INPUT) { rc = got; goto out; }
+        long long idx = i++;
+        if (got == 1) { missing++; continue; }
+        int col = (int)(idx * ncol / present);
+        double rev = an_run_rev(&r, r.profile_time[t]);
+        col_rev[col] += rev;
+        col_n[col]++;
+        for (int k = 0; k < S; k++) {
+            double sum = 0;
+            for (int c = 0; c < K; c++) sum += vol[c * S + k];
+            acc_sp[(size_t)col * S + k] += vol[sp * S + k];
+            acc_all[(size_t)col * S + k] += sum;
+            double lo = k * r.slice_width, hi = k == S - 1 ? L : (k + 1) * r.slice_width;
+            if (hi > L) hi = L;
+            fprintf(f, "%.6f,%lld,%.6g,%.6g,", rev, r.profile_step[t], lo, hi);
+            if (sum > 0) fprintf(f, "%.6f", vol[sp * S + k] / sum);
+            fprintf(f, "\n");
+        }
+    }
+    if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
+    f = NULL;
+    if (lost + missing)
+        fprintf(stderr, "tumbler-analyze: warning: %lld of %lld profiles are missing (segment files gone?): left out\n",
+                lost + missing, T);
+
+    /* the columns that hold samples, packed */
+    int nx = 0;
+    for (int c = 0; c < ncol; c++) {
+        if (!col_n[c]) continue;
+        col_rev[nx] = col_rev[c] / col_n[c];
+        zrow[nx] = acc_sp + (size_t)c * S;   /* overwritten in place with phi below */
+        for (int k = 0; k < S; k++) {
+            double all = acc_all[(size_t)c * S + k];
+            zrow[nx][k] = all > 0 ? acc_sp[(size_t)c * S + k] / all : 0;
+        }
+        nx++;
+    }
+    if (nx < 2 || S < 2) {
+        fprintf(stderr, "tumbler-analyze: %s: a surface needs at least 2 samples and 2 slices; the file has %d usable sample%s and %d slice%s\n",
+                r.path, nx, nx == 1 ? "" : "s", S, S == 1 ? "" : "s");
+        rc = AN_BAD_INPUT;
+        goto out;
+    }
+    for (int k = 0; k < S; k++) {
+        double lo = k * r.slice_width, hi = k == S - 1 ? L : (k + 1) * r.slice_width;
+        zmid[k] = 0.5 * (lo + (hi > L ? L : hi));
+    }
+
+    if ((rc = an_plot_begin(png, 1200, 800))) goto out;
+    surface_colours();
+    plvpor(0.0, 0.86, 0.02, 0.92);
+    plwind(-1.0, 1.0, -0.9, 1.2);
+    plcol0(1);
+    plw3d(1.0, 1.0, 0.8, col_rev[0], col_rev[nx - 1], 0, L, 0, 1, 35, 30);
+    const char *revlab = r.omega > 0 ? "revolutions" : "time [MD units]";
+    plbox3("bnstu", revlab, 0, 0, "bnstu", "axial position z [d]", 0, 0, "bcdmnstuv", "volume fraction", 0, 0);
+    plsurf3d(col_rev, zmid, (const PLFLT *const *)zrow, nx, S, MAG_COLOR, NULL, 0);
+    char title[160];
+    snprintf(title, sizeof title, "axial distribution of %s against time (%lld samples)", name, present - missing);
+    plcol0(1);
+    plmtex("t", 1.0, 0.5, 0.5, title);
+    plvpor(0.0, 0.86, 0.1, 0.9);
+    surface_colour_bar();
+    an_plot_end();
+    printf("surface: species %s, %lld samples (%d columns drawn) x %d slices, %s %g..%g\n", name,
+           present - missing, nx, S, an_run_rev_unit(&r), col_rev[0], col_rev[nx - 1]);
+    printf("wrote %s\nwrote %s\n", png, csv);
+
+out:
+    if (f) fclose(f);
+    free(vol);
+    free(acc_sp);
+    free(acc_all);
+    free(col_rev);
+    free(col_n);
+    free(zrow);
+    free(zmid);
+out_run:
+    an_run_close(&r);
+    return rc;
+}
