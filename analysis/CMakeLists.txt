@@ -3,7 +3,7 @@
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 
 add_executable(tumbler-analyze main.c frames.c plot.c spacetime.c profiles.c radial.c
-               surface.c
+               surface.c report.c report_run.c report_html.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})

@@ -88,6 +88,7 @@ int an_spacetime_main(int argc, char **argv);
 int an_profiles_main(int argc, char **argv);
 int an_radial_main(int argc, char **argv);
 int an_surface_main(int argc, char **argv);
+int an_report_main(int argc, char **argv);
 
 /* The free-surface fit (radial.c), exposed for tests and docs: bins of
  * width bin in x, surface height per bin = max(y + d/2); a line through the

@@ -21,6 +21,8 @@ static const char usage_main[] =
     "                                     volume fractions in slices parallel to the free surface;\n"
     "                                     prints the fitted dynamic angle of repose\n"
     "  surface INPUT --species NAME       one species' axial volume fraction against time, a 3-D surface\n"
+    "  report RUNDIR [-o DIR]             every product into one HTML page, DIR/index.html\n"
+    "                                     (default RUNDIR/report); a failing product is shown as such\n"
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
@@ -100,6 +102,7 @@ static const struct {
     {"profiles", an_profiles_main},
     {"radial", an_radial_main},
     {"surface", an_surface_main},
+    {"report", an_report_main},
 };
 
 int main(int argc, char **argv)

@@ -133,3 +133,26 @@ def write_profiles(path, vol, width, length, missing=()):
         g["value"] = v
         g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
         g["time"] = np.arange(1, T + 1, dtype=np.float64)
+
+
+def png_size(path):
+    """(width, height) of a PNG whose chunks' CRCs hold and whose image data
+    inflates to exactly its rows: a whole, undamaged file (no pixel decoding)."""
+    data = open(path, "rb").read()
+    check(data[:8] == b"\x89PNG\r\n\x1a\n", "%s is not a PNG" % path)
+    pos, idat, hdr = 8, b"", None
+    while pos + 12 <= len(data):
+        n, typ = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        crc = struct.unpack(">I", data[pos + 8 + n:pos + 12 + n])[0] if pos + 12 + n <= len(data) else None
+        check(crc == zlib.crc32(typ + body), "%s: chunk %s damaged" % (path, typ))
+        if typ == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", body)
+        elif typ == b"IDAT":
+            idat += body
+        pos += 12 + n
+    check(hdr is not None and hdr[2] == 8 and hdr[3] in (2, 6), "%s: unexpected header %s" % (path, hdr))
+    w, h = hdr[0], hdr[1]
+    raw = zlib.decompress(idat)
+    check(len(raw) == h * (1 + w * (3 if hdr[3] == 2 else 4)), "%s: image data of the wrong length" % path)
+    return w, h

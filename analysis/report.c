@@ -1,0 +1,441 @@
+/* report: every product of a run into one HTML page, DIR/index.html
+ * (default RUNDIR/report/), viewable offline. The run's identity (scene, N,
+ * revolutions reached) is read from its files; each product runs as a child
+ * process of this binary (report_run.c) in DIR, so a failing product is a
+ * failed section, with its message, and the others still come out. The
+ * report fails (exit 3) only if it cannot write the page. */
+#include "analyze.h"
+#include "report.h"
+
+#include <errno.h>
+#include <hdf5.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const char usage[] =
+    "usage: tumbler-analyze report RUNDIR [-o DIR]\n"
+    "Runs every product on the run and gathers them into DIR/index.html (default\n"
+    "RUNDIR/report/), with the figures, their data, the numbers and for each product\n"
+    "the command that makes it again. LAST below is the last revolution with a frame:\n"
+    "  spacetime; profiles --at LAST --average 10; radial --at LAST --average 10;\n"
+    "  surface --species X for every species; render --at LAST --view top, bottom,\n"
+    "  species:X for each species, slices:L/4,L/2,3L/4; bands; merge --event 1 if\n"
+    "  bands found a merge event.\n"
+    "A product that fails is shown failed, with its message; the exit status is 0\n"
+    "whenever the page is written (the failed products are listed on stdout), 3 if\n"
+    "it cannot be, 2 if RUNDIR is not a folder.\n";
+
+#define RP_MAX_PRODUCTS 40
+
+static char *read_file_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap + 1);
+    while (buf) {
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (n < cap) break;
+        if (cap >= (1u << 20)) break;         /* a scene is a few kB: keep the first MB */
+        char *b = realloc(buf, 2 * cap + 1);
+        if (!b) break;
+        buf = b;
+        cap *= 2;
+    }
+    fclose(f);
+    if (buf) buf[n] = 0;
+    return buf;
+}
+
+/* The last element of a 1-D float64 series, NaN if absent or unreadable. */
+static double series_last(hid_t f, const char *path, long long *count)
+{
+    double v = NAN;
+    *count = 0;
+    H5E_BEGIN_TRY {
+        hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
+        hid_t fs = d >= 0 ? H5Dget_space(d) : -1;
+        hsize_t n = 0;
+        if (fs >= 0 && H5Sget_simple_extent_ndims(fs) == 1) H5Sget_simple_extent_dims(fs, &n, NULL);
+        *count = (long long)n;
+        /* the last element that is not NaN (a missing segment reads NaN) */
+        for (hsize_t i = n; i-- > 0 && isnan(v);) {
+            hsize_t start = i, one = 1;
+            hid_t ms = H5Screate_simple(1, &one, NULL);
+            if (H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &one, NULL) < 0 ||
+                H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, &v) < 0)
+                i = 0;
+            H5Sclose(ms);
+        }
+        if (fs >= 0) H5Sclose(fs);
+        if (d >= 0) H5Dclose(d);
+    } H5E_END_TRY;
+    return v;
+}
+
+static double scene_number(const char *text, const char *key)
+{
+    if (!text) return -1;
+    size_t k = strlen(key);
+    for (const char *s = text; *s;) {
+        while (*s == ' ' || *s == '\t') s++;
+        if (!strncmp(s, key, k) && (s[k] == ' ' || s[k] == '=' || s[k] == '\t')) {
+            const char *e = strchr(s, '=');
+            const char *nl = strchr(s, '\n');
+            if (e && (!nl || e < nl)) return strtod(e + 1, NULL);
+        }
+        const char *nl = strchr(s, '\n');
+        if (!nl) break;
+        s = nl + 1;
+    }
+    return -1;
+}
+
+/* The run's identity from RUNDIR/scene.ini and RUNDIR/output/run.h5. */
+static void identity_read(rp_identity *id, const char *rundir)
+{
+    memset(id, 0, sizeof *id);
+    snprintf(id->rundir, sizeof id->rundir, "%s", rundir);
+    snprintf(id->scene_path, sizeof id->scene_path, "%s/scene.ini", rundir);
+    id->scene_text = read_file_text(id->scene_path);
+    id->target_revs = scene_number(id->scene_text, "revolutions");
+    id->rev_reached = id->last_frame_rev = -1;
+
+    an_run r;
+    fflush(stderr);
+    if (an_run_open(&r, rundir) != AN_OK) {
+        rp_format(id->readerr, sizeof id->readerr,
+                 "%s/output/run.h5 cannot be read (each product's section says why)", rundir);
+        return;
+    }
+    id->nspecies = r.nspecies;
+    for (int c = 0; c < r.nspecies && c < 16; c++) snprintf(id->species[c], sizeof id->species[c], "%s", r.species[c]);
+    id->length = r.box[2];
+    id->diameter = r.box[0];
+    id->omega = r.omega;
+    id->nprofiles = r.nprofiles;
+    id->nframes = r.nframes;
+
+    /* N per species: particles/all/species is written whether or not
+     * frames are (the reader loads it only with frames) */
+    hsize_t n = 0;
+    int *sp = NULL;
+    H5E_BEGIN_TRY {
+        hid_t d = H5Dopen2((hid_t)r.file, "particles/all/species", H5P_DEFAULT);
+        hid_t fs = d >= 0 ? H5Dget_space(d) : -1;
+        if (fs >= 0 && H5Sget_simple_extent_ndims(fs) == 1) H5Sget_simple_extent_dims(fs, &n, NULL);
+        if (n > 0 && (sp = malloc(sizeof *sp * n)) != NULL &&
+            H5Dread(d, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, sp) >= 0) {
+            for (hsize_t p = 0; p < n; p++)
+                if (sp[p] >= 0 && sp[p] < 16) id->count[sp[p]]++;
+            id->nparticles = (long long)n;
+        }
+        if (fs >= 0) H5Sclose(fs);
+        if (d >= 0) H5Dclose(d);
+    } H5E_END_TRY;
+    free(sp);
+    if (!(id->length > 0)) {   /* the reader takes the box with the frames only */
+        double box[3] = {0, 0, 0};
+        H5E_BEGIN_TRY {
+            hid_t d = H5Dopen2((hid_t)r.file, "particles/all/box/edges", H5P_DEFAULT);
+            hid_t fs = d >= 0 ? H5Dget_space(d) : -1;
+            int three = fs >= 0 && H5Sget_simple_extent_npoints(fs) == 3;
+            if (fs >= 0) H5Sclose(fs);
+            if (three && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, box) >= 0) {
+                id->diameter = box[0];
+                id->length = box[2];
+            }
+            if (d >= 0) H5Dclose(d);
+        } H5E_END_TRY;
+    }
+
+    /* revolutions reached: the scalars are recorded at every revolution
+     * end (docs/output.md); else the newest profile or frame */
+    long long cnt;
+    double t = series_last((hid_t)r.file, "observables/kinetic_energy/time", &cnt);
+    for (long long i = r.nprofiles; i-- > 0;)
+        if (!isnan(r.profile_time[i])) { if (isnan(t) || r.profile_time[i] > t) t = r.profile_time[i]; break; }
+    for (long long i = r.nframes; i-- > 0;)
+        if (!isnan(r.frame_time[i])) {
+            id->last_frame_rev = an_run_rev(&r, r.frame_time[i]);
+            if (isnan(t) || r.frame_time[i] > t) t = r.frame_time[i];
+            break;
+        }
+    if (!isnan(t)) {
+        id->rev_reached = an_run_rev(&r, t);
+        id->step_reached = r.dt > 0 ? llround(t / r.dt) : 0;
+    }
+    an_run_close(&r);
+}
+
+/* A revolution as an argument: integral ones without decimals. */
+static void rev_arg(double rev, char *buf, size_t n)
+{
+    if (fabs(rev - round(rev)) < 1e-3) snprintf(buf, n, "%.0f", round(rev));
+    else snprintf(buf, n, "%.6g", rev);
+}
+
+/* A species name usable in a file name. */
+static void file_safe(const char *s, char *buf, size_t n)
+{
+    size_t j = 0;
+    for (; *s && j + 1 < n; s++)
+        buf[j++] = (char)((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') ||
+                                  *s == '-' || *s == '_'
+                              ? *s
+                              : '_');
+    buf[j] = 0;
+}
+
+static rp_product *product_new(rp_product *list, int *n, const char *name, const char *title,
+                               const char *caption)
+{
+    if (*n >= RP_MAX_PRODUCTS) return NULL;
+    rp_product *p = &list[(*n)++];
+    memset(p, 0, sizeof *p);
+    rp_format(p->name, sizeof p->name, "%s", name);
+    rp_format(p->title, sizeof p->title, "%s", title);
+    snprintf(p->caption, sizeof p->caption, "%s", caption);
+    return p;
+}
+
+/* cmd RUNDIR [extra...] -o NAME */
+static void product_args(rp_product *p, const char *cmd, const char *rundir, const char *const *extra)
+{
+    rp_product_arg(p, cmd);
+    rp_product_arg(p, rundir);
+    for (; extra && *extra; extra++) rp_product_arg(p, *extra);
+    rp_product_arg(p, "-o");
+    rp_product_arg(p, p->name);
+}
+
+/* Merge events that bands reported: the data rows of its *events.csv if it
+ * wrote one, else a "N merge event(s)" in its stdout. */
+static int bands_events(const rp_product *b, const char *dir)
+{
+    if (!rp_product_ok(b)) return 0;
+    for (int i = 0; i < b->nfiles; i++) {
+        size_t len = strlen(b->files[i]);
+        if (len < 10 || strcmp(b->files[i] + len - 10, "events.csv")) continue;
+        char path[5300];
+        snprintf(path, sizeof path, "%s/%s", dir, b->files[i]);
+        FILE *f = fopen(path, "r");
+        if (!f) return 0;
+        char line[4096];
+        int rows = 0, header = 0;
+        while (fgets(line, sizeof line, f)) {
+            if (line[0] == '#' || line[0] == '\n') continue;
+            if (!header) { header = 1; continue; }
+            rows++;
+        }
+        fclose(f);
+        return rows;
+    }
+    for (const char *s = b->out; s && (s = strstr(s, " merge event")) != NULL; s++) {
+        const char *d = s;
+        while (d > b->out && d[-1] >= '0' && d[-1] <= '9') d--;
+        if (d < s) return atoi(d);
+    }
+    return 0;
+}
+
+int an_report_main(int argc, char **argv)
+{
+    const char *rundir_arg = NULL, *dir_arg = NULL;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(usage, stdout);
+            return AN_OK;
+        } else if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tumbler-analyze: %s needs a value\n%s", argv[i], usage);
+                return AN_USAGE;
+            }
+            dir_arg = argv[++i];
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            fprintf(stderr, "tumbler-analyze: unknown option %s\n%s", argv[i], usage);
+            return AN_USAGE;
+        } else if (!rundir_arg) {
+            rundir_arg = argv[i];
+        } else {
+            fprintf(stderr, "tumbler-analyze: unexpected argument %s\n%s", argv[i], usage);
+            return AN_USAGE;
+        }
+    }
+    if (!rundir_arg) {
+        fprintf(stderr, "tumbler-analyze: missing RUNDIR\n%s", usage);
+        return AN_USAGE;
+    }
+    char rundir[PATH_MAX], exe[PATH_MAX], dir[PATH_MAX];
+    struct stat st;
+    if (stat(rundir_arg, &st) != 0 || !S_ISDIR(st.st_mode) || !realpath(rundir_arg, rundir)) {
+        fprintf(stderr, "tumbler-analyze: report: %s: not a run folder\n", rundir_arg);
+        return AN_BAD_INPUT;
+    }
+    ssize_t el = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (el <= 0) {
+        fprintf(stderr, "tumbler-analyze: report: /proc/self/exe: %s\n", strerror(errno));
+        return AN_IO;
+    }
+    exe[el] = 0;
+    char want[PATH_MAX + 16];
+    if (dir_arg) snprintf(want, sizeof want, "%s", dir_arg);
+    else snprintf(want, sizeof want, "%s/report", rundir);
+    char logs[PATH_MAX + 32];
+    snprintf(logs, sizeof logs, "%s/logs", want);
+    if (rp_mkdir(want) != 0 || rp_mkdir(logs) != 0 || !realpath(want, dir)) {
+        fprintf(stderr, "tumbler-analyze: report: cannot make the folder %s: %s\n", want, strerror(errno));
+        return AN_IO;
+    }
+
+    rp_identity id;
+    identity_read(&id, rundir);
+    char last[64] = "", lastp[64] = "";
+    if (id.last_frame_rev >= 0) rev_arg(id.last_frame_rev, last, sizeof last);
+    /* profiles at LAST; a run without frames: at the newest revolution */
+    if (last[0]) snprintf(lastp, sizeof lastp, "%s", last);
+    else if (id.rev_reached >= 0) rev_arg(id.rev_reached, lastp, sizeof lastp);
+
+    static rp_product list[RP_MAX_PRODUCTS];
+    int n = 0;
+    rp_product *p;
+    const char *no_frames = "not run: the run has no frames (particles/all/position); a scene records them with "
+                            "[output] frame_every (docs/output.md)";
+    const char *no_samples = id.nprofiles > 0
+                                 ? "not run: the time of every sample is missing (segment files gone?)"
+                                 : "not run: the run has no samples yet (has it advanced?)";
+
+    p = product_new(list, &n, "spacetime", "Axial space-time plot (Figs. 1, 5)",
+                    "Majority species by volume in each axial slice against time: b red, m green, s blue; "
+                    "grey: no data.");
+    product_args(p, "spacetime", rundir, NULL);
+
+    p = product_new(list, &n, "profiles", "Axial volume fractions (Figs. 2, 6)",
+                    "Volume fraction of each species per axial slice, volume-weighted over the ten samples "
+                    "ending at the last revolution with a frame.");
+    if (lastp[0]) product_args(p, "profiles", rundir, (const char *const[]){"--at", lastp, "--average", "10", NULL});
+    else p->not_run = no_samples;
+
+    p = product_new(list, &n, "radial", "Radial segregation (Figs. 4, 9)",
+                    "Volume fractions in slices parallel to the free surface, by distance from the axis, over "
+                    "the ten frames ending at LAST; the surface slope fitted on its inner 2/3 gives the "
+                    "dynamic angle of repose.");
+    if (last[0]) product_args(p, "radial", rundir, (const char *const[]){"--at", last, "--average", "10", NULL});
+    else p->not_run = no_frames;
+
+    for (int c = 0; c < id.nspecies; c++) {
+        char nm[64], safe[40], title[128], cap[256];
+        file_safe(id.species[c], safe, sizeof safe);
+        snprintf(nm, sizeof nm, "surface-%s", safe);
+        snprintf(title, sizeof title, "Axial distribution of %s against time (Fig. 3)", id.species[c]);
+        snprintf(cap, sizeof cap, "Volume fraction of %s in each axial slice (height and colour) against "
+                 "revolutions.", id.species[c]);
+        p = product_new(list, &n, nm, title, cap);
+        if (p) product_args(p, "surface", rundir, (const char *const[]){"--species", id.species[c], NULL});
+    }
+
+    /* render: views of the configuration at LAST */
+    char views[RP_MAX_PRODUCTS][96], vnames[RP_MAX_PRODUCTS][64], vtitles[RP_MAX_PRODUCTS][128];
+    int nv = 0;
+    snprintf(views[nv], sizeof views[0], "top");
+    snprintf(vnames[nv], sizeof vnames[0], "render-top");
+    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from above (Figs. 7, 10)");
+    snprintf(views[nv], sizeof views[0], "bottom");
+    snprintf(vnames[nv], sizeof vnames[0], "render-bottom");
+    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from below, through the wall (Fig. 8)");
+    for (int c = 0; c < id.nspecies && nv < 20; c++) {
+        char safe[40];
+        file_safe(id.species[c], safe, sizeof safe);
+        snprintf(views[nv], sizeof views[0], "species:%s", id.species[c]);
+        snprintf(vnames[nv], sizeof vnames[0], "render-species-%s", safe);
+        snprintf(vtitles[nv++], sizeof vtitles[0], "Species %s alone", id.species[c]);
+    }
+    {
+        char a[32], b[32], c3[32];
+        snprintf(a, sizeof a, "%.6g", id.length / 4);
+        snprintf(b, sizeof b, "%.6g", id.length / 2);
+        snprintf(c3, sizeof c3, "%.6g", 3 * id.length / 4);
+        rp_format(views[nv], sizeof views[0], "slices:%s,%s,%s", a, b, c3);
+        snprintf(vnames[nv], sizeof vnames[0], "render-slices");
+        snprintf(vtitles[nv++], sizeof vtitles[0], "Cross-sections at z = L/4, L/2, 3L/4");
+    }
+    for (int v = 0; v < nv; v++) {
+        char cap[256];
+        rp_format(cap, sizeof cap, "Rendered configuration at revolution %s, view %s: shaded spheres, b copper, "
+                 "m silver, s gold.", last[0] ? last : "LAST", views[v]);
+        p = product_new(list, &n, vnames[v], vtitles[v], cap);
+        if (!p) break;
+        if (last[0]) product_args(p, "render", rundir, (const char *const[]){"--at", last, "--view", views[v], NULL});
+        else p->not_run = no_frames;
+    }
+
+    rp_product *bands = product_new(list, &n, "bands", "Bands and merge events",
+                                    "Bands over time (species, axial extent, width), the band count, and the merge "
+                                    "events found: when, where, which bands merged and which vanished.");
+    product_args(bands, "bands", rundir, NULL);
+    if (!id.nprofiles) bands->not_run = no_samples;
+
+    /* run everything but merge, which depends on what bands found */
+    int failed = 0;
+    for (int i = 0; i < n; i++) {
+        p = &list[i];
+        if (p->not_run) continue;
+        printf("report: %s ...\n", p->name);
+        fflush(stdout);
+        if (rp_product_run(p, exe, dir) != 0) return AN_IO;
+    }
+    int events = bands_events(bands, dir);
+    p = product_new(list, &n, "merge", "Tracking the particles of a band merge (Fig. 11)",
+                    "The particles of the merging and vanishing bands before the first merge event (for m the "
+                    "inner halves of its bands), located after it: per species the fractions that ended in the "
+                    "merged band, in each neighbouring band, and elsewhere.");
+    if (p) {
+        product_args(p, "merge", rundir, (const char *const[]){"--event", "1", NULL});
+        if (!rp_product_ok(bands)) p->not_run = "not run: bands did not succeed";
+        else if (events == 0) {
+            p->not_run = "not run: bands reported no merge event";
+            p->skipped = 1;
+        }
+        else {
+            printf("report: %s ...\n", p->name);
+            fflush(stdout);
+            if (rp_product_run(p, exe, dir) != 0) return AN_IO;
+        }
+    }
+
+    char page[PATH_MAX + 32], tmp[PATH_MAX + 32];
+    snprintf(page, sizeof page, "%s/index.html", dir);
+    snprintf(tmp, sizeof tmp, "%s/.index.html.tmp", dir);
+    FILE *f = fopen(tmp, "w");
+    int werr = !f || rp_html_write(f, &id, exe, dir, list, n, rp_product_ok(bands) ? events : -1) != 0;
+    if (f && fclose(f) != 0) werr = 1;
+    if (werr || rename(tmp, page) != 0) {
+        fprintf(stderr, "tumbler-analyze: report: cannot write %s: %s\n", page, strerror(errno));
+        unlink(tmp);
+        for (int i = 0; i < n; i++) rp_product_free(&list[i]);
+        free(id.scene_text);
+        return AN_IO;
+    }
+
+    char names[2048] = "";
+    int ok = 0, skipped = 0;
+    for (int i = 0; i < n; i++) {
+        if (rp_product_ok(&list[i])) { ok++; continue; }
+        if (list[i].skipped) { skipped++; continue; }
+        failed++;
+        size_t len = strlen(names);
+        rp_format(names + len, sizeof names - len, "%s%s", len ? ", " : "", list[i].name);
+    }
+    printf("report: %d products: %d ok, %d skipped, %d failed%s%s%s\n", n, ok, skipped, failed,
+           failed ? " (" : "", names, failed ? ")" : "");
+    printf("wrote %s\n", page);
+    for (int i = 0; i < n; i++) rp_product_free(&list[i]);
+    free(id.scene_text);
+    return AN_OK;
+}
