@@ -245,6 +245,92 @@ static int bands_events(const rp_product *b, const char *dir)
     return 0;
 }
 
+/* The products and their command lines, in the page's order, up to bands
+ * (merge depends on what bands finds). Returns bands. */
+static rp_product *products_plan(rp_product *list, int *count, const rp_identity *id, const char *rundir,
+                                 const char *last, const char *lastp)
+{
+    int n = 0;
+    rp_product *p;
+    const char *no_frames = "not run: the run has no frames (particles/all/position); a scene records them with "
+                            "[output] frame_every (docs/output.md)";
+    const char *no_samples = id->nprofiles > 0
+                                 ? "not run: the time of every sample is missing (segment files gone?)"
+                                 : "not run: the run has no samples yet (has it advanced?)";
+
+    p = product_new(list, &n, "spacetime", "Axial space-time plot (Figs. 1, 5)",
+                    "Majority species by volume in each axial slice against time: b red, m green, s blue; "
+                    "grey: no data.");
+    product_args(p, "spacetime", rundir, NULL);
+
+    p = product_new(list, &n, "profiles", "Axial volume fractions (Figs. 2, 6)",
+                    "Volume fraction of each species per axial slice, volume-weighted over the ten samples "
+                    "ending at the last revolution with a frame.");
+    if (lastp[0]) product_args(p, "profiles", rundir, (const char *const[]){"--at", lastp, "--average", "10", NULL});
+    else p->not_run = no_samples;
+
+    p = product_new(list, &n, "radial", "Radial segregation (Figs. 4, 9)",
+                    "Volume fractions in slices parallel to the free surface, by distance from the axis, over "
+                    "the ten frames ending at LAST; the surface slope fitted on its inner 2/3 gives the "
+                    "dynamic angle of repose.");
+    if (last[0]) product_args(p, "radial", rundir, (const char *const[]){"--at", last, "--average", "10", NULL});
+    else p->not_run = no_frames;
+
+    for (int c = 0; c < id->nspecies; c++) {
+        char nm[64], safe[40], title[128], cap[256];
+        file_safe(id->species[c], safe, sizeof safe);
+        snprintf(nm, sizeof nm, "surface-%s", safe);
+        snprintf(title, sizeof title, "Axial distribution of %s against time (Fig. 3)", id->species[c]);
+        snprintf(cap, sizeof cap, "Volume fraction of %s in each axial slice (height and colour) against "
+                 "revolutions.", id->species[c]);
+        p = product_new(list, &n, nm, title, cap);
+        if (p) product_args(p, "surface", rundir, (const char *const[]){"--species", id->species[c], NULL});
+    }
+
+    /* render: views of the configuration at LAST */
+    char views[RP_MAX_PRODUCTS][96], vnames[RP_MAX_PRODUCTS][64], vtitles[RP_MAX_PRODUCTS][128];
+    int nv = 0;
+    snprintf(views[nv], sizeof views[0], "top");
+    snprintf(vnames[nv], sizeof vnames[0], "render-top");
+    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from above (Figs. 7, 10)");
+    snprintf(views[nv], sizeof views[0], "bottom");
+    snprintf(vnames[nv], sizeof vnames[0], "render-bottom");
+    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from below, through the wall (Fig. 8)");
+    for (int c = 0; c < id->nspecies && nv < 20; c++) {
+        char safe[40];
+        file_safe(id->species[c], safe, sizeof safe);
+        snprintf(views[nv], sizeof views[0], "species:%s", id->species[c]);
+        snprintf(vnames[nv], sizeof vnames[0], "render-species-%s", safe);
+        snprintf(vtitles[nv++], sizeof vtitles[0], "Species %s alone", id->species[c]);
+    }
+    {
+        char a[32], b[32], c3[32];
+        snprintf(a, sizeof a, "%.6g", id->length / 4);
+        snprintf(b, sizeof b, "%.6g", id->length / 2);
+        snprintf(c3, sizeof c3, "%.6g", 3 * id->length / 4);
+        rp_format(views[nv], sizeof views[0], "slices:%s,%s,%s", a, b, c3);
+        snprintf(vnames[nv], sizeof vnames[0], "render-slices");
+        snprintf(vtitles[nv++], sizeof vtitles[0], "Cross-sections at z = L/4, L/2, 3L/4");
+    }
+    for (int v = 0; v < nv; v++) {
+        char cap[256];
+        rp_format(cap, sizeof cap, "Rendered configuration at revolution %s, view %s: shaded spheres, b copper, "
+                 "m silver, s gold.", last[0] ? last : "LAST", views[v]);
+        p = product_new(list, &n, vnames[v], vtitles[v], cap);
+        if (!p) break;
+        if (last[0]) product_args(p, "render", rundir, (const char *const[]){"--at", last, "--view", views[v], NULL});
+        else p->not_run = no_frames;
+    }
+
+    rp_product *bands = product_new(list, &n, "bands", "Bands and merge events",
+                                    "Bands over time (species, axial extent, width), the band count, and the merge "
+                                    "events found: when, where, which bands merged and which vanished.");
+    product_args(bands, "bands", rundir, NULL);
+    if (!id->nprofiles) bands->not_run = no_samples;
+    *count = n;
+    return bands;
+}
+
 int an_report_main(int argc, char **argv)
 {
     const char *rundir_arg = NULL, *dir_arg = NULL;
@@ -302,84 +388,15 @@ int an_report_main(int argc, char **argv)
     if (last[0]) snprintf(lastp, sizeof lastp, "%s", last);
     else if (id.rev_reached >= 0) rev_arg(id.rev_reached, lastp, sizeof lastp);
 
-    static rp_product list[RP_MAX_PRODUCTS];
-    int n = 0;
+    rp_product *list = calloc(RP_MAX_PRODUCTS, sizeof *list);   /* 2 MB: the argument buffers */
+    if (!list) {
+        fprintf(stderr, "tumbler-analyze: report: out of memory\n");
+        free(id.scene_text);
+        return AN_IO;
+    }
+    int n = 0, rc = AN_OK;
     rp_product *p;
-    const char *no_frames = "not run: the run has no frames (particles/all/position); a scene records them with "
-                            "[output] frame_every (docs/output.md)";
-    const char *no_samples = id.nprofiles > 0
-                                 ? "not run: the time of every sample is missing (segment files gone?)"
-                                 : "not run: the run has no samples yet (has it advanced?)";
-
-    p = product_new(list, &n, "spacetime", "Axial space-time plot (Figs. 1, 5)",
-                    "Majority species by volume in each axial slice against time: b red, m green, s blue; "
-                    "grey: no data.");
-    product_args(p, "spacetime", rundir, NULL);
-
-    p = product_new(list, &n, "profiles", "Axial volume fractions (Figs. 2, 6)",
-                    "Volume fraction of each species per axial slice, volume-weighted over the ten samples "
-                    "ending at the last revolution with a frame.");
-    if (lastp[0]) product_args(p, "profiles", rundir, (const char *const[]){"--at", lastp, "--average", "10", NULL});
-    else p->not_run = no_samples;
-
-    p = product_new(list, &n, "radial", "Radial segregation (Figs. 4, 9)",
-                    "Volume fractions in slices parallel to the free surface, by distance from the axis, over "
-                    "the ten frames ending at LAST; the surface slope fitted on its inner 2/3 gives the "
-                    "dynamic angle of repose.");
-    if (last[0]) product_args(p, "radial", rundir, (const char *const[]){"--at", last, "--average", "10", NULL});
-    else p->not_run = no_frames;
-
-    for (int c = 0; c < id.nspecies; c++) {
-        char nm[64], safe[40], title[128], cap[256];
-        file_safe(id.species[c], safe, sizeof safe);
-        snprintf(nm, sizeof nm, "surface-%s", safe);
-        snprintf(title, sizeof title, "Axial distribution of %s against time (Fig. 3)", id.species[c]);
-        snprintf(cap, sizeof cap, "Volume fraction of %s in each axial slice (height and colour) against "
-                 "revolutions.", id.species[c]);
-        p = product_new(list, &n, nm, title, cap);
-        if (p) product_args(p, "surface", rundir, (const char *const[]){"--species", id.species[c], NULL});
-    }
-
-    /* render: views of the configuration at LAST */
-    char views[RP_MAX_PRODUCTS][96], vnames[RP_MAX_PRODUCTS][64], vtitles[RP_MAX_PRODUCTS][128];
-    int nv = 0;
-    snprintf(views[nv], sizeof views[0], "top");
-    snprintf(vnames[nv], sizeof vnames[0], "render-top");
-    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from above (Figs. 7, 10)");
-    snprintf(views[nv], sizeof views[0], "bottom");
-    snprintf(vnames[nv], sizeof vnames[0], "render-bottom");
-    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from below, through the wall (Fig. 8)");
-    for (int c = 0; c < id.nspecies && nv < 20; c++) {
-        char safe[40];
-        file_safe(id.species[c], safe, sizeof safe);
-        snprintf(views[nv], sizeof views[0], "species:%s", id.species[c]);
-        snprintf(vnames[nv], sizeof vnames[0], "render-species-%s", safe);
-        snprintf(vtitles[nv++], sizeof vtitles[0], "Species %s alone", id.species[c]);
-    }
-    {
-        char a[32], b[32], c3[32];
-        snprintf(a, sizeof a, "%.6g", id.length / 4);
-        snprintf(b, sizeof b, "%.6g", id.length / 2);
-        snprintf(c3, sizeof c3, "%.6g", 3 * id.length / 4);
-        rp_format(views[nv], sizeof views[0], "slices:%s,%s,%s", a, b, c3);
-        snprintf(vnames[nv], sizeof vnames[0], "render-slices");
-        snprintf(vtitles[nv++], sizeof vtitles[0], "Cross-sections at z = L/4, L/2, 3L/4");
-    }
-    for (int v = 0; v < nv; v++) {
-        char cap[256];
-        rp_format(cap, sizeof cap, "Rendered configuration at revolution %s, view %s: shaded spheres, b copper, "
-                 "m silver, s gold.", last[0] ? last : "LAST", views[v]);
-        p = product_new(list, &n, vnames[v], vtitles[v], cap);
-        if (!p) break;
-        if (last[0]) product_args(p, "render", rundir, (const char *const[]){"--at", last, "--view", views[v], NULL});
-        else p->not_run = no_frames;
-    }
-
-    rp_product *bands = product_new(list, &n, "bands", "Bands and merge events",
-                                    "Bands over time (species, axial extent, width), the band count, and the merge "
-                                    "events found: when, where, which bands merged and which vanished.");
-    product_args(bands, "bands", rundir, NULL);
-    if (!id.nprofiles) bands->not_run = no_samples;
+    rp_product *bands = products_plan(list, &n, &id, rundir, last, lastp);
 
     /* run everything but merge, which depends on what bands found */
     int failed = 0;
@@ -388,7 +405,7 @@ int an_report_main(int argc, char **argv)
         if (p->not_run) continue;
         printf("report: %s ...\n", p->name);
         fflush(stdout);
-        if (rp_product_run(p, exe, dir) != 0) return AN_IO;
+        if (rp_product_run(p, exe, dir) != 0) { rc = AN_IO; goto out; }
     }
     int events = bands_events(bands, dir);
     p = product_new(list, &n, "merge", "Tracking the particles of a band merge (Fig. 11)",
@@ -405,7 +422,7 @@ int an_report_main(int argc, char **argv)
         else {
             printf("report: %s ...\n", p->name);
             fflush(stdout);
-            if (rp_product_run(p, exe, dir) != 0) return AN_IO;
+            if (rp_product_run(p, exe, dir) != 0) { rc = AN_IO; goto out; }
         }
     }
 
@@ -418,9 +435,8 @@ int an_report_main(int argc, char **argv)
     if (werr || rename(tmp, page) != 0) {
         fprintf(stderr, "tumbler-analyze: report: cannot write %s: %s\n", page, strerror(errno));
         unlink(tmp);
-        for (int i = 0; i < n; i++) rp_product_free(&list[i]);
-        free(id.scene_text);
-        return AN_IO;
+        rc = AN_IO;
+        goto out;
     }
 
     char names[2048] = "";
@@ -435,7 +451,9 @@ int an_report_main(int argc, char **argv)
     printf("report: %d products: %d ok, %d skipped, %d failed%s%s%s\n", n, ok, skipped, failed,
            failed ? " (" : "", names, failed ? ")" : "");
     printf("wrote %s\n", page);
+out:
     for (int i = 0; i < n; i++) rp_product_free(&list[i]);
+    free(list);
     free(id.scene_text);
-    return AN_OK;
+    return rc;
 }

@@ -187,7 +187,7 @@ int an_surface_main(int argc, char **argv)
     if ((rc = an_plot_begin(png, 1200, 800))) goto out;
     surface_colours();
     plvpor(0.0, 0.86, 0.02, 0.92);
-    plwind(-1.0, 1.0, -0.9, 1.2);
+    plwind(-1.0, 1.0, -0.7, 1.15);
     plcol0(1);
     plw3d(1.0, 1.0, 0.8, col_rev[0], col_rev[nx - 1], 0, L, 0, 1, 35, 30);
     const char *revlab = r.omega > 0 ? "revolutions" : "time [MD units]";
