@@ -83,18 +83,28 @@ static void command(FILE *f, const char *exe, const char *dir, const rp_product 
     }
 }
 
-/* stdout without its `wrote` lines. */
-static void output_text(FILE *f, const char *s)
+/* stdout without its `wrote` lines, at most max_lines lines of at most
+ * max_len characters each (bands prints a count per sample on one line:
+ * thousands on a long run); what is cut is marked, and is in logs/. */
+static void output_text(FILE *f, const char *s, int max_lines, size_t max_len)
 {
+    int lines = 0;
     while (s && *s) {
         const char *e = strchr(s, '\n');
-        size_t len = e ? (size_t)(e - s) + 1 : strlen(s);
+        size_t len = e ? (size_t)(e - s) : strlen(s);
         if (strncmp(s, "wrote ", 6)) {
+            if (lines++ == max_lines) {
+                fputs("[...]\n", f);
+                return;
+            }
             char line[4096];
-            snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line ? len : sizeof line - 1), s);
+            size_t keep = len < max_len ? len : max_len;
+            if (keep >= sizeof line) keep = sizeof line - 1;
+            snprintf(line, sizeof line, "%.*s", (int)keep, s);
             esc(f, line);
+            fputs(keep < len ? " [...]\n" : "\n", f);
         }
-        s += len;
+        s += len + (e ? 1 : 0);
     }
 }
 
@@ -150,7 +160,7 @@ static void numbers(FILE *f, const rp_product *ps, int n, int merge_events)
     p = find(ps, n, "bands");
     if (p && rp_product_ok(p)) {
         fputs("<pre>", f);
-        output_text(f, p->out);
+        output_text(f, p->out, 12, 400);
         fputs("</pre>", f);
     } else {
         fputs("not measured (<a href=\"#bands\">bands</a> did not succeed)", f);
@@ -162,7 +172,7 @@ static void numbers(FILE *f, const rp_product *ps, int n, int merge_events)
     p = find(ps, n, "merge");
     if (p && rp_product_ok(p)) {
         fputs("<pre>", f);
-        output_text(f, p->out);
+        output_text(f, p->out, 40, 400);
         fputs("</pre>", f);
     } else {
         fputs(p && p->skipped ? "no merge event to track" : "not measured (<a href=\"#merge\">merge</a> did not succeed)", f);
@@ -231,7 +241,7 @@ static void summary(FILE *f, rp_product *ps, int n)
         fputs("</td><td>", f);
         if (rp_product_ok(p)) {
             fputs("<pre>", f);
-            output_text(f, p->out);
+            output_text(f, p->out, 4, 200);
             fputs("</pre>", f);
         } else if (p->not_run) {
             esc(f, p->not_run);
@@ -305,7 +315,7 @@ static void product(FILE *f, const char *exe, const char *dir, const rp_product 
         }
     if (ok && p->out) {
         fputs("<p>Output:</p><pre>", f);
-        output_text(f, p->out);
+        output_text(f, p->out, 200, 2000);
         fputs("</pre>\n", f);
     }
     if (p->argc) {

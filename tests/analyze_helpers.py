@@ -1,4 +1,4 @@
-"""Helpers shared by the tests of tumbler-analyze's products: the binary
+"""Helpers shared by test_analyze_surface.py and test_analyze_report.py: the binary
 and its checks (status, no crash, no sanitizer report), a PNG decoder (zlib
 and the PNG row filters, no extra package), a CSV reader, and a run.h5-like
 profile file written with h5py. Import after setting up the environment as
