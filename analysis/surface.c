@@ -67,6 +67,8 @@ static void surface_colours(void)
     plscmap1l(1, 5, at, red, green, blue, NULL);
 }
 
+/* An image colour bar (the gradient kind leaks a cairo pattern in PLplot's
+ * cairo driver, which LeakSanitizer reports in the test build). */
 static void surface_colour_bar(void)
 {
     PLFLT w, h;
@@ -75,11 +77,12 @@ static void surface_colour_bar(void)
     const char *axis_opts[1] = {"bcvtm"};
     PLFLT ticks[1] = {0.2};
     PLINT sub_ticks[1] = {2};
-    PLINT n_values[1] = {2};
-    PLFLT range[2] = {0, 1};
-    const PLFLT *values[1] = {range};
+    PLFLT levels[256];
+    for (int i = 0; i < 256; i++) levels[i] = i / 255.0;
+    PLINT n_values[1] = {256};
+    const PLFLT *values[1] = {levels};
     plcol0(1);
-    plcolorbar(&w, &h, PL_COLORBAR_GRADIENT | PL_COLORBAR_BOUNDING_BOX, PL_POSITION_RIGHT | PL_POSITION_VIEWPORT,
+    plcolorbar(&w, &h, PL_COLORBAR_IMAGE | PL_COLORBAR_BOUNDING_BOX, PL_POSITION_RIGHT | PL_POSITION_VIEWPORT,
                0.04, 0.0, 0.03, 0.6, 0, 1, 1, 0, 0, 1, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks,
                n_values, values);
 }

@@ -14,6 +14,7 @@ three revolutions, a profile and a frame every revolution: under a second).
   has radial and the renders "not run" with the reason, and with the run's
   segment file removed every product fails with its own message ("missing")
   while the page is still written and the summary on stdout lists them;
+- no product (a child process) reports a sanitizer error in its log;
 - a RUNDIR that is not a folder exits 2, a report folder that cannot be
   made exits 3.
 """
@@ -85,6 +86,14 @@ def make_run(name, frame_every):
     return rd
 
 
+def check_logs(d):
+    """The products ran as children: their stderr is in DIR/logs."""
+    logs = os.path.join(d, "logs")
+    for name in sorted(os.listdir(logs)):
+        text = open(os.path.join(logs, name), errors="replace").read()
+        check("Sanitizer" not in text and "runtime error" not in text, "sanitizer report in %s:\n%s" % (name, text))
+
+
 def read_page(d):
     p = Page()
     p.feed(open(os.path.join(d, "index.html")).read())
@@ -119,6 +128,7 @@ def main():
     r = analyze("report", rd, "-o", d)
     check("wrote %s/index.html" % d in r.stdout, "report's wrote line: %r" % r.stdout)
     check(re.search(r"report: \d+ products: \d+ ok", r.stdout), "report's summary: %r" % r.stdout)
+    check_logs(d)
     page = read_page(d)
     check(page.scripts == 0, "the page has %d scripts" % page.scripts)
     check(not any(u.startswith(("http:", "https:", "//")) for u in page.urls), "network address in %s" % page.urls)
@@ -165,6 +175,7 @@ def main():
     rd2 = make_run("noframes", 1000)
     d2 = os.path.join(WORK, "rep2")
     r = analyze("report", rd2, "-o", d2)
+    check_logs(d2)
     page = read_page(d2)
     for sid in ["radial", "render-top", "render-slices"]:
         check(status_of(page, sid) == "not run" and "no frames" in page.sections[sid],
@@ -179,6 +190,7 @@ def main():
             os.remove(os.path.join(rd2, "output", seg))
     d3 = os.path.join(WORK, "rep3")
     r = analyze("report", rd2, "-o", d3)
+    check_logs(d3)
     page = read_page(d3)
     for sid in ["spacetime", "profiles"] + ["surface-" + n for n in names]:
         check(status_of(page, sid) in ("FAILED", "not run") and "missing" in page.sections[sid],
