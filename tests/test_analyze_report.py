@@ -14,6 +14,10 @@ three revolutions, a profile and a frame every revolution: under a second).
   has radial and the renders "not run" with the reason, and with the run's
   segment file removed every product fails with its own message ("missing")
   while the page is still written and the summary on stdout lists them;
+- merge runs (`--event 1`) only after bands reported an event: on a
+  synthetic run whose two m bands merge over a vanishing s band, the
+  numbers say 1 merge event and merge is ok (or, in a binary without
+  bands, merge is "not run" saying so);
 - no product (a child process) reports a sanitizer error in its log;
 - a RUNDIR that is not a folder exits 2, a report folder that cannot be
   made exits 3.
@@ -120,6 +124,72 @@ def check_images(page, d):
         check(w > 100 and h > 100, "image %s is %dx%d" % (src, w, h))
 
 
+def write_merging_run(rd):
+    """A synthetic run folder whose profiles (60 slices) have two m bands
+    drifting together over an s band that vanishes at revolution 6, and two
+    frames (revolutions 1 and 10): bands finds one merge event there."""
+    sp = {"b": 0, "m": 1, "s": 2}
+
+    def layout(t):
+        if t < 5:
+            return [(0, 6, "s"), (6, 16, "b"), (16, 22 + t, "m"), (22 + t, 32 - t, "s"), (32 - t, 38, "m"),
+                    (38, 48, "b"), (48, 60, "s")]
+        return [(0, 6, "s"), (6, 16, "b"), (16, 38, "m"), (38, 48, "b"), (48, 60, "s")]
+
+    vol = np.zeros((10, 3, 60))
+    for t in range(10):
+        for lo, hi, c in layout(t):
+            vol[t, :, lo:hi] = 0.5
+            vol[t, sp[c], lo:hi] = 3.0
+    # one particle per slice and species on a line, the same z before and after
+    z = np.repeat(np.arange(60) + 0.5, 3)
+    species = np.tile(np.arange(3, dtype=np.int32), 60)
+    frame = np.stack([np.zeros_like(z), np.full_like(z, -3.0), z], axis=1)
+    os.makedirs(os.path.join(rd, "output"))
+    open(os.path.join(rd, "scene.ini"), "w").write("; synthetic\n[run]\nrevolutions = 10\n")
+    with h5py.File(os.path.join(rd, "output", "run.h5"), "w") as f:
+        f.attrs["dt"] = 0.01
+        f.attrs["omega"] = 2 * np.pi
+        f.create_dataset("particles/all/box/edges", data=np.array([10.0, 10.0, 60.0]))
+        names = np.array([b"b", b"m", b"s"], dtype="S1")
+        g = f.create_group("observables/axial_volume")
+        g.attrs["slice_width"] = 1.0
+        g.attrs["species_names"] = names
+        g["value"] = vol
+        g["step"] = np.arange(1, 11, dtype=np.int64) * 100
+        g["time"] = np.arange(1, 11, dtype=np.float64)
+        a = f["particles/all"]
+        a["species"] = species
+        a["species"].attrs["species_names"] = names
+        a["diameter"] = np.ones(len(z))
+        a["position/value"] = np.array([frame, frame], dtype=np.float32)
+        a["position/step"] = np.array([100, 1000], dtype=np.int64)
+        a["position/time"] = np.array([1.0, 10.0])
+
+
+def test_merge_section():
+    """merge runs only when bands reported an event; its output is in the
+    numbers. Without bands in the binary, merge is "not run" for that."""
+    rd = os.path.join(WORK, "merging")
+    write_merging_run(rd)
+    d = os.path.join(WORK, "rep-merge")
+    analyze("report", rd, "-o", d)
+    check_logs(d)
+    page = read_page(d)
+    has_bands = subprocess.run([ANALYZE, "bands", "--help"], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL).returncode == 0
+    if not has_bands:
+        check(status_of(page, "merge") == "not run" and "bands did not succeed" in page.sections["merge"],
+              "merge without bands: %r" % page.sections["merge"][:300])
+        return
+    check(status_of(page, "bands") == "ok", "bands on the merging run: %r" % page.sections["bands"][:400])
+    num = page.sections["numbers"]
+    check(re.search(r"merge events\s*1\b", num), "merge events in the numbers: %r" % num)
+    check(status_of(page, "merge") == "ok", "merge after an event: %r" % page.sections["merge"][:400])
+    check("--event 1" in page.cmds.get("merge", ""), "merge's command: %r" % page.cmds.get("merge"))
+    check_images(page, d)
+
+
 def main():
     shutil.rmtree(WORK, ignore_errors=True)
     os.makedirs(WORK)
@@ -196,6 +266,8 @@ def main():
         check(status_of(page, sid) in ("FAILED", "not run") and "missing" in page.sections[sid],
               "%s with its samples gone: %r" % (sid, page.sections[sid][:400]))
     check(re.search(r"failed \(.*spacetime", r.stdout), "summary: %r" % r.stdout)
+
+    test_merge_section()
 
     # the page cannot be written; not a run folder
     analyze("report", rd, "-o", os.path.join(rd, "scene.ini", "rep"), status=3)
