@@ -22,20 +22,22 @@ last=4000
 echo "machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)"
 echo "input: $big (45 000 particles, 4000 profiles x 360 slices, 40 frames)"
 echo
-echo "| product | wall | peak memory |"
-echo "|---|---|---|"
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+echo "| product | wall | CPU (user + sys) | peak memory |"
+echo "|---|---|---|---|"
 row() {
     label=$1
     shift
-    if ! "$analyze" "$1" --help > /dev/null 2>&1; then
-        echo "| \`$label\` | not in this build | |"
+    if "$analyze" "$1" --help 2>&1 | grep -q "unknown command"; then
+        echo "| \`$label\` | not in this build | | |"
         return
     fi
-    if /usr/bin/time -f "%e %M" -o "$work/time" "$analyze" "$@" > "$work/out" 2> "$work/err"; then
+    if /usr/bin/time -f "%e %U %S %M" -o "$work/time" "$analyze" "$@" > "$work/out" 2> "$work/err"; then
         set -- $(tail -n 1 "$work/time")
-        echo "| \`$label\` | $1 s | $(($2 / 1024)) MB |"
+        echo "| \`$label\` | $1 s | $(awk "BEGIN { print $2 + $3 }") s | $(($4 / 1024)) MB |"
     else
-        echo "| \`$label\` | failed: $(head -n 1 "$work/err") | |"
+        echo "| \`$label\` | failed: $(head -n 1 "$work/err") | | |"
     fi
 }
 cd "$work"

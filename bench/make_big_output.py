@@ -5,7 +5,8 @@ OUTDIR/scene.ini is runs/B.scene; OUTDIR/output/run.h5 has the layout the
 engine writes (docs/output.md: H5MD 1.0, one sample per chunk, Fletcher32,
 shuffle, zstd 32015 level 3) but as plain datasets, not virtual ones:
 - observables/axial_volume: one profile per revolution (T x 3 x 360), b-rich
-  bands whose spacing grows with time, so bands merge as in run B;
+  bands, two of which drift together and merge at a quarter to a half of
+  the run, as in run B;
 - particles/all/position: frames spread evenly over the run, the bed a
   sector of the drum under a free surface at 35 degrees, species placed
   along z by the same band pattern at the frame's time;
@@ -38,9 +39,15 @@ THETA = math.radians(35.0)
 
 
 def b_weight(z, rev, revs):
-    """Smooth b-rich bands: spacing from 30 to 60 d over the run."""
-    lam = 30.0 + 30.0 * rev / max(revs, 1)
-    return 1.0 / (1.0 + np.exp(-8.0 * (np.sin(2 * math.pi * z / lam) - 0.3)))
+    """b-rich bands 12 d wide every 30 d; the two at z = 165 and 195 drift
+    together from 25% to 50% of the run and merge at z = 180 (the m and s
+    between them vanish), as bands do in run B."""
+    s = min(max((rev / max(revs, 1) - 0.25) / 0.25, 0.0), 1.0)
+    centres = [15.0 + 30.0 * i for i in range(12) if i not in (5, 6)] + [165.0 + 15.0 * s, 195.0 - 15.0 * s]
+    w = np.zeros_like(z)
+    for c in centres:
+        w = np.maximum(w, 1.0 / (1.0 + np.exp(2.0 * (np.abs(z - c) - 6.0))))
+    return w
 
 
 def fractions(z, rev, revs):
