@@ -196,6 +196,22 @@ static void identity(FILE *f, const rp_identity *id, const char *last)
     fputs("</td></tr>\n<tr><th>scene</th><td>", f);
     esc(f, id->scene_path);
     fputs(id->scene_text ? " (the run's copy of its scene, below)" : " (missing)", f);
+    /* the scene's own description: its first comment line */
+    const char *c = id->scene_text;
+    while (c && *c && *c != '#' && *c != ';') {
+        c = strchr(c, '\n');
+        if (c) c++;
+    }
+    if (c && *c) {
+        c++;
+        while (*c == ' ') c++;
+        size_t len = strcspn(c, "\n");
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line ? len : sizeof line - 1), c);
+        fputs("<br><i>", f);
+        esc(f, line);
+        fputs("</i>", f);
+    }
     fputs("</td></tr>\n", f);
     if (id->readerr[0]) {
         fputs("<tr><th>output</th><td class=\"failed\">", f);
