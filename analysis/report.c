@@ -30,7 +30,7 @@ static const char usage[] =
     "whenever the page is written (the failed products are listed on stdout), 3 if\n"
     "it cannot be, 2 if RUNDIR is not a folder.\n";
 
-#define RP_MAX_PRODUCTS 40
+#define RP_MAX_PRODUCTS 48   /* 3 + 2 per species (16 at most) + 4 views + bands + merge, with room */
 
 static char *read_file_text(const char *path)
 {
@@ -388,7 +388,7 @@ int an_report_main(int argc, char **argv)
     if (last[0]) snprintf(lastp, sizeof lastp, "%s", last);
     else if (id.rev_reached >= 0) rev_arg(id.rev_reached, lastp, sizeof lastp);
 
-    rp_product *list = calloc(RP_MAX_PRODUCTS, sizeof *list);   /* 2 MB: the argument buffers */
+    rp_product *list = calloc(RP_MAX_PRODUCTS, sizeof *list);   /* 2.4 MB, the argument buffers: not on the stack */
     if (!list) {
         fprintf(stderr, "tumbler-analyze: report: out of memory\n");
         free(id.scene_text);
