@@ -26,6 +26,9 @@ static const char usage_main[] =
     "                                     axial bands over time and their merge events\n"
     "  merge INPUT --event K | --from REV1 --to REV2 --z Z1,Z2\n"
     "                                     where the particles of a band merge went (Fig. 11)\n"
+    "  surface INPUT --species NAME       one species' axial volume fraction against time, a 3-D surface\n"
+    "  report RUNDIR [-o DIR]             every product into one HTML page, DIR/index.html\n"
+    "                                     (default RUNDIR/report); a failing product is shown as such\n"
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
@@ -107,6 +110,8 @@ static const struct {
     {"render", an_render_main},
     {"bands", an_bands_main},
     {"merge", an_merge_main},
+    {"surface", an_surface_main},
+    {"report", an_report_main},
 };
 
 int main(int argc, char **argv)
