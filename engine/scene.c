@@ -19,6 +19,8 @@
 #include <ini.h>
 #include <xxhash.h>
 
+#include "stability.h"
+
 /* ---- the key tables ---------------------------------------------------- */
 
 enum kind { SEC_DRUM, SEC_CONTACT, SEC_SPECIES, SEC_PAIR, SEC_FILL, SEC_RUN, SEC_OUTPUT };
@@ -673,41 +675,20 @@ int tb_scene_species_index(const tb_scene *sc, const char *name)
 
 /* ---- time scales ----------------------------------------------------------- */
 
-/* The smallest diameter any particle can have: d_c - spread, over species. */
-static double smallest_diameter(const tb_scene *sc)
-{
-    double d = INFINITY;
-    for (int a = 0; a < sc->nspecies; a++)
-        d = fmin(d, sc->species[a].diameter - sc->species[a].spread);
-    return d;
-}
-
-/* MODEL.md "Time step": two of the lightest particles (m = d^3), m_eff = m/2.
- * Overdamped contacts (no oscillation) get the undamped time scale
- * pi sqrt(m_eff / k_n) instead, which is then an upper bound. */
+/* The time scales live in stability.c: the collision time of the lightest
+ * pair, and dt = auto = min(accuracy bound, multi-contact stability bound). */
 double tb_scene_contact_time(const tb_scene *sc)
 {
-    double d = smallest_diameter(sc);
-    double m_eff = 0.5 * d * d * d;
-    double beta = sc->gamma_n / (2.0 * m_eff);
-    double radicand = sc->kn / m_eff - beta * beta;
-    if (radicand <= 0.0) return M_PI * sqrt(m_eff / sc->kn);
-    return M_PI / sqrt(radicand);
+    tb_stability st;
+    tb_stability_from_scene(sc, &st);
+    return st.t_c;
 }
 
-/* PROVISIONAL, until the accuracy study picks the default: dt = t_c / 30
- * (0.00209 for the paper's parameters), but no more than a tenth of the
- * stability bound 2/omega_t of the transverse spring, omega_t = sqrt(7 k_g/m)
- * for the lightest particle (0.0030 for the paper). */
 double tb_scene_auto_dt(const tb_scene *sc)
 {
-    double dt = tb_scene_contact_time(sc) / 30.0;
-    if (sc->kg > 0.0) {
-        double d = smallest_diameter(sc);
-        double omega_t = sqrt(7.0 * sc->kg / (d * d * d));
-        dt = fmin(dt, 0.1 * 2.0 / omega_t);
-    }
-    return dt;
+    tb_stability st;
+    tb_stability_from_scene(sc, &st);
+    return st.auto_dt;
 }
 
 /* ---- physics hash ---------------------------------------------------------- */

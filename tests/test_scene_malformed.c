@@ -277,11 +277,11 @@ static void check_valid(void)
     double m_eff = 0.256, beta = 5 / (2 * m_eff);
     double tc = M_PI / sqrt(1000 / m_eff - beta * beta);
     CHECK_REL(tb_scene_contact_time(&sc), tc, 1e-12);
-    double dt_t = 0.2 / sqrt(7 * 500 / 0.512);
-    CHECK_REL(tb_scene_auto_dt(&sc), fmin(tc / 30, dt_t), 1e-12);
+    CHECK_REL(tb_scene_auto_dt(&sc), tc / 30, 1e-12);
     tb_scene hard = sc;
-    hard.kg = 1e6;   /* the transverse bound takes over */
-    CHECK_REL(tb_scene_auto_dt(&hard), 0.2 / sqrt(7 * 1e6 / 0.512), 1e-12);
+    hard.kg = 1e6;   /* the transverse bound for 12 contacts takes over (test_stability.c) */
+    double wt2 = 12 * 7 * 1e6 / 0.512, bt = 12 * 7 * 2 / (2 * 0.512);
+    CHECK_REL(tb_scene_auto_dt(&hard), 2 / (bt + sqrt(bt * bt + wt2)), 1e-12);
     hard = sc;
     hard.gamma_n = 100;   /* overdamped: the undamped time scale */
     CHECK_REL(tb_scene_contact_time(&hard), M_PI * sqrt(m_eff / 1000), 1e-12);
