@@ -100,6 +100,16 @@ typedef struct tb_sim {
         double energy, work_wall, work_growth, dissipated;
     } sample_ref;
 
+    /* the runtime guard's energy windows (guard.c): the energy total and the
+     * accumulators at the last few checks, oldest first overwritten.
+     * Derived: not checkpointed; an invocation's windows start at its first
+     * check. */
+    struct tb_guard_ref {
+        int64_t step;
+        double energy, work_wall, work_growth, dissipated;
+    } guard_ref[16];
+    int64_t guard_nref;   /* checks recorded this invocation (ring index: mod the window) */
+
     /* segment files of recorded output, in step order (see output.h) */
     struct tb_segment *segments;
     int64_t nsegments, segcap;

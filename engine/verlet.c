@@ -5,6 +5,7 @@
 
 #include "energy.h"
 #include "forces.h"
+#include "guard.h"
 #include "neighbor.h"
 
 /* [choice] skin 0.3 (about a quarter of a small diameter): rebuilds every
@@ -82,29 +83,6 @@ static void grow(tb_sim *s)
     s->work_growth += after - before;
 }
 
-/* The first particle (lowest index, so the report does not depend on the
- * threads) whose state is not finite or that has left the drum. */
-static int64_t first_bad_particle(const tb_sim *s, const char **what)
-{
-    double R = 0.5 * s->scene.diameter, L = s->scene.length;
-    int64_t bad = s->n;
-#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN) reduction(min : bad)
-    for (int64_t p = 0; p < s->n; p++) {
-        tb_vec3 r = s->pos[p], v = s->vel[p], w = s->omega[p];
-        double sum = r.x + r.y + r.z + v.x + v.y + v.z + w.x + w.y + w.z;
-        double rho2 = r.x * r.x + r.y * r.y;
-        double a = s->diameter[p];
-        if (!isfinite(sum) || rho2 > (R + a) * (R + a) || r.z < -a || r.z > L + a)
-            if (p < bad) bad = p;
-    }
-    if (bad < s->n) {
-        tb_vec3 r = s->pos[bad];
-        double rho2 = r.x * r.x + r.y * r.y;
-        *what = isfinite(rho2 + r.z) ? "position outside the drum" : "non-finite position/velocity/spin";
-    }
-    return bad;
-}
-
 int tb_verlet_step(tb_sim *s, tb_error *err)
 {
     half_kick(s);
@@ -120,19 +98,5 @@ int tb_verlet_step(tb_sim *s, tb_error *err)
     double step_overlap = s->step_overlap;
     half_kick(s);
 
-    const char *what = NULL;
-    int64_t bad = first_bad_particle(s, &what);
-    if (bad < s->n)
-        return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: %s "
-                       "(x %.6g %.6g %.6g)", (long long)s->step, s->id[bad], what,
-                       s->pos[bad].x, s->pos[bad].y, s->pos[bad].z);
-    if (step_overlap > TB_BLOWUP_OVERLAP) {
-        int64_t worst = 0;
-        for (int64_t p = 1; p < s->n; p++)
-            if (s->p_overlap[p] > s->p_overlap[worst]) worst = p;
-        return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: overlap %.3g of the "
-                       "diameter at particle id %d (limit %.2g)", (long long)s->step,
-                       step_overlap, s->id[worst], TB_BLOWUP_OVERLAP);
-    }
-    return TB_OK;
+    return tb_guard_check(s, step_overlap, err);
 }
