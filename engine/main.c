@@ -23,6 +23,7 @@
 #include "fill.h"
 #include "output.h"
 #include "scene.h"
+#include "stability.h"
 #include "state_hash.h"
 #include "verlet.h"
 
@@ -63,11 +64,14 @@ static const char *usage_main =
     "3 I/O error, 4 numerical blow-up, 5 stopped early (nothing lost), 75 run busy.\n";
 
 static const char *usage_init =
-    "usage: tumbler init SCENE RUNDIR\n"
+    "usage: tumbler init [--force] SCENE RUNDIR\n"
     "Validates SCENE, builds the initial state, creates RUNDIR (which must not\n"
     "exist or be empty) holding scene.ini (a copy of SCENE) and\n"
-    "checkpoints/ckpt-000000000000.h5. Prints N per species, dt and the\n"
-    "collision time. Nothing is written if the scene is refused.\n";
+    "checkpoints/ckpt-000000000000.h5. Prints N per species, the time-step\n"
+    "limits (collision time, Verlet stability bounds, accuracy bound) and dt as\n"
+    "a fraction of each. Nothing is written if the scene is refused.\n"
+    "  --force   accept a dt beyond the stability bound of one contact (which\n"
+    "            is otherwise refused): the run will most likely blow up\n";
 
 static const char *usage_advance =
     "usage: tumbler advance RUNDIR (--to-rev K | --revs N | --to-step S | --steps N)\n"
@@ -171,9 +175,70 @@ static void print_species_counts(const tb_sim *s, FILE *out)
     fputc('\n', out);
 }
 
+/* The time-step limits of the particles really there (a CSV may hold
+ * smaller ones than the scene's species ranges), and dt as a fraction of
+ * each. */
+static void print_limits(const tb_stability *st, double dt, int dt_auto, FILE *out)
+{
+    fprintf(out, "collision time t_c: %.6g (%s), %.6g (lightest particle on a wall)%s\n",
+            st->t_c, st->pairs ? "lightest pair" : "one particle: the wall's", st->t_c_wall,
+            st->overdamped ? "; overdamped: the contact does not oscillate, t_c is pi sqrt(m_eff/k_n)" : "");
+    fprintf(out, "stability bound, one contact: %.6g (normal mode %.6g, %s; transverse mode %.6g, %s)\n",
+            st->bound, st->normal.bound, st->normal.what, st->transverse.bound, st->transverse.what);
+    fprintf(out, "stability bound, %g contacts: %.6g (safety factor %.3g)\n",
+            TB_STABILITY_COORDINATION, st->bound_z, st->safety);
+    fprintf(out, "accuracy bound t_c/%g: %.6g\n", TB_ACCURACY_TC_FRACTION, st->accuracy);
+    fprintf(out, "dt: %.6g%s = t_c / %.1f, %.3g of the one-contact bound, %.3g of the %g-contact "
+            "bound, %.3g of the accuracy bound\n", dt, dt_auto ? " (auto)" : "", st->t_c / dt,
+            dt / st->bound, dt / st->bound_z, TB_STABILITY_COORDINATION, dt / st->accuracy);
+}
+
+/* dt beyond the one-contact stability bound is refused (unless force):
+ * a single pair would diverge. Beyond the multi-contact or the accuracy
+ * bound, a warning. */
+static int check_dt(const tb_scene *sc, const tb_stability *st, double dt, int force, tb_error *err)
+{
+    const char *hint = sc->dt_auto && sc->particles_csv[0]
+        ? " (dt = auto follows the [species] diameters and spreads; the particles file holds "
+          "smaller particles)" : "";
+    if (dt > st->bound) {
+        int binds_normal = st->bound == st->normal.bound;
+        if (!force)
+            return tb_fail(err, TB_EINVAL, "%s: [run] dt = %.6g is beyond the Verlet stability bound "
+                           "%.6g of one contact (%s mode, %s)%s; use dt <= %.6g (dt = auto gives %.6g), "
+                           "or init --force to run it anyway", sc->path, dt, st->bound,
+                           binds_normal ? "normal" : "transverse",
+                           binds_normal ? st->normal.what : st->transverse.what, hint,
+                           st->bound_z, tb_scene_auto_dt(sc));
+        fprintf(stderr, "tumbler: warning: %s: [run] dt = %.6g is beyond the stability bound %.6g "
+                "(--force): expect a numerical blow-up\n", sc->path, dt, st->bound);
+    } else if (dt > st->bound_z) {
+        fprintf(stderr, "tumbler: warning: %s: [run] dt = %.6g is beyond the stability bound %.6g "
+                "of a particle held by %g contacts%s\n", sc->path, dt, st->bound_z,
+                TB_STABILITY_COORDINATION, hint);
+    }
+    if (dt > st->accuracy)
+        fprintf(stderr, "tumbler: warning: %s: [run] dt = %.6g is beyond the accuracy bound "
+                "t_c/%g = %.6g (docs/accuracy.md)\n", sc->path, dt, TB_ACCURACY_TC_FRACTION,
+                st->accuracy);
+    return TB_OK;
+}
+
+static void particle_limits(const tb_sim *s, tb_stability *st)
+{
+    double dmin[TB_MAX_SPECIES] = {0};
+    for (int64_t p = 0; p < s->n; p++) {
+        int c = s->species[p];
+        if (dmin[c] <= 0.0 || s->diameter[p] < dmin[c]) dmin[c] = s->diameter[p];
+    }
+    tb_stability_compute(&s->scene, dmin, s->n >= 2, st);
+}
+
 static int cmd_init(int argc, char **argv)
 {
     if (wants_help(argc, argv)) { fputs(usage_init, stdout); return 0; }
+    int force = argc > 0 && !strcmp(argv[0], "--force");
+    if (force) { argc--; argv++; }
     if (argc != 2) { fputs(usage_init, stderr); return EXIT_USAGE; }
     const char *scene_path = argv[0], *rundir = argv[1];
     tb_error err = {{0}};
@@ -184,6 +249,10 @@ static int cmd_init(int argc, char **argv)
     if (rc) return report(rc, &err);
     rc = tb_fill(&s, &sc, &err);
     if (rc) return report(rc, &err);
+    tb_stability st;
+    particle_limits(&s, &st);
+    rc = check_dt(&sc, &st, s.dt, force, &err);
+    if (rc) { tb_sim_free(&s); return report(rc, &err); }
     rc = tb_verlet_prepare(&s, &err);
     if (!rc) tb_verlet_initial_forces(&s);
     if (!rc && mkdir(rundir, 0777) && errno != EEXIST)
@@ -195,9 +264,7 @@ static int cmd_init(int argc, char **argv)
     if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
     if (!rc) {
         print_species_counts(&s, stdout);
-        printf("dt: %.6g%s  collision time t_c: %.6g  (dt = t_c / %.1f)\n", s.dt,
-               sc.dt_auto ? " (auto)" : "", tb_scene_contact_time(&sc),
-               tb_scene_contact_time(&sc) / s.dt);
+        print_limits(&st, s.dt, sc.dt_auto, stdout);
         if (s.grow_steps > 0)
             printf("settling: diameters grow from %.3f of their size to full size over "
                    "steps 0..%lld, so the lattice start has no overlaps\n",
