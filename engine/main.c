@@ -183,10 +183,12 @@ static void print_limits(const tb_stability *st, double dt, int dt_auto, FILE *o
     fprintf(out, "collision time t_c: %.6g (%s), %.6g (lightest particle on a wall)%s\n",
             st->t_c, st->pairs ? "lightest pair" : "one particle: the wall's", st->t_c_wall,
             st->overdamped ? "; overdamped: the contact does not oscillate, t_c is pi sqrt(m_eff/k_n)" : "");
-    fprintf(out, "stability bound, one contact: %.6g (normal mode %.6g, %s; transverse mode %.6g, %s)\n",
-            st->bound, st->normal.bound, st->normal.what, st->transverse.bound, st->transverse.what);
-    fprintf(out, "stability bound, %g contacts: %.6g (safety factor %.3g)\n",
-            TB_STABILITY_COORDINATION, st->bound_z, st->safety);
+    fprintf(out, "stability bound, one contact: %.6g (%s mode, %s)\n", st->bound,
+            st->one.transverse ? "transverse" : "normal", st->one.what);
+    fprintf(out, "stability bound, %g contacts: %.6g (normal mode %.6g, %s; transverse mode "
+            "%.6g, %s); safety factor %.3g\n", TB_STABILITY_COORDINATION, st->bound_z,
+            st->normal.bound_z, st->normal.what, st->transverse.bound_z, st->transverse.what,
+            st->safety);
     fprintf(out, "accuracy bound t_c/%g: %.6g\n", TB_ACCURACY_TC_FRACTION, st->accuracy);
     fprintf(out, "dt: %.6g%s = t_c / %.1f, %.3g of the one-contact bound, %.3g of the %g-contact "
             "bound, %.3g of the accuracy bound\n", dt, dt_auto ? " (auto)" : "", st->t_c / dt,
@@ -202,13 +204,11 @@ static int check_dt(const tb_scene *sc, const tb_stability *st, double dt, int f
         ? " (dt = auto follows the [species] diameters and spreads; the particles file holds "
           "smaller particles)" : "";
     if (dt > st->bound) {
-        int binds_normal = st->bound == st->normal.bound;
         if (!force)
             return tb_fail(err, TB_EINVAL, "%s: [run] dt = %.6g is beyond the Verlet stability bound "
                            "%.6g of one contact (%s mode, %s)%s; use dt <= %.6g (dt = auto gives %.6g), "
                            "or init --force to run it anyway", sc->path, dt, st->bound,
-                           binds_normal ? "normal" : "transverse",
-                           binds_normal ? st->normal.what : st->transverse.what, hint,
+                           st->one.transverse ? "transverse" : "normal", st->one.what, hint,
                            st->bound_z, tb_scene_auto_dt(sc));
         fprintf(stderr, "tumbler: warning: %s: [run] dt = %.6g is beyond the stability bound %.6g "
                 "(--force): expect a numerical blow-up\n", sc->path, dt, st->bound);

@@ -17,15 +17,25 @@
  *    (k_g, gamma_s^{c_i c_j}); without friction (mu = 0) Eq. 2 is capped
  *    to zero and there is no transverse mode. The caps only soften it.
  *
- * Velocity Verlet as the engine runs it evaluates the damping at the
- * half-step velocity (verlet.h). With u = v(t - dt/2), one step is
- *     u' = (1 - 2 beta dt) u - dt omega0^2 x,    x' = x + dt u',
- * a linear map of trace 2 - dt^2 omega0^2 - 2 beta dt and determinant
- * 1 - 2 beta dt. Both eigenvalues lie in the unit disc iff |det| <= 1 and
- * |trace| <= 1 + det, that is iff
- *     dt^2 omega0^2 + 4 beta dt <= 4,   dt <= 2 / (beta + sqrt(beta^2 + omega0^2)),
- * which is 2/omega0 undamped and tends to 1/beta when overdamped; damping
- * always lowers it.
+ * Velocity Verlet evaluates the damping at one of two velocities ([run]
+ * damping_velocity, docs/scene.md); the spring always sees x at the step.
+ *  - half: the half-step velocity. With u = v(t - dt/2), one step is
+ *        u' = (1 - 2 beta dt) u - dt omega0^2 x,    x' = x + dt u',
+ *    a linear map of trace 2 - dt^2 omega0^2 - 2 beta dt and determinant
+ *    1 - 2 beta dt. Both eigenvalues lie in the unit disc iff |det| <= 1
+ *    and |trace| <= 1 + det, that is iff dt^2 omega0^2 + 4 beta dt <= 4:
+ *        dt <= 2 / (beta + sqrt(beta^2 + omega0^2)).
+ *  - predicted: the full-step velocity predicted from the last forces,
+ *    v(t + dt/2) + (dt/2) a(t). The state is (x, v, a); with y = beta dt,
+ *    h = omega0 dt the map's characteristic polynomial is
+ *        l^3 + (3y + h^2 - 2) l^2 + (1 - 4y) l + y.
+ *    Jury's conditions: P(1) = h^2 > 0; -P(-1) = 4 - 8y - h^2 > 0; |y| < 1;
+ *    1 - y^2 > |3y^2 + y h^2 + 2y - 1|. Where the second holds with
+ *    equality, y < 1/2 and the last two hold strictly, so the second binds:
+ *        dt <= 2 / (2 beta + sqrt(4 beta^2 + omega0^2)),
+ *    the half-step bound with the damping doubled.
+ * Both are 2/omega0 undamped and fall as the damping grows (to 1/beta and
+ * 1/(2 beta) overdamped).
  *
  * Several contacts: for a particle held by z contacts the stiffness and
  * the damping matrices (scaled by the masses) share the contacts' geometry,
@@ -33,8 +43,7 @@
  * for one eigenvalue lambda of that geometric matrix; by Gershgorin's
  * theorem lambda <= z / m_eff,min (each of the particle's rows sums at most
  * z terms of 1/m_i + 1/sqrt(m_i m_j) <= 2/m_min). The bound for z contacts
- * is then the one-contact bound with omega0^2 and beta scaled by z:
- *     dt <= 2 / (z beta + sqrt(z^2 beta^2 + z omega0^2)),
+ * is then the one-contact bound with omega0^2 and beta scaled by z,
  * sqrt(z) times smaller undamped, z times smaller overdamped. */
 #include "stability.h"
 
@@ -42,15 +51,20 @@
 #include <stdio.h>
 #include <string.h>
 
-double tb_stability_mode_bound(double omega0, double beta)
+double tb_stability_mode_bound(double omega0, double beta, int predicted)
 {
     if (omega0 <= 0.0 && beta <= 0.0) return INFINITY;
-    return 2.0 / (beta + sqrt(beta * beta + omega0 * omega0));
+    double b = predicted ? 2.0 * beta : beta;
+    return 2.0 / (b + sqrt(b * b + omega0 * omega0));
 }
 
 /* A mode of stiffness k and damping gamma on a coordinate of effective mass
- * m_eff; kept in *best when it binds harder (smaller multi-contact bound). */
-static void consider(tb_mode *best, double k, double gamma, double m_eff, const char *what)
+ * m_eff: kept as the binding normal or transverse mode when its
+ * multi-contact bound is the smallest of its kind, and as st->one when its
+ * one-contact bound is the smallest of all (damping weighs differently in
+ * the two, so they may be different modes). */
+static void consider(tb_stability *st, int transverse, double k, double gamma, double m_eff,
+                     int predicted, const char *what)
 {
     if (k <= 0.0 && gamma <= 0.0) return;
     const double z = TB_STABILITY_COORDINATION;
@@ -58,10 +72,13 @@ static void consider(tb_mode *best, double k, double gamma, double m_eff, const 
     m.m_eff = m_eff;
     m.omega0 = sqrt(k / m_eff);
     m.beta = gamma / (2.0 * m_eff);
-    m.bound = tb_stability_mode_bound(m.omega0, m.beta);
-    m.bound_z = tb_stability_mode_bound(sqrt(z) * m.omega0, z * m.beta);
+    m.bound = tb_stability_mode_bound(m.omega0, m.beta, predicted);
+    m.bound_z = tb_stability_mode_bound(sqrt(z) * m.omega0, z * m.beta, predicted);
+    m.transverse = transverse;
     snprintf(m.what, sizeof m.what, "%s", what);
+    tb_mode *best = transverse ? &st->transverse : &st->normal;
     if (m.bound_z < best->bound_z) *best = m;
+    if (m.bound < st->one.bound) st->one = m;
 }
 
 /* The collision time of a contact of effective mass m_eff (Eq. 1 alone). */
@@ -79,9 +96,11 @@ void tb_stability_compute(const tb_scene *sc, const double dmin[TB_MAX_SPECIES],
 {
     memset(st, 0, sizeof *st);
     st->pairs = pairs;
-    tb_mode none = {0.0, 0.0, 0.0, INFINITY, INFINITY, "none"};
+    tb_mode none = {0.0, 0.0, 0.0, INFINITY, INFINITY, 0, "none"};
     st->normal = none;
     st->transverse = none;
+    st->one = none;
+    int pred = sc->damping_predicted;
     double m_pair = INFINITY, m_wall = INFINITY;
     char what[64];
     for (int a = 0; a < sc->nspecies; a++) {
@@ -90,13 +109,13 @@ void tb_stability_compute(const tb_scene *sc, const double dmin[TB_MAX_SPECIES],
         const char *na = sc->species[a].name;
         m_wall = fmin(m_wall, ma);
         snprintf(what, sizeof what, "wall %s", na);
-        consider(&st->normal, sc->kn, sc->gamma_n, ma, what);
+        consider(st, 0, sc->kn, sc->gamma_n, ma, pred, what);
         int rough_wall = sc->wall_rough || sc->end_plates_rough;
         /* Eq. 2 is capped by mu |f_n|: no friction, no transverse mode */
         if (rough_wall && sc->mu_pair[a][a] > 0.0) {
             snprintf(what, sizeof what, "%s %s",
                      sc->wall_rough ? "curved wall" : "end plate", na);
-            consider(&st->transverse, sc->kg, sc->gamma_s_pair[a][a], ma / 3.5, what);
+            consider(st, 1, sc->kg, sc->gamma_s_pair[a][a], ma / 3.5, pred, what);
         }
         if (!pairs) continue;
         for (int b = a; b < sc->nspecies; b++) {
@@ -106,10 +125,10 @@ void tb_stability_compute(const tb_scene *sc, const double dmin[TB_MAX_SPECIES],
             double m_eff = a == b ? 0.5 * ma : ma * mb / (ma + mb);
             m_pair = fmin(m_pair, m_eff);
             snprintf(what, sizeof what, "pair %s-%s", na, sc->species[b].name);
-            consider(&st->normal, sc->kn, sc->gamma_n, m_eff, what);
+            consider(st, 0, sc->kn, sc->gamma_n, m_eff, pred, what);
             if (sc->mu_pair[a][b] > 0.0) {
                 snprintf(what, sizeof what, "pair %s-%s", na, sc->species[b].name);
-                consider(&st->transverse, sc->kg, sc->gamma_s_pair[a][b], m_eff / 3.5, what);
+                consider(st, 1, sc->kg, sc->gamma_s_pair[a][b], m_eff / 3.5, pred, what);
             }
         }
     }
@@ -118,7 +137,7 @@ void tb_stability_compute(const tb_scene *sc, const double dmin[TB_MAX_SPECIES],
     st->t_c = isfinite(m_pair) ? contact_time(sc, m_pair, &od_pair) : st->t_c_wall;
     st->overdamped = isfinite(m_pair) ? od_pair : od_wall;
 
-    st->bound = fmin(st->normal.bound, st->transverse.bound);
+    st->bound = st->one.bound;
     st->bound_z = fmin(st->normal.bound_z, st->transverse.bound_z);
     st->safety = st->bound / st->bound_z;
     st->accuracy = st->t_c / TB_ACCURACY_TC_FRACTION;

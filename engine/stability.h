@@ -26,6 +26,7 @@ typedef struct tb_mode {
     double beta;     /* damping rate */
     double bound;    /* velocity-Verlet stability bound for one contact */
     double bound_z;  /* the same with TB_STABILITY_COORDINATION contacts */
+    int transverse;  /* 0: normal mode, 1: transverse */
     char what[64];   /* the contact: "pair s-s", "wall s", "curved wall s", "end plate s" */
 } tb_mode;
 
@@ -36,7 +37,8 @@ typedef struct tb_stability {
     int overdamped;      /* the lightest contact does not oscillate: t_c is pi sqrt(m_eff/k_n) */
     tb_mode normal;      /* the binding normal mode (smallest bound_z) */
     tb_mode transverse;  /* the binding transverse mode; bound = INFINITY if none */
-    double bound;        /* stability bound for one contact: beyond it a pair diverges */
+    tb_mode one;         /* the mode of smallest one-contact bound */
+    double bound;        /* stability bound for one contact (one.bound): beyond it a pair diverges */
     double bound_z;      /* for a particle held by TB_STABILITY_COORDINATION contacts */
     double safety;       /* bound / bound_z */
     double accuracy;     /* t_c / TB_ACCURACY_TC_FRACTION */
@@ -52,8 +54,10 @@ void tb_stability_compute(const tb_scene *sc, const double dmin[TB_MAX_SPECIES],
 /* Limits from the scene alone: diameters down to d_c - spread. */
 void tb_stability_from_scene(const tb_scene *sc, tb_stability *st);
 
-/* Velocity-Verlet bound of one damped mode with the damping evaluated at the
- * half-step velocity: stable iff dt^2 omega0^2 + 4 beta dt <= 4. */
-double tb_stability_mode_bound(double omega0, double beta);
+/* Velocity-Verlet bound of one damped mode, the damping evaluated at the
+ * half-step velocity (predicted = 0: stable iff dt^2 omega0^2 + 4 beta dt
+ * <= 4) or at the full-step one predicted from the last forces (predicted =
+ * 1: dt^2 omega0^2 + 8 beta dt <= 4). Derivations in stability.c. */
+double tb_stability_mode_bound(double omega0, double beta, int predicted);
 
 #endif

@@ -9,7 +9,7 @@ sed 's/^dt = auto/dt = 0.2/' "$SRC/runs/demo.scene" > "$WORK/unstable.scene"
 grep -q "^dt = 0.2" "$WORK/unstable.scene" || fail "could not make the unstable scene"
 # init refuses a dt beyond the stability bound, naming the key and the bound
 expect_status 2 "$TUMBLER" init "$WORK/unstable.scene" "$WORK/run"
-grep -q "\[run\] dt = 0.2 is beyond the Verlet stability bound 0.026" "$WORK/err" ||
+grep -q "\[run\] dt = 0.2 is beyond the Verlet stability bound 0\.0[0-9]* of one contact" "$WORK/err" ||
     fail "no key or bound in the refusal: $(cat "$WORK/err")"
 ok; [ ! -e "$WORK/run" ] || fail "a refused init wrote $WORK/run"
 # --force runs it anyway, with a warning

@@ -279,9 +279,11 @@ static void check_valid(void)
     CHECK_REL(tb_scene_contact_time(&sc), tc, 1e-12);
     CHECK_REL(tb_scene_auto_dt(&sc), tc / 30, 1e-12);
     tb_scene hard = sc;
-    hard.kg = 1e6;   /* the transverse bound for 12 contacts takes over (test_stability.c) */
+    hard.kg = 1e6;   /* the transverse bound for 12 contacts takes over (test_stability.c;
+                        the predicted damping velocity doubles the damping in it) */
     double wt2 = 12 * 7 * 1e6 / 0.512, bt = 12 * 7 * 2 / (2 * 0.512);
-    CHECK_REL(tb_scene_auto_dt(&hard), 2 / (bt + sqrt(bt * bt + wt2)), 1e-12);
+    CHECK(hard.damping_predicted == 1, "damping_velocity defaults to predicted");
+    CHECK_REL(tb_scene_auto_dt(&hard), 2 / (2 * bt + sqrt(4 * bt * bt + wt2)), 1e-12);
     hard = sc;
     hard.gamma_n = 100;   /* overdamped: the undamped time scale */
     CHECK_REL(tb_scene_contact_time(&hard), M_PI * sqrt(m_eff / 1000), 1e-12);

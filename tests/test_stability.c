@@ -4,8 +4,9 @@
  * history (sliding and rolling together). Just below the computed bound the
  * perturbation decays, just above it grows: this pins the damping term of
  * the bound and the rolling factor 3.5 of the transverse mode (without them
- * the bounds would be 1.4 and 2.2 times larger). Then the limits of a scene
- * by hand. */
+ * the bounds would be 1.4 and 2.2 times larger with the half-step damping
+ * velocity), for either damping velocity. Then the limits of a scene by
+ * hand. */
 #include "check.h"
 #include "scene_fixture.h"
 #include "stability.h"
@@ -47,45 +48,55 @@ static double run_rest(tb_scene sc, double dt, double dn, double vt, int steps)
     return worst;
 }
 
-static void test_normal_mode_with_damping(void)
+/* The bound by hand: the damping enters doubled when the damping terms see
+ * the predicted full-step velocity (stability.c). */
+static double hand_bound(double omega0, double beta, int predicted)
+{
+    double b = predicted ? 2.0 * beta : beta;
+    return 2.0 / (b + sqrt(b * b + omega0 * omega0));
+}
+
+static void test_normal_mode_with_damping(int predicted)
 {
     tb_scene sc = fixture_scene(4.0, 10.0, 0.0, 5.0, 0.01);
+    sc.damping_predicted = predicted;
     sc.gamma_n = 20.0;            /* beta = 10, omega0 = 31.6: 2/omega0 would be 0.0632 */
     fixture_friction(&sc, 0.0, 0.0);
     double dmin[TB_MAX_SPECIES] = {1.0};
     tb_stability st;
     tb_stability_compute(&sc, dmin, 0, &st);   /* one particle: the wall's modes only */
-    double bound = 2.0 / (10.0 + sqrt(100.0 + 1000.0));
+    double bound = hand_bound(sqrt(1000.0), 10.0, predicted);
     CHECK_REL(st.normal.bound, bound, 1e-12);
     CHECK(!isfinite(st.transverse.bound), "no friction, no transverse mode (%g)", st.transverse.bound);
     CHECK_REL(st.bound, bound, 1e-12);
     double dn = 1e-3;
     double below = run_rest(sc, 0.97 * bound, dn, 0.0, 3000);
     double above = run_rest(sc, 1.03 * bound, dn, 0.0, 3000);
-    printf("normal mode, bound %.6f: deviation after 3000 steps %.3g at 0.97, %.3g at 1.03\n",
-           bound, below, above);
+    printf("normal mode (%s damping velocity), bound %.6f: deviation after 3000 steps %.3g at "
+           "0.97, %.3g at 1.03\n", predicted ? "predicted" : "half-step", bound, below, above);
     CHECK(below < 1e-9 * dn, "below the bound the overlap must settle (%g)", below);
     CHECK(above > 10.0 * dn, "above the bound the oscillation must grow (%g)", above);
 }
 
-static void test_transverse_mode_with_rolling(void)
+static void test_transverse_mode_with_rolling(int predicted)
 {
     tb_scene sc = fixture_scene(4.0, 10.0, 0.0, 5.0, 0.01);
+    sc.damping_predicted = predicted;
     sc.gamma_n = 1.0;
     sc.kg = 1000.0;               /* omega0 = sqrt(3.5 k_g / m) = 59.2 */
     fixture_friction(&sc, 5.0, 1000.0);   /* beta = 3.5 gamma_s / 2m = 8.75; caps never bind */
     double dmin[TB_MAX_SPECIES] = {1.0};
     tb_stability st;
     tb_stability_compute(&sc, dmin, 0, &st);
-    double bound = 2.0 / (8.75 + sqrt(8.75 * 8.75 + 3500.0));
+    double bound = hand_bound(sqrt(3500.0), 8.75, predicted);
     CHECK_REL(st.transverse.bound, bound, 1e-12);
     CHECK(!strcmp(st.transverse.what, "curved wall s"), "binding contact %s", st.transverse.what);
     CHECK_REL(st.bound, bound, 1e-12);
     double vt = 1e-3;
     double below = run_rest(sc, 0.97 * bound, 0.0, vt, 3000);
     double above = run_rest(sc, 1.03 * bound, 0.0, vt, 3000);
-    printf("transverse mode, bound %.6f: slip speed after 3000 steps %.3g at 0.97, %.3g at 1.03\n",
-           bound, below, above);
+    printf("transverse mode (%s damping velocity), bound %.6f: slip speed after 3000 steps %.3g "
+           "at 0.97, %.3g at 1.03\n", predicted ? "predicted" : "half-step", bound, below, above);
     CHECK(below < 1e-3 * vt, "below the bound the slip must die out (%g)", below);
     CHECK(above > 10.0 * vt, "above the bound the slip must grow (%g)", above);
 }
@@ -117,6 +128,12 @@ static void test_paper_scene(void)
     CHECK(st.auto_dt == st.accuracy, "the accuracy bound binds for the paper: %g", st.auto_dt);
     CHECK_ABS(st.auto_dt, 0.00209, 1e-5);
     CHECK(tb_scene_auto_dt(&sc) == st.auto_dt, "the scene's auto dt");
+    tb_scene pred = sc;
+    pred.damping_predicted = 1;   /* the default: the bounds fall, dt = auto stays t_c/30 */
+    tb_stability stp;
+    tb_stability_from_scene(&pred, &stp);
+    CHECK_REL(stp.transverse.bound, 2.0 / (2 * bt + sqrt(4 * bt * bt + wt2)), 1e-12);
+    CHECK(stp.auto_dt == st.auto_dt, "predicted: auto %g, half %g", stp.auto_dt, st.auto_dt);
 
     /* overdamped normal contact: said so, and the stability bound takes over */
     tb_scene od = sc;
@@ -146,10 +163,14 @@ static void test_paper_scene(void)
 
 int main(void)
 {
-    CHECK_REL(tb_stability_mode_bound(10.0, 0.0), 0.2, 1e-15);
-    CHECK_REL(tb_stability_mode_bound(0.0, 4.0), 0.25, 1e-15);   /* pure damping: 1/beta */
-    test_normal_mode_with_damping();
-    test_transverse_mode_with_rolling();
+    CHECK_REL(tb_stability_mode_bound(10.0, 0.0, 0), 0.2, 1e-15);
+    CHECK_REL(tb_stability_mode_bound(10.0, 0.0, 1), 0.2, 1e-15);
+    CHECK_REL(tb_stability_mode_bound(0.0, 4.0, 0), 0.25, 1e-15);   /* pure damping: 1/beta */
+    CHECK_REL(tb_stability_mode_bound(0.0, 4.0, 1), 0.125, 1e-15);  /* and 1/(2 beta) */
+    for (int predicted = 0; predicted <= 1; predicted++) {
+        test_normal_mode_with_damping(predicted);
+        test_transverse_mode_with_rolling(predicted);
+    }
     test_paper_scene();
     return check_report("test_stability");
 }
