@@ -27,13 +27,13 @@ impact_bound() {
 echo "| case | N | dt (auto) | steps | particle-steps/s | energy residual | largest overlap | outcome |"
 echo "|---|---|---|---|---|---|---|---|"
 
-# run_case NAME OVERLAP_MAX: the largest overlap (fraction of d_ij) allowed,
-# from the case's physics: the impact speed sqrt(2 g h) of the fall over a
-# height h against the normal spring gives delta ~ v sqrt(m_eff / k_n).
+# run_case NAME OVERLAP_MAX [RESIDUAL_MAX [SCENE]]: the largest overlap
+# (fraction of d_ij) allowed, from the case's physics (impact_bound); the
+# residual bound if not RESIDUAL_MAX; the scene if not runs/stress/NAME.scene.
 run_case() {
-    name=$1 overlap_max=$2
+    name=$1 overlap_max=$2 residual_max=${3:-$RESIDUAL_MAX} scene=${4:-$SRC/runs/stress/$1.scene}
     dir="$WORK/$name"
-    expect_status 0 "$TUMBLER" init "$SRC/runs/stress/$name.scene" "$dir"
+    expect_status 0 "$TUMBLER" init "$scene" "$dir"
     [ -s "$WORK/err" ] && fail "$name: init warned: $(cat "$WORK/err")"
     "$TUMBLER" info "$dir" > "$WORK/info0"
     dt=$(sed -n 's/^dt: //p' "$WORK/info0")
@@ -48,8 +48,8 @@ run_case() {
     n1=$("$TUMBLER" info "$dir" | sed -n 's/^N: \([0-9]*\).*/\1/p')
     outcome=stable
     ok; [ "$n1" = "$n0" ] || { fail "$name: N changed from $n0 to $n1"; outcome="N $n0 -> $n1"; }
-    ok; awk -v r="$residual" -v m="$RESIDUAL_MAX" 'BEGIN { exit !(r <= m && -r <= m) }' ||
-        { fail "$name: energy residual $residual beyond $RESIDUAL_MAX"; outcome="residual"; }
+    ok; awk -v r="$residual" -v m="$residual_max" 'BEGIN { exit !(r <= m && -r <= m) }' ||
+        { fail "$name: energy residual $residual beyond $residual_max"; outcome="residual"; }
     ok; awk -v o="$overlap" -v m="$overlap_max" 'BEGIN { exit !(o <= m) }' ||
         { fail "$name: largest overlap $overlap d beyond $overlap_max d"; outcome="overlap"; }
     printf '| %s | %s | %.4g | %s | %.3g | %s | %s d (bound %s) | %s |\n' "$name" "$n0" "$dt" \
@@ -74,9 +74,22 @@ run_case kn1e2 "$(impact_bound 100 $ds "$fall")"
 run_case kn1e4 "$(impact_bound 1e4 $ds "$fall")"
 run_case kn1e5 "$(impact_bound 1e5 $ds "$fall")"
 run_case kn1e7 "$(impact_bound 1e7 $ds "$fall")"
-for c in gamma0 overdamped mu0 mu1 omega0 centrifuge; do
+for c in gamma0 overdamped mu0 mu1 omega0; do
     run_case $c "$(impact_bound 1000 $ds "$fall")"
 done
+# Centrifuging, the bed slides on the wall at up to omega R = 7.2: each wall
+# history u grows by v^s dt a step and resets at 0.1, a cycle of a few steps
+# only, so the sliding dissipation carries a first-order error that t_c does
+# not see (0.29 over the span). Stable all the same: at dt/2 the residual
+# halves (first order), which is what is asserted.
+bound=$(impact_bound 1000 $ds "$fall")
+run_case centrifuge "$bound" 0.6
+r1=$residual
+dt_half=$(awk -v d="$dt" 'BEGIN { printf "%.17g", d / 2 }')
+sed "s/^dt = auto/dt = $dt_half/" "$SRC/runs/stress/centrifuge.scene" > "$WORK/centrifuge-half.scene"
+run_case centrifuge-half-dt "$bound" 0.6 "$WORK/centrifuge-half.scene"
+ok; awk -v a="$r1" -v b="$residual" 'BEGIN { q = a / b; exit !(q > 1.6 && q < 2.5) }' ||
+    fail "centrifuge: residual $r1 at dt, $residual at dt/2: not first order"
 # one particle falling from y = -2 to the bottom at y = -6 + d/2
 run_case single "$(impact_bound 1000 $ds "$(awk -v d=$ds 'BEGIN { print 4 - d / 2 }')")"
 # the fcc bed at rest slumps: at most a fall over its height (y -5 .. 3.44)
@@ -84,6 +97,18 @@ run_case fill90 "$(impact_bound 1000 $ds 8.44)"
 # the big spheres' weight, 625, rests on small ones (d = 0.5): a small one
 # carrying a third of it overlaps 625 / 3 / k_n = 0.21, 0.42 of its diameter
 run_case ratio10 0.6
+
+# the overdamped case at t_c/30 (the accuracy bound, the old dt = auto):
+# within the one-contact stability bound (init only warns) but beyond the
+# 12-contact one, and it does blow up: the multi-contact bound is needed
+dir="$WORK/overdamped-tc30"
+sed 's/^dt = auto/dt = 0.00207/' "$SRC/runs/stress/overdamped.scene" > "$WORK/overdamped-tc30.scene"
+expect_status 0 "$TUMBLER" init "$WORK/overdamped-tc30.scene" "$dir"
+ok; grep -q "warning: .*beyond the stability bound .* of a particle held by 12 contacts" "$WORK/err" ||
+    fail "overdamped at t_c/30: no 12-contact warning: $(cat "$WORK/err")"
+expect_status 4 "$TUMBLER" advance "$dir" --steps 2500 --threads 2
+printf '| overdamped, dt = t_c/30 = 0.00207 | 192 | 0.00207 | 2500 | | | | %s |\n' \
+    "$(grep -o 'blow-up at step [0-9]*: [^(]*' "$WORK/err") (exit 4)"
 
 # beyond the stability bound (init --force): the energy guard stops it
 dir="$WORK/forced"
