@@ -19,10 +19,10 @@
  * the last TB_GUARD_WINDOW checks (1000 steps; shorter at the start of an
  * invocation) and may not exceed TB_GUARD_RESIDUAL in magnitude: energy
  * enough to lift every particle by a drum diameter, made from nothing within
- * 1000 steps. Stable runs at dt = auto stay 4.5 times below it at worst (the
- * stress matrix's centrifuge, 0.22, and soft k_n = 100, 0.15: first-order
- * integration error of violent flows); a dt beyond the stability bound
- * trips it within a few hundred steps (docs/faults.md). */
+ * 1000 steps. Stable runs at dt = auto stay 2.3 times below it at worst (the
+ * stress matrix's centrifuge, 0.43, a first-order error that halves with
+ * dt); a dt beyond the stability bound trips it within a few hundred steps
+ * (docs/faults.md, docs/accuracy-stress.md). */
 #define TB_GUARD_ENERGY_EVERY 100
 #define TB_GUARD_WINDOW 10
 #define TB_GUARD_RESIDUAL 1.0
