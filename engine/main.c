@@ -185,10 +185,13 @@ static void print_limits(const tb_stability *st, double dt, int dt_auto, FILE *o
             st->overdamped ? "; overdamped: the contact does not oscillate, t_c is pi sqrt(m_eff/k_n)" : "");
     fprintf(out, "stability bound, one contact: %.6g (%s mode, %s)\n", st->bound,
             st->one.transverse ? "transverse" : "normal", st->one.what);
-    fprintf(out, "stability bound, %g contacts: %.6g (normal mode %.6g, %s; transverse mode "
-            "%.6g, %s); safety factor %.3g\n", TB_STABILITY_COORDINATION, st->bound_z,
-            st->normal.bound_z, st->normal.what, st->transverse.bound_z, st->transverse.what,
-            st->safety);
+    char transverse[128] = "no transverse mode (no friction)";
+    if (isfinite(st->transverse.bound_z))
+        snprintf(transverse, sizeof transverse, "transverse mode %.6g, %s", st->transverse.bound_z,
+                 st->transverse.what);
+    fprintf(out, "stability bound, %g contacts: %.6g (normal mode %.6g, %s; %s); safety factor "
+            "%.3g\n", TB_STABILITY_COORDINATION, st->bound_z, st->normal.bound_z, st->normal.what,
+            transverse, st->safety);
     fprintf(out, "accuracy bound t_c/%g: %.6g\n", TB_ACCURACY_TC_FRACTION, st->accuracy);
     fprintf(out, "dt: %.6g%s = t_c / %.1f, %.3g of the one-contact bound, %.3g of the %g-contact "
             "bound, %.3g of the accuracy bound\n", dt, dt_auto ? " (auto)" : "", st->t_c / dt,
