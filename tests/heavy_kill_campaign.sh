@@ -7,7 +7,7 @@
 # the demo drum sampling every revolution (profiles, frames, scalars), two
 # revolutions (30044 steps)
 target=30044
-cp "$SRC/runs/demo.scene" "$WORK/demo.scene"
+sed '/^\[output\]/,$d' "$SRC/runs/demo.scene" > "$WORK/demo.scene"   # its own [output] below
 printf '\n[output]\nprofile_every = 1\nframe_every = 1\nframe_velocities = yes\n' >> "$WORK/demo.scene"
 "$TUMBLER" init "$WORK/demo.scene" "$WORK/ref" > /dev/null
 cp -r "$WORK/ref" "$WORK/random"

@@ -69,7 +69,7 @@ image_check() {
 
 # a real small run: the demo drum shortened to 12, omega 2, three revolutions,
 # a profile and a frame every revolution
-sed -e 's/^length = 24$/length = 12/' -e 's/^omega = 0.2$/omega = 2/' "$SRC/runs/demo.scene" > "$WORK/s.scene"
+sed -e '/^\[output\]/,$d' -e 's/^length = 24$/length = 12/' -e 's/^omega = 0.2$/omega = 2/' "$SRC/runs/demo.scene" > "$WORK/s.scene"
 printf '\n[output]\nprofile_every = 1\nframe_every = 1\n' >> "$WORK/s.scene"
 "$TUMBLER" init "$WORK/s.scene" "$WORK/run" > "$WORK/init.log"
 "$TUMBLER" advance "$WORK/run" --to-rev 3 --threads 1 > "$WORK/advance.log" 2>&1

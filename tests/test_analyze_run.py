@@ -73,7 +73,7 @@ def read_csv(path):
 def main():
     shutil.rmtree(WORK, ignore_errors=True)
     os.makedirs(WORK)
-    text = open(os.path.join(SRC, "runs", "demo.scene")).read()
+    text = open(os.path.join(SRC, "runs", "demo.scene")).read().split("\n[output]")[0]  # own [output] below
     text = re.sub(r"(?m)^length = 24$", "length = 12", text)
     text = re.sub(r"(?m)^omega = 0.2$", "omega = 2", text)
     check("length = 12" in text and "omega = 2\n" in text, "demo.scene changed its drum lines")

@@ -74,7 +74,7 @@ def run(*args, status=0, extra_env=None):
 
 
 def scene(path, omega=2.0, output="profile_every = 1\nframe_every = 1\nframe_velocities = yes\n"):
-    text = open(os.path.join(SRC, "runs", "demo.scene")).read()
+    text = open(os.path.join(SRC, "runs", "demo.scene")).read().split("\n[output]")[0]  # own [output] below
     text = re.sub(r"(?m)^length = 24$", "length = 12", text)
     text = re.sub(r"(?m)^omega = 0.2$", "omega = %g" % omega, text)
     check("length = 12" in text and ("omega = %g" % omega) in text, "demo.scene changed its drum lines")
