@@ -22,17 +22,27 @@ logs() {
     return 0
 }
 
-# --- install
+# munge's postinst (su munge -c mungekey) and munged run as the munge user:
+# a root directory other users cannot enter (a chroot made by mktemp -d is
+# 0700) breaks both, so say so rather than leave a dpkg error to decode
+runuser -u nobody -- /bin/true 2> "$WORK/runuser.err" ||
+    die "user nobody cannot run /bin/true ($(stat -c '%A %U' /) on /): munge's postinst and munged need a root that other users can enter (chmod 755 /); $(cat "$WORK/runuser.err")"
+
+# --- install (the whole apt output goes to apt.log, shown in full on failure)
 if ! command -v slurmctld > /dev/null || ! command -v slurmd > /dev/null || ! command -v sbatch > /dev/null ||
     ! command -v munged > /dev/null; then
     echo "installing slurm-wlm and munge"
     export DEBIAN_FRONTEND=noninteractive
-    apt_install() { apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends slurm-wlm munge > "$WORK/apt.log" 2>&1; }
-    apt_install || { apt-get update -q > /dev/null 2>&1 && apt_install; } ||
-        die "apt-get install slurm-wlm munge failed: $(tail -n 20 "$WORK/apt.log")"
+    apt_install() { apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends slurm-wlm munge >> "$WORK/apt.log" 2>&1; }
+    if ! apt_install && ! { apt-get update -q >> "$WORK/apt.log" 2>&1 && apt_install; }; then
+        echo "--- $WORK/apt.log"
+        cat "$WORK/apt.log"
+        die "apt-get install slurm-wlm munge failed (its output is above)"
+    fi
 fi
 
-# --- munge: the key, the daemon (reused if one runs)
+# --- munge: the key, the daemon (reused if one answers here: pidof would
+# also see a munged of another root, e.g. the host of a chroot)
 munged_pid=''
 if [ ! -s /etc/munge/munge.key ]; then
     mkdir -p /etc/munge
@@ -40,7 +50,7 @@ if [ ! -s /etc/munge/munge.key ]; then
     chown munge:munge /etc/munge/munge.key
     chmod 0400 /etc/munge/munge.key
 fi
-if ! pidof munged > /dev/null; then
+if ! munge -n 2> /dev/null | unmunge > /dev/null 2>&1; then
     mkdir -p /run/munge /var/lib/munge /var/log/munge
     chown munge:munge /run/munge /var/lib/munge /var/log/munge
     runuser -u munge -- munged > "$WORK/munged.out" 2>&1 ||
@@ -91,6 +101,11 @@ cleanup() {
     scancel -u root 2> /dev/null || :
     sleep 1
     for p in $slurmd_pid $ctld_pid $munged_pid; do kill "$p" 2> /dev/null || :; done
+    # slurmctld saves its state as it stops: removing the folder before it has
+    # gone fails (and leaves the folder); munged is not our child, so poll it
+    for p in $slurmd_pid $ctld_pid; do wait "$p" 2> /dev/null || :; done
+    n=0
+    while [ -n "$munged_pid" ] && kill -0 "$munged_pid" 2> /dev/null && [ $n -lt 10 ]; do sleep 1; n=$((n + 1)); done
     case $state in /tmp/tumbler-slurm.*) rm -rf "$state" ;; esac
 }
 trap cleanup EXIT
