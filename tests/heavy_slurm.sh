@@ -134,6 +134,20 @@ wait_for() {
         sleep 2
     done
 }
+# wait_moving SECONDS CONDITION...: the same, but the time-out runs from the
+# last change of the run's revolutions: on a loaded machine the chain is slow
+# (600 revolutions took 10 minutes with 2 cores at load 14), a broken one stalls
+wait_moving() {
+    _quiet=$1; shift
+    _limit=$(($(date +%s) + _quiet))
+    _seen=$(revs "$run")
+    until "$@"; do
+        _now=$(revs "$run")
+        if [ "$_now" != "$_seen" ]; then _seen=$_now; _limit=$(($(date +%s) + _quiet)); fi
+        [ "$(date +%s)" -lt $_limit ] || return 1
+        sleep 2
+    done
+}
 
 # --- one run: 1-minute jobs, USR1 @ 20 s before the limit
 target=600   # enough work that the chain needs 4+ one-minute jobs even on a fast machine
@@ -178,7 +192,7 @@ expect_status 0 "$chain" slurm "$run" --margin 20 --threads 1 -- --time=1
 grep -q "already queued" "$WORK/out" || fail "a second submission was not refused while the chain is queued"
 ok
 finished() { [ "$(revs "$run")" = "$target of $target" ] && nothing_queued; }
-wait_for 600 finished || die "the resubmitted chain did not finish: $(revs "$run"); $(queued "$name"); $(tail -n 5 "$run"/slurm/job-*.out); $(logs)"
+wait_moving 180 finished || die "the resubmitted chain stalled (no checkpoint for 180 s): $(revs "$run"); $(queued "$name"); $(tail -n 5 "$run"/slurm/job-*.out); $(logs)"
 wait $ref_pid || fail "the reference run failed: $(cat "$WORK/ref.out")"
 jobs=$(find "$run/slurm" -name 'job-*.out' | wc -l)
 usr1=$(grep -c ' outcome=stopped ' "$run/chain.log") || :
