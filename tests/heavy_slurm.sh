@@ -60,14 +60,15 @@ fi
 munge -n | unmunge > /dev/null 2>&1 || die "munge does not work: $(munge -n 2>&1 | unmunge 2>&1)"
 
 # --- slurm.conf for one node; sockets live in the spool, and a socket path
-# has at most 107 characters, so a deep WORK gets a spool under /tmp
+# has at most 107 characters, so a deep WORK gets a spool under /tmp; the
+# controller's address is given, as a bare chroot has no /etc/hosts
 state="$WORK/slurm"
 if [ ${#state} -gt 50 ]; then state=$(mktemp -d /tmp/tumbler-slurm.XXXXXX); fi
 mkdir -p "$state/ctld" "$state/spool"
 export SLURM_CONF="$state/slurm.conf"
 cat > "$SLURM_CONF" << EOF
 ClusterName=tumblertest
-SlurmctldHost=localhost
+SlurmctldHost=localhost(127.0.0.1)
 SlurmctldPort=16817
 SlurmdPort=16818
 SlurmUser=root
@@ -95,6 +96,10 @@ MinJobAge=30
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$(nproc) RealMemory=$(free -m | awk '/^Mem:/ { print $2 }') State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
+# slurmd always loads a cgroup plugin, and "autodetect" fails where nothing is
+# mounted on /sys/fs/cgroup (a chroot); the v1 plugin loads without touching
+# it, and nothing here uses cgroups (proctrack/linuxproc, task/none)
+echo "CgroupPlugin=cgroup/v1" > "$state/cgroup.conf"
 
 ctld_pid='' slurmd_pid=''
 cleanup() {
