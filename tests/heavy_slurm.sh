@@ -22,17 +22,27 @@ logs() {
     return 0
 }
 
-# --- install
+# munge's postinst (su munge -c mungekey) and munged run as the munge user:
+# a root directory other users cannot enter (a chroot made by mktemp -d is
+# 0700) breaks both, so say so rather than leave a dpkg error to decode
+runuser -u nobody -- /bin/true 2> "$WORK/runuser.err" ||
+    die "user nobody cannot run /bin/true ($(stat -c '%A %U' /) on /): munge's postinst and munged need a root that other users can enter (chmod 755 /); $(cat "$WORK/runuser.err")"
+
+# --- install (the whole apt output goes to apt.log, shown in full on failure)
 if ! command -v slurmctld > /dev/null || ! command -v slurmd > /dev/null || ! command -v sbatch > /dev/null ||
     ! command -v munged > /dev/null; then
     echo "installing slurm-wlm and munge"
     export DEBIAN_FRONTEND=noninteractive
-    apt_install() { apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends slurm-wlm munge > "$WORK/apt.log" 2>&1; }
-    apt_install || { apt-get update -q > /dev/null 2>&1 && apt_install; } ||
-        die "apt-get install slurm-wlm munge failed: $(tail -n 20 "$WORK/apt.log")"
+    apt_install() { apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends slurm-wlm munge >> "$WORK/apt.log" 2>&1; }
+    if ! apt_install && ! { apt-get update -q >> "$WORK/apt.log" 2>&1 && apt_install; }; then
+        echo "--- $WORK/apt.log"
+        cat "$WORK/apt.log"
+        die "apt-get install slurm-wlm munge failed (its output is above)"
+    fi
 fi
 
-# --- munge: the key, the daemon (reused if one runs)
+# --- munge: the key, the daemon (reused if one answers here: pidof would
+# also see a munged of another root, e.g. the host of a chroot)
 munged_pid=''
 if [ ! -s /etc/munge/munge.key ]; then
     mkdir -p /etc/munge
@@ -40,7 +50,7 @@ if [ ! -s /etc/munge/munge.key ]; then
     chown munge:munge /etc/munge/munge.key
     chmod 0400 /etc/munge/munge.key
 fi
-if ! pidof munged > /dev/null; then
+if ! munge -n 2> /dev/null | unmunge > /dev/null 2>&1; then
     mkdir -p /run/munge /var/lib/munge /var/log/munge
     chown munge:munge /run/munge /var/lib/munge /var/log/munge
     runuser -u munge -- munged > "$WORK/munged.out" 2>&1 ||
@@ -50,14 +60,15 @@ fi
 munge -n | unmunge > /dev/null 2>&1 || die "munge does not work: $(munge -n 2>&1 | unmunge 2>&1)"
 
 # --- slurm.conf for one node; sockets live in the spool, and a socket path
-# has at most 107 characters, so a deep WORK gets a spool under /tmp
+# has at most 107 characters, so a deep WORK gets a spool under /tmp; the
+# controller's address is given, as a bare chroot has no /etc/hosts
 state="$WORK/slurm"
 if [ ${#state} -gt 50 ]; then state=$(mktemp -d /tmp/tumbler-slurm.XXXXXX); fi
 mkdir -p "$state/ctld" "$state/spool"
 export SLURM_CONF="$state/slurm.conf"
 cat > "$SLURM_CONF" << EOF
 ClusterName=tumblertest
-SlurmctldHost=localhost
+SlurmctldHost=localhost(127.0.0.1)
 SlurmctldPort=16817
 SlurmdPort=16818
 SlurmUser=root
@@ -85,12 +96,21 @@ MinJobAge=30
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$(nproc) RealMemory=$(free -m | awk '/^Mem:/ { print $2 }') State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
+# slurmd always loads a cgroup plugin, and "autodetect" fails where nothing is
+# mounted on /sys/fs/cgroup (a chroot); the v1 plugin loads without touching
+# it, and nothing here uses cgroups (proctrack/linuxproc, task/none)
+echo "CgroupPlugin=cgroup/v1" > "$state/cgroup.conf"
 
 ctld_pid='' slurmd_pid=''
 cleanup() {
     scancel -u root 2> /dev/null || :
     sleep 1
     for p in $slurmd_pid $ctld_pid $munged_pid; do kill "$p" 2> /dev/null || :; done
+    # slurmctld saves its state as it stops: removing the folder before it has
+    # gone fails (and leaves the folder); munged is not our child, so poll it
+    for p in $slurmd_pid $ctld_pid; do wait "$p" 2> /dev/null || :; done
+    n=0
+    while [ -n "$munged_pid" ] && kill -0 "$munged_pid" 2> /dev/null && [ $n -lt 10 ]; do sleep 1; n=$((n + 1)); done
     case $state in /tmp/tumbler-slurm.*) rm -rf "$state" ;; esac
 }
 trap cleanup EXIT
@@ -115,6 +135,20 @@ revs() { "$TUMBLER" info "$1" 2> /dev/null | sed -n 's/^revolutions: //p'; }
 wait_for() {
     _limit=$(($(date +%s) + $1)); shift
     until "$@"; do
+        [ "$(date +%s)" -lt $_limit ] || return 1
+        sleep 2
+    done
+}
+# wait_moving SECONDS CONDITION...: the same, but the time-out runs from the
+# last change of the run's revolutions: on a loaded machine the chain is slow
+# (600 revolutions took 10 minutes with 2 cores at load 14), a broken one stalls
+wait_moving() {
+    _quiet=$1; shift
+    _limit=$(($(date +%s) + _quiet))
+    _seen=$(revs "$run")
+    until "$@"; do
+        _now=$(revs "$run")
+        if [ "$_now" != "$_seen" ]; then _seen=$_now; _limit=$(($(date +%s) + _quiet)); fi
         [ "$(date +%s)" -lt $_limit ] || return 1
         sleep 2
     done
@@ -163,7 +197,7 @@ expect_status 0 "$chain" slurm "$run" --margin 20 --threads 1 -- --time=1
 grep -q "already queued" "$WORK/out" || fail "a second submission was not refused while the chain is queued"
 ok
 finished() { [ "$(revs "$run")" = "$target of $target" ] && nothing_queued; }
-wait_for 600 finished || die "the resubmitted chain did not finish: $(revs "$run"); $(queued "$name"); $(tail -n 5 "$run"/slurm/job-*.out); $(logs)"
+wait_moving 180 finished || die "the resubmitted chain stalled (no checkpoint for 180 s): $(revs "$run"); $(queued "$name"); $(tail -n 5 "$run"/slurm/job-*.out); $(logs)"
 wait $ref_pid || fail "the reference run failed: $(cat "$WORK/ref.out")"
 jobs=$(find "$run/slurm" -name 'job-*.out' | wc -l)
 usr1=$(grep -c ' outcome=stopped ' "$run/chain.log") || :
