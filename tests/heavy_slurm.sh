@@ -25,8 +25,11 @@ logs() {
 # munge's postinst (su munge -c mungekey) and munged run as the munge user:
 # a root directory other users cannot enter (a chroot made by mktemp -d is
 # 0700) breaks both, so say so rather than leave a dpkg error to decode
-runuser -u nobody -- /bin/true 2> "$WORK/runuser.err" ||
-    die "user nobody cannot run /bin/true ($(stat -c '%A %U' /) on /): munge's postinst and munged need a root that other users can enter (chmod 755 /); $(cat "$WORK/runuser.err")"
+# (no real Debian is like that: the test is skipped, exit 77, saying why)
+if ! runuser -u nobody -- /bin/true 2> "$WORK/runuser.err"; then
+    echo "heavy_slurm: SKIPPED: user nobody cannot run /bin/true ($(stat -c '%A %U' /) on /): munge's postinst and munged need a root that other users can enter (chmod 755 /); $(cat "$WORK/runuser.err")"
+    exit 77
+fi
 
 # --- install (the whole apt output goes to apt.log, shown in full on failure)
 if ! command -v slurmctld > /dev/null || ! command -v slurmd > /dev/null || ! command -v sbatch > /dev/null ||
