@@ -71,5 +71,6 @@ target_compile_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
 target_link_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
 
 add_subdirectory(analysis)
+add_subdirectory(bench/kernel)
 enable_testing()
 add_subdirectory(tests)

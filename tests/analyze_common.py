@@ -1,5 +1,5 @@
-"""Helpers shared by tests/test_analyze_render.py and test_analyze_bands.py
-(not a test itself: no test_ prefix). Binary location, running it with the
+"""Helpers shared by the analysis tests (test_analyze_render, _bands,
+_surface, _report, _run_bands; not a test itself: no test_ prefix). Binary location, running it with the
 crash and sanitizer checks, a PNG decoder (zlib and the PNG row filters, no
 extra package), CSV reading, and h5py writers of synthetic frame files."""
 import math
@@ -11,7 +11,7 @@ import zlib
 
 
 def fail(msg):
-    print("test_analyze: FAIL: " + msg, file=sys.stderr)
+    print("%s: FAIL: %s" % (os.path.basename(sys.argv[0]), msg), file=sys.stderr)
     sys.exit(1)
 
 
@@ -128,3 +128,49 @@ def write_frames(path, frames, species, diam, radius, length, with_diameter=True
         a["position/value"] = v if shape3 else v[:, :, :2]
         a["position/step"] = np.arange(1, len(frames) + 1, dtype=np.int64) * 100
         a["position/time"] = np.arange(1, len(frames) + 1, dtype=np.float64)
+
+
+RGB = {"b": (255, 0, 0), "m": (0, 255, 0), "s": (0, 0, 255)}
+
+
+def write_profiles(path, vol, width, length, missing=()):
+    """A run.h5-like file: axial volumes (T, K, S), one sample per revolution."""
+    T = vol.shape[0]
+    with h5py.File(path, "w") as f:
+        f.attrs["dt"] = 0.01
+        f.attrs["omega"] = 2 * math.pi        # one revolution per time unit
+        f.create_group("h5md").attrs["version"] = np.array([1, 0], dtype=np.int32)
+        f.create_dataset("particles/all/box/edges", data=np.array([10.0, 10.0, length]))
+        g = f.create_group("observables/axial_volume")
+        g.attrs["slice_width"] = width
+        g.attrs["nslices"] = vol.shape[2]
+        names_attr(g, NAMES)
+        v = vol.copy()
+        for t in missing:
+            v[t] = np.nan
+        g["value"] = v
+        g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
+        g["time"] = np.arange(1, T + 1, dtype=np.float64)
+
+
+def png_size(path):
+    """(width, height) of a PNG whose chunks' CRCs hold and whose image data
+    inflates to exactly its rows: a whole, undamaged file (no pixel decoding)."""
+    data = open(path, "rb").read()
+    check(data[:8] == b"\x89PNG\r\n\x1a\n", "%s is not a PNG" % path)
+    pos, idat, hdr = 8, b"", None
+    while pos + 12 <= len(data):
+        n, typ = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        crc = struct.unpack(">I", data[pos + 8 + n:pos + 12 + n])[0] if pos + 12 + n <= len(data) else None
+        check(crc == zlib.crc32(typ + body), "%s: chunk %s damaged" % (path, typ))
+        if typ == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", body)
+        elif typ == b"IDAT":
+            idat += body
+        pos += 12 + n
+    check(hdr is not None and hdr[2] == 8 and hdr[3] in (2, 6), "%s: unexpected header %s" % (path, hdr))
+    w, h = hdr[0], hdr[1]
+    raw = zlib.decompress(idat)
+    check(len(raw) == h * (1 + w * (3 if hdr[3] == 2 else 4)), "%s: image data of the wrong length" % path)
+    return w, h

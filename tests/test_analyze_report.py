@@ -31,8 +31,8 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import analyze_helpers as ac  # noqa: E402
-from analyze_helpers import ANALYZE, TUMBLER, WORK, analyze, check, png_size  # noqa: E402
+import analyze_common as ac  # noqa: E402
+from analyze_common import ANALYZE, TUMBLER, WORK, analyze, check, png_size  # noqa: E402
 
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402

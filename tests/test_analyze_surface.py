@@ -17,8 +17,8 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import analyze_helpers as ac  # noqa: E402
-from analyze_helpers import analyze, check, read_csv, read_png, write_profiles, WORK  # noqa: E402
+import analyze_common as ac  # noqa: E402
+from analyze_common import analyze, check, read_csv, read_png, write_profiles, WORK  # noqa: E402
 
 import numpy as np  # noqa: E402
 import h5py  # noqa: E402
