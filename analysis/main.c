@@ -20,6 +20,15 @@ static const char usage_main[] =
     "  radial INPUT --at REV [--average N] [--slice-width W]\n"
     "                                     volume fractions in slices parallel to the free surface;\n"
     "                                     prints the fitted dynamic angle of repose\n"
+    "  render INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours paper|rgb]\n"
+    "                                     shaded, depth-correct sphere images of one frame\n"
+    "  bands INPUT [--species-threshold F] [--min-width W] [--min-life N]\n"
+    "                                     axial bands over time and their merge events\n"
+    "  merge INPUT --event K | --from REV1 --to REV2 --z Z1,Z2\n"
+    "                                     where the particles of a band merge went (Fig. 11)\n"
+    "  surface INPUT --species NAME       one species' axial volume fraction against time, a 3-D surface\n"
+    "  report RUNDIR [-o DIR]             every product into one HTML page, DIR/index.html\n"
+    "                                     (default RUNDIR/report); a failing product is shown as such\n"
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
@@ -98,6 +107,11 @@ static const struct {
     {"spacetime", an_spacetime_main},
     {"profiles", an_profiles_main},
     {"radial", an_radial_main},
+    {"render", an_render_main},
+    {"bands", an_bands_main},
+    {"merge", an_merge_main},
+    {"surface", an_surface_main},
+    {"report", an_report_main},
 };
 
 int main(int argc, char **argv)
