@@ -8,6 +8,7 @@
 
 #include "contact.h"
 #include "energy.h"
+#include "guard.h"
 #include "neighbor.h"
 #include "verlet.h"
 
@@ -473,30 +474,6 @@ static void end_forces(tb_arkode *a)
     if (over > s->max_overlap) s->max_overlap = over;
 }
 
-static int check_state(const tb_arkode *a, tb_error *err)
-{
-    const tb_sim *s = a->s;
-    double R = 0.5 * s->scene.diameter, L = s->scene.length;
-    for (int64_t p = 0; p < s->n; p++) {
-        tb_vec3 r = s->pos[p], v = s->vel[p], w = s->omega[p];
-        double sum = r.x + r.y + r.z + v.x + v.y + v.z + w.x + w.y + w.z;
-        double rho2 = r.x * r.x + r.y * r.y, d = s->diameter[p];
-        if (!isfinite(sum))
-            return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: "
-                           "non-finite position/velocity/spin", (long long)s->step, s->id[p]);
-        if (rho2 > (R + d) * (R + d) || r.z < -d || r.z > L + d)
-            return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: "
-                           "position outside the drum (x %.6g %.6g %.6g)", (long long)s->step,
-                           s->id[p], r.x, r.y, r.z);
-    }
-    for (int64_t p = 0; p < s->n; p++)
-        if (a->overlap[p] > TB_BLOWUP_OVERLAP)
-            return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: overlap %.3g of the "
-                           "diameter at particle id %d (limit %.2g)", (long long)s->step,
-                           a->overlap[p], s->id[p], TB_BLOWUP_OVERLAP);
-    return TB_OK;
-}
-
 int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
 {
     a->msg[0] = 0;
@@ -560,7 +537,8 @@ int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
         a->resets++;
     }
     end_forces(a);
-    return check_state(a, err);
+    /* the engine's runtime guards, as after a Verlet step */
+    return tb_guard_check(s, s->step_overlap, err);
 }
 
 void tb_arkode_get_stats(const tb_arkode *a, tb_arkode_stats *st)
