@@ -9,8 +9,12 @@
 #include "neighbor.h"
 
 /* [choice] skin 0.3 (about a quarter of a small diameter): rebuilds every
- * ~17 steps at the paper's speeds. */
+ * ~17 steps at the paper's speeds. The trajectory does not depend on it
+ * (same bits for 0.1 to 0.6); the cost is flat from 0.15 to 0.3
+ * (docs/performance.md). -DTB_SKIN=... for that measurement. */
+#ifndef TB_SKIN
 #define TB_SKIN 0.3
+#endif
 
 double tb_growth_scale(const tb_sim *s, int64_t step)
 {
