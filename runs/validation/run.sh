@@ -8,6 +8,11 @@
 # LANE: radial (the three radial seeds, then the two-component axial run),
 # axial (the three-species axial run), or both (default: two lanes at once,
 # one thread each, niced).
+#   sh runs/validation/run.sh WORKDIR save
+# packs each run folder's newest checkpoint, its scene, its recorded output
+# and chain log into runs/validation/state/NAME.tar (to be committed, so
+# that a later session on another machine continues the run); a run folder
+# missing from WORKDIR is unpacked from there before it continues.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
@@ -24,6 +29,10 @@ revs_done() {   # "revolutions: D of T" -> D T
 one_run() {
     name=$1
     dir=$work/$name
+    if [ ! -d "$dir" ] && [ -f "$here/state/$name.tar" ]; then
+        mkdir "$dir" && tar -C "$dir" -xf "$here/state/$name.tar"
+        echo "$(date -u +%FT%TZ) $name: continued from runs/validation/state/$name.tar"
+    fi
     [ -d "$dir" ] || "$tumbler" init "$here/$name.scene" "$dir" > "$work/$name.init.log"
     while :; do
         set -- $(revs_done "$dir")
@@ -47,9 +56,22 @@ radial_lane() {
     one_run axial-2species
 }
 
+save_runs() {
+    mkdir -p "$here/state"
+    for scene in "$here"/*.scene; do
+        name=$(basename "$scene" .scene)
+        dir=$work/$name
+        [ -d "$dir/checkpoints" ] || continue
+        newest=$(ls "$dir/checkpoints" | grep '^ckpt-.*\.h5$' | sort | tail -n 1)
+        (cd "$dir" && tar -cf "$here/state/$name.tar" scene.ini chain.log "checkpoints/$newest" output)
+        echo "$name: $("$tumbler" info "$dir" | sed -n 's/^revolutions: //p'), $(du -h "$here/state/$name.tar" | cut -f1)"
+    done
+}
+
 case $lane in
+save) save_runs ;;
 radial) radial_lane ;;
 axial) one_run axial-3species ;;
 both) radial_lane & one_run axial-3species & wait ;;
-*) echo "run.sh: unknown lane $lane (radial, axial or both)" >&2; exit 1 ;;
+*) echo "run.sh: unknown lane $lane (radial, axial, both or save)" >&2; exit 1 ;;
 esac
