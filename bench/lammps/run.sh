@@ -1,0 +1,161 @@
+#!/bin/sh
+# The LAMMPS baseline of the benchmark (issue 7): run A's settled drum in
+# LAMMPS, particle-steps per second of each configuration on 1 and 2 cores,
+# medians of REPEATS runs taken in turn, and a check that the LAMMPS drum
+# behaves like tumbler's.
+#   sh bench/lammps/run.sh [STEPS [REPEATS [SET]]]
+# defaults: 1000 steps per timed run, 3 repeats, SET = all (every
+# configuration below); SET = best times only the baseline, 1 and 2 cores.
+# Environment: SCENE (runs/A.scene), WARM (3000 warm-up steps, untimed),
+# TUMBLER (build/tumbler), QUIET (/work/validation/bin/quiet: the lock that
+# makes benchmarks take turns; skipped if absent).
+# What it models and how it differs from tumbler: docs/performance.md.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+top=$(cd "$here/../.." && pwd)
+steps=${1:-1000}
+repeats=${2:-3}
+set_=${3:-all}
+scene=${SCENE:-"$top/runs/A.scene"}
+warm=${WARM:-3000}
+tumbler=${TUMBLER:-"$top/build/tumbler"}
+quiet=${QUIET-/work/validation/bin/quiet}
+[ -x "$quiet" ] || quiet=""
+case "$steps$repeats$warm" in *[!0-9]*) echo "run.sh: STEPS, REPEATS and WARM must be integers" >&2; exit 1;; esac
+case "$set_" in all|best) ;; *) echo "run.sh: SET must be all or best, got $set_" >&2; exit 1;; esac
+
+# LAMMPS and mpirun as Debian packages, installed when missing (as the heavy tests do)
+if ! command -v lmp > /dev/null 2>&1 || ! command -v mpirun > /dev/null 2>&1; then
+    [ "$(id -u)" = 0 ] || { echo "run.sh: lmp or mpirun missing: apt-get install lammps openmpi-bin (as root)" >&2; exit 1; }
+    echo "run.sh: installing lammps openmpi-bin"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin > /dev/null 2>&1 ||
+        { apt-get update -q > /dev/null 2>&1 &&
+          apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin > /dev/null; }
+fi
+[ -x "$tumbler" ] || sh "$top/scripts/build"
+
+# the settled state: shared with bench/engine_rate.sh (one revolution)
+name=$(basename "$scene" .scene)
+settled="$top/bench/out/$name-settled"
+out="$top/bench/out/lammps-$name"
+mkdir -p "$top/bench/out"
+if [ ! -d "$settled/checkpoints" ]; then
+    rm -rf "$settled"
+    "$tumbler" init "$scene" "$settled"
+fi
+"$tumbler" advance "$settled" --to-rev 1 --threads 2 | tail -n 1
+rm -rf "$out"
+mkdir -p "$out"
+"$tumbler" export "$settled" --csv "$out/state.csv"
+"$tumbler" info "$settled" > "$out/state.info"
+dt=$(sed -n 's/^dt: *\([^ ]*\).*/\1/p' "$out/state.info")
+python3 "$here/state2data.py" "$settled/scene.ini" "$out/state.csv" "$dt" "$out"
+n=$(sed -n 's/^N: *\([0-9]*\).*/\1/p' "$out/state.info")
+
+echo "machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)"
+echo "LAMMPS: $(lmp -h | sed -n 's/^Large-scale.*Simulator - //p' | head -n 1), $(mpirun --version | head -n 1)"
+echo "scene: $scene, N = $n, dt = $dt, settled 1 revolution in tumbler, then $warm LAMMPS steps (untimed)"
+echo "each figure: N * steps / LAMMPS Loop time, $steps steps, median of $repeats runs taken in turn"
+
+lmp_run() {  # NP LOG vars...: one LAMMPS run of in.drum
+    np=$1; log=$2; shift 2
+    mpirun --allow-run-as-root -np "$np" lmp -in "$here/in.drum" -var here "$here" -var dir "$out" \
+        -log "$log" -screen none -nocite "$@" < /dev/null > "$log.out" 2>&1 ||
+        { echo "run.sh: LAMMPS failed, see $log and $log.out:" >&2; tail -n 5 "$log" >&2; exit 3; }
+}
+
+# the warm-up of each pair style, from the tumbler state (untimed)
+for pair in granular hooke; do
+    lmp_run 1 "$out/warm_$pair.log" -var pair "$pair" -var steps "$warm" -var write "warm_$pair"
+done
+
+# name, cores, pair style, in.drum variables
+configs="$out/configs"
+if [ "$set_" = all ]; then
+    cat > "$configs" <<'EOF'
+granular-base 1 granular
+granular-bin-cutoff 1 granular -var binsize 2.545
+granular-bin-third 1 granular -var binsize 0.85
+granular-every2 1 granular -var every 2
+granular-every5-delay10 1 granular -var every 5 -var delay 10
+granular-sort-off 1 granular -var sort "0 0.0"
+granular-sort-100 1 granular -var sort "100 0.0"
+granular-newton-off 1 granular -var newton off
+granular-skin0.2 1 granular -var skin 0.2
+granular-skin0.5 1 granular -var skin 0.5
+hooke-base 1 hooke
+granular-base 2 granular
+granular-newton-off 2 granular -var newton off
+granular-every2 2 granular -var every 2
+hooke-base 2 hooke
+EOF
+else
+    printf '%s\n' "granular-base 1 granular" "granular-base 2 granular" > "$configs"
+fi
+
+rate_of() {  # LOG: particle-steps/s, CPU use, neighbour builds, dangerous builds
+    awk '/^Loop time of/ {t = $4; s = $9; a = $12}
+         /% CPU use with/ {c = $1}
+         /^Neighbor list builds/ {b = $5}
+         /^Dangerous builds/ {d = $4}
+         END {if (t > 0) printf "%.4g %s %s %s\n", a * s / t, c, b, d; else print "failed"}' "$1"
+}
+
+median_of() {  # CONFIG CORES: the median rate of that configuration
+    awk -v c="$1" -v p="$2" '$1 == c && $2 == p {n++; r[n] = $3}
+        END {for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (r[j] < r[i]) {t = r[i]; r[i] = r[j]; r[j] = t}
+             print r[int((n + 1) / 2)]}' "$out/rates"
+}
+
+# REPEATS rounds, every configuration once per round, so that a change in
+# the machine's load spreads over all of them
+: > "$out/rates"
+for r in $(seq "$repeats"); do
+    while read -r cname np pair vars; do
+        log="$out/$cname-np$np-r$r.log"
+        eval "set -- $vars"
+        $quiet mpirun --allow-run-as-root -np "$np" lmp -in "$here/in.drum" -var here "$here" \
+            -var dir "$out" -log "$log" -screen none -nocite -var steps "$steps" \
+            -var pair "$pair" -var data "warm_$pair" "$@" < /dev/null > "$log.out" 2>&1 ||
+            { echo "run.sh: LAMMPS failed, see $log and $log.out" >&2; tail -n 5 "$log" >&2; exit 3; }
+        echo "$cname $np $(rate_of "$log")" >> "$out/rates"
+    done < "$configs"
+done
+
+echo "configuration, cores: median particle-steps/s (runs; % CPU use; list builds; dangerous builds)"
+while read -r cname np pair vars; do
+    awk -v c="$cname" -v p="$np" -v m="$(median_of "$cname" "$np")" '$1 == c && $2 == p {
+            r = r " " $3; u = u " " $4; b = b " " $5; d = d " " $6}
+        END {printf "%-24s %s: %.3g (runs:%s; cpu:%s; builds:%s; dangerous:%s)\n", c, p, m, r, u, b, d}' "$out/rates"
+done < "$configs"
+for np in 1 2; do
+    awk -v p="$np" '$2 == p {print $1}' "$configs" | while read -r c; do
+        echo "$(median_of "$c" "$np") $c"
+    done | sort -g | tail -n 1 | awk -v p="$np" '{printf "fastest on %s core(s): %s, %.3g particle-steps/s\n", p, $2, $1}'
+done
+echo "where the time goes (granular-base, 1 core, last run; LAMMPS's breakdown):"
+sed -n '/^Section |/,/^Other/p' "$out/granular-base-np1-r$repeats.log" | sed 's/^/  /'
+
+# The check: the baseline's state after the warm-up and STEPS steps against
+# tumbler's after as many steps from the same settled state: every particle
+# still inside the drum, and kinetic energies of the same order.
+lam=$(awk '/^Step Atoms c_ke/ {getline; getline; print}' "$out/granular-base-np1-r$repeats.log")
+chk="$out/tumbler-check"
+rm -rf "$chk"
+cp -r "$settled" "$chk"
+"$tumbler" advance "$chk" --steps $((warm + steps)) --threads 2 | tail -n 1
+"$tumbler" info "$chk" > "$chk.info"
+tum=$(sed -n 's/^energy: kinetic \([^ ]*\) rotational \([^ ]*\) potential \([^ ]*\).*/\1 \2 \3/p' "$chk.info")
+R=$(awk '/^variable R equal/ {print $4}' "$out/drum.vars")
+L=$(awk '/^variable L equal/ {print $4}' "$out/drum.vars")
+echo "$lam" | awk -v n="$n" -v R="$R" -v L="$L" -v tum="$tum" -v s=$((warm + steps)) '{
+    split(tum, t, " ")
+    printf "check, %d steps after the settled state:\n", s
+    printf "  LAMMPS : atoms %d, kinetic %.5g, rotational %.5g, m g y %.6g; max rho+a %.4f (R %g), min z-a %.4f, max z+a %.4f (L %g)\n", $2, $3, $4, $5, $6, R, $7, $8, L
+    printf "  tumbler: atoms %d, kinetic %.5g, rotational %.5g, m g y %.6g\n", n, t[1], t[2], t[3]
+    ok = ($2 == n) && ($6 < R + 0.5) && ($7 > -0.5) && ($8 < L + 0.5) &&
+         ($3 > t[1] / 3) && ($3 < 3 * t[1]) && ($4 > t[2] / 3) && ($4 < 3 * t[2])
+    if (ok) print "  check: ok (every particle inside the drum; energies within a factor 3 of tumbler'"'"'s)"
+    else print "  check: FAILED (a particle outside the drum, or energies off by more than a factor 3)"
+    exit ok ? 0 : 1}'
