@@ -65,11 +65,6 @@ lmp_run() {  # NP LOG vars...: one LAMMPS run of in.drum
         { echo "run.sh: LAMMPS failed, see $log and $log.out:" >&2; tail -n 5 "$log" >&2; exit 3; }
 }
 
-# the warm-up of each pair style, from the tumbler state (untimed)
-for pair in granular hooke; do
-    lmp_run 1 "$out/warm_$pair.log" -var pair "$pair" -var steps "$warm" -var write "warm_$pair"
-done
-
 # name, cores, pair style, in.drum variables
 configs="$out/configs"
 if [ "$set_" = all ]; then
@@ -94,6 +89,11 @@ else
     printf '%s\n' "granular-base 1 granular" "granular-base 2 granular" > "$configs"
 fi
 
+# the warm-up of each pair style in use, from the tumbler state (untimed)
+for pair in $(awk '{print $3}' "$configs" | sort -u); do
+    lmp_run 2 "$out/warm_$pair.log" -var pair "$pair" -var steps "$warm" -var write "warm_$pair"
+done
+
 rate_of() {  # LOG: particle-steps/s, CPU use, neighbour builds, dangerous builds
     awk '/^Loop time of/ {t = $4; s = $9; a = $12}
          /% CPU use with/ {c = $1}
@@ -102,8 +102,10 @@ rate_of() {  # LOG: particle-steps/s, CPU use, neighbour builds, dangerous build
          END {if (t > 0) printf "%.4g %s %s %s\n", a * s / t, c, b, d; else print "failed"}' "$1"
 }
 
-median_of() {  # CONFIG CORES: the median rate of that configuration
-    awk -v c="$1" -v p="$2" '$1 == c && $2 == p {n++; r[n] = $3}
+median_of() {  # CONFIG CORES [COLUMN]: the median rate of that configuration; COLUMN
+               # cpu: of each run's rate divided by its share of CPU time
+    awk -v c="$1" -v p="$2" -v k="${3:-wall}" '$1 == c && $2 == p {
+            n++; r[n] = k == "cpu" ? $3 / ($4 / 100) : $3}
         END {for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (r[j] < r[i]) {t = r[i]; r[i] = r[j]; r[j] = t}
              print r[int((n + 1) / 2)]}' "$out/rates"
 }
@@ -123,16 +125,17 @@ for r in $(seq "$repeats"); do
     done < "$configs"
 done
 
-echo "configuration, cores: median particle-steps/s (runs; % CPU use; list builds; dangerous builds)"
+echo "configuration, cores: median particle-steps/s [median of rate / CPU share] (runs; % CPU use; list builds; dangerous builds)"
 while read -r cname np pair vars; do
-    awk -v c="$cname" -v p="$np" -v m="$(median_of "$cname" "$np")" '$1 == c && $2 == p {
-            r = r " " $3; u = u " " $4; b = b " " $5; d = d " " $6}
-        END {printf "%-24s %s: %.3g (runs:%s; cpu:%s; builds:%s; dangerous:%s)\n", c, p, m, r, u, b, d}' "$out/rates"
+    awk -v c="$cname" -v p="$np" -v m="$(median_of "$cname" "$np")" -v mc="$(median_of "$cname" "$np" cpu)" '
+        $1 == c && $2 == p {r = r " " $3; u = u " " $4; b = b " " $5; d = d " " $6}
+        END {printf "%-24s %s: %.3g [%.3g] (runs:%s; cpu:%s; builds:%s; dangerous:%s)\n", c, p, m, mc, r, u, b, d}' "$out/rates"
 done < "$configs"
 for np in 1 2; do
     awk -v p="$np" '$2 == p {print $1}' "$configs" | while read -r c; do
-        echo "$(median_of "$c" "$np") $c"
-    done | sort -g | tail -n 1 | awk -v p="$np" '{printf "fastest on %s core(s): %s, %.3g particle-steps/s\n", p, $2, $1}'
+        echo "$(median_of "$c" "$np") $(median_of "$c" "$np" cpu) $c"
+    done | sort -g | tail -n 1 |
+        awk -v p="$np" '{printf "fastest on %s core(s): %s, %.3g particle-steps/s [%.3g per CPU share]\n", p, $3, $1, $2}'
 done
 echo "where the time goes (granular-base, 1 core, last run; LAMMPS's breakdown):"
 sed -n '/^Section |/,/^Other/p' "$out/granular-base-np1-r$repeats.log" | sed 's/^/  /'
