@@ -86,7 +86,11 @@ granular-every2 2 granular -var every 2
 hooke-base 2 hooke
 EOF
 else
-    printf '%s\n' "granular-base 1 granular" "granular-base 2 granular" > "$configs"
+    # the settings that came out ahead in the full sweep (docs/performance.md)
+    printf '%s\n' "granular-base 1 granular" "granular-sort-100 1 granular -var sort \"100 0.0\"" \
+        "granular-every2 1 granular -var every 2" "granular-base 2 granular" \
+        "granular-sort-100 2 granular -var sort \"100 0.0\"" "granular-every2 2 granular -var every 2" \
+        "granular-newton-off 2 granular -var newton off" > "$configs"
 fi
 
 # the warm-up of each pair style in use, from the tumbler state (untimed)
@@ -125,17 +129,19 @@ for r in $(seq "$repeats"); do
     done < "$configs"
 done
 
-echo "configuration, cores: median particle-steps/s [median of rate / CPU share] (runs; % CPU use; list builds; dangerous builds)"
+echo "configuration, cores: median particle-steps/s [median of rate / CPU share], best run (runs; % CPU use; list builds; dangerous builds)"
 while read -r cname np pair vars; do
     awk -v c="$cname" -v p="$np" -v m="$(median_of "$cname" "$np")" -v mc="$(median_of "$cname" "$np" cpu)" '
-        $1 == c && $2 == p {r = r " " $3; u = u " " $4; b = b " " $5; d = d " " $6}
-        END {printf "%-24s %s: %.3g [%.3g] (runs:%s; cpu:%s; builds:%s; dangerous:%s)\n", c, p, m, mc, r, u, b, d}' "$out/rates"
+        $1 == c && $2 == p {r = r " " $3; u = u " " $4; b = b " " $5; d = d " " $6; if ($3 > x) x = $3}
+        END {printf "%-24s %s: %.3g [%.3g] best %.3g (runs:%s; cpu:%s; builds:%s; dangerous:%s)\n", c, p, m, mc, x, r, u, b, d}' "$out/rates"
 done < "$configs"
+# the fastest by the median rate per CPU share: on a machine that is not
+# quiet (CPU use below 100%) the wall-clock rate measures the load
 for np in 1 2; do
     awk -v p="$np" '$2 == p {print $1}' "$configs" | while read -r c; do
-        echo "$(median_of "$c" "$np") $(median_of "$c" "$np" cpu) $c"
+        echo "$(median_of "$c" "$np" cpu) $(median_of "$c" "$np") $c"
     done | sort -g | tail -n 1 |
-        awk -v p="$np" '{printf "fastest on %s core(s): %s, %.3g particle-steps/s [%.3g per CPU share]\n", p, $3, $1, $2}'
+        awk -v p="$np" '{printf "fastest on %s core(s): %s, %.3g particle-steps/s per CPU share (wall-clock median %.3g)\n", p, $3, $1, $2}'
 done
 echo "where the time goes (granular-base, 1 core, last run; LAMMPS's breakdown):"
 sed -n '/^Section |/,/^Other/p' "$out/granular-base-np1-r$repeats.log" | sed 's/^/  /'
