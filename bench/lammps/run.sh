@@ -147,8 +147,9 @@ echo "where the time goes (granular-base, 1 core, last run; LAMMPS's breakdown):
 sed -n '/^Section |/,/^Other/p' "$out/granular-base-np1-r$repeats.log" | sed 's/^/  /'
 
 # The check: the baseline's state after the warm-up and STEPS steps against
-# tumbler's after as many steps from the same settled state: every particle
-# still inside the drum, and kinetic energies of the same order.
+# tumbler's after as many steps from the same settled state: every particle's
+# centre still inside the drum (overlaps with the soft wall reach 0.3 d, as
+# in tumbler), and kinetic energies of the same order.
 lam=$(awk '/^Step Atoms c_ke/ {getline; getline; print}' "$out/granular-base-np1-r$repeats.log")
 chk="$out/tumbler-check"
 rm -rf "$chk"
@@ -158,13 +159,15 @@ cp -r "$settled" "$chk"
 tum=$(sed -n 's/^energy: kinetic \([^ ]*\) rotational \([^ ]*\) potential \([^ ]*\).*/\1 \2 \3/p' "$chk.info")
 R=$(awk '/^variable R equal/ {print $4}' "$out/drum.vars")
 L=$(awk '/^variable L equal/ {print $4}' "$out/drum.vars")
-echo "$lam" | awk -v n="$n" -v R="$R" -v L="$L" -v tum="$tum" -v s=$((warm + steps)) '{
+dmax=$(awk '/^variable dmax equal/ {print $4}' "$out/drum.vars")
+echo "$lam" | awk -v n="$n" -v R="$R" -v L="$L" -v h="$dmax" -v tum="$tum" -v s=$((warm + steps)) '{
+    h = h / 2  # a particle is inside the drum while its centre is
     split(tum, t, " ")
     printf "check, %d steps after the settled state:\n", s
     printf "  LAMMPS : atoms %d, kinetic %.5g, rotational %.5g, m g y %.6g; max rho+a %.4f (R %g), min z-a %.4f, max z+a %.4f (L %g)\n", $2, $3, $4, $5, $6, R, $7, $8, L
     printf "  tumbler: atoms %d, kinetic %.5g, rotational %.5g, m g y %.6g\n", n, t[1], t[2], t[3]
-    ok = ($2 == n) && ($6 < R + 0.5) && ($7 > -0.5) && ($8 < L + 0.5) &&
+    ok = ($2 == n) && ($6 < R + h) && ($7 > -h) && ($8 < L + h) &&
          ($3 > t[1] / 3) && ($3 < 3 * t[1]) && ($4 > t[2] / 3) && ($4 < 3 * t[2])
-    if (ok) print "  check: ok (every particle inside the drum; energies within a factor 3 of tumbler'"'"'s)"
+    if (ok) print "  check: ok (every particle'"'"'s centre inside the drum; energies within a factor 3 of tumbler'"'"'s)"
     else print "  check: FAILED (a particle outside the drum, or energies off by more than a factor 3)"
     exit ok ? 0 : 1}'

@@ -9,7 +9,7 @@ DT: the run's time step (`tumbler info`, line "dt:"). Writes into OUTDIR:
 
   drum.data            atom_style sphere, types in the scene's species order,
                        density 6/pi so that LAMMPS's m = (pi/6) d^3 rho = d^3
-  drum.vars            the drum and time step as LAMMPS variables
+  drum.vars            the drum, the time step and the largest diameter
   pair-granular.lmp    pair_style granular, per-type-pair hooke + linear_history
   pair-hooke.lmp       pair_style gran/hooke/history (one global law)
   model.lmp            the rotating curved wall (one fix per species), the
@@ -151,15 +151,17 @@ def write_data(out, scene, particles):
     write(os.path.join(out, "drum.data"), "\n".join(lines) + "\n")
 
 
-def write_vars(out, scene, dt, ntypes):
+def write_vars(out, scene, particles, dt, ntypes):
     s = scene
+    dmax = max(float(f[0]) for c, f in particles)
     text = (f"# drum and time step of the tumbler run (bench/lammps/state2data.py)\n"
             f"variable R equal {s['R']!r}\n"
             f"variable L equal {s['L']!r}\n"
             f"variable omega equal {s['omega']!r}\n"
             f"variable g equal {s['g']!r}\n"
             f"variable dt equal {dt!r}\n"
-            f"variable ntypes equal {ntypes}\n")
+            f"variable ntypes equal {ntypes}\n"
+            f"variable dmax equal {dmax!r}\n")
     write(os.path.join(out, "drum.vars"), text)
 
 
@@ -247,7 +249,7 @@ def main(argv):
         particles = read_state(csv_path, scene)
         os.makedirs(out, exist_ok=True)
         write_data(out, scene, particles)
-        write_vars(out, scene, dt, len(scene["species"]))
+        write_vars(out, scene, particles, dt, len(scene["species"]))
         write_pairs(out, scene, particles)
         write_model(out, scene)
     except InputError as e:
