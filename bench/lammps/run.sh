@@ -5,7 +5,8 @@
 # behaves like tumbler's.
 #   sh bench/lammps/run.sh [STEPS [REPEATS [SET]]]
 # defaults: 1000 steps per timed run, 3 repeats, SET = all (every
-# configuration below); SET = best times only the baseline, 1 and 2 cores.
+# configuration below); SET = best times only the settings that led that
+# sweep (docs/performance.md), on 1 and 2 cores.
 # Environment: SCENE (runs/A.scene), WARM (3000 warm-up steps, untimed),
 # TUMBLER (build/tumbler), QUIET (/work/validation/bin/quiet: the lock that
 # makes benchmarks take turns; skipped if absent).
