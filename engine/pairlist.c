@@ -17,12 +17,18 @@ int tb_pairlist_reserve(tb_pairlist *pl, int64_t cap, int with_history)
     size_t c = (size_t)cap;
     int ok = grow((void **)&pl->i, c, sizeof *pl->i)
           && grow((void **)&pl->j, c, sizeof *pl->j)
-          && grow((void **)&pl->contact, c, sizeof *pl->contact)
-          && grow((void **)&pl->out, c, sizeof *pl->out);
+          && grow((void **)&pl->contact, c, sizeof *pl->contact);
     if (ok && with_history) ok = grow((void **)&pl->u, c, sizeof *pl->u);
+    /* the result slots are rewritten at every force pass, so they need no
+     * copying: a fresh block on a cache-line boundary (a 64-byte slot that
+     * straddled two lines would cost the gather two), zeroed because the
+     * gather reads every slot and selects */
+    void *out = NULL;
+    if (ok && posix_memalign(&out, 64, c * sizeof *pl->out) != 0) ok = 0;
     if (!ok) return TB_ENOMEM;
-    /* the gather reads every slot (and selects): no uninitialised bytes */
-    memset(pl->out + pl->cap, 0, (c - (size_t)pl->cap) * sizeof *pl->out);
+    memset(out, 0, c * sizeof *pl->out);
+    free(pl->out);
+    pl->out = out;
     pl->cap = cap;
     return TB_OK;
 }
