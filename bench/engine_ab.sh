@@ -1,0 +1,31 @@
+#!/bin/sh
+# Before/after of an optimisation: several tumbler binaries on copies of one
+# settled run, rounds interleaved (so that a machine's drift hits them all),
+# the closing line's particle-steps/s per run and the median per binary.
+#   sh bench/engine_ab.sh RUNDIR STEPS THREADS ROUNDS BINARY...
+# e.g. sh bench/engine_ab.sh bench/out/A-settled 1000 2 5 /tmp/old/tumbler build/tumbler
+# Wrap it in /work/validation/bin/quiet (or stop other work) on a shared machine.
+set -eu
+[ $# -ge 5 ] || { sed -n '2,7p' "$0"; exit 1; }
+state=$1; steps=$2; threads=$3; rounds=$4; shift 4
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+out=$work/rates
+for r in $(seq "$rounds"); do
+    k=0
+    for b in "$@"; do
+        k=$((k + 1))
+        rm -rf "$work/run" && cp -r "$state" "$work/run"
+        rate=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" 2>/dev/null |
+               tail -n 1 | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p')
+        echo "$k $rate" >> "$out"
+        echo "round $r: $b: $rate"
+    done
+done
+k=0
+for b in "$@"; do
+    k=$((k + 1))
+    rates=$(awk -v k="$k" '$1 == k {print $2}' "$out" | sort -g)
+    median=$(printf '%s\n' $rates | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+    echo "$b: median $median particle-steps/s (runs: $(echo $rates))"
+done
