@@ -4,7 +4,7 @@
 # the closing line's particle-steps/s per run and the median per binary.
 #   sh bench/engine_ab.sh RUNDIR STEPS THREADS ROUNDS BINARY...
 # e.g. sh bench/engine_ab.sh bench/out/A-settled 1000 2 5 /tmp/old/tumbler build/tumbler
-# Wrap it in /work/validation/bin/quiet (or stop other work) on a shared machine.
+# On a shared machine wrap it in bench/quiet.sh (pauses background runs).
 set -eu
 [ $# -ge 5 ] || { sed -n '2,7p' "$0"; exit 1; }
 state=$1; steps=$2; threads=$3; rounds=$4; shift 4

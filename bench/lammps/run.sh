@@ -8,8 +8,8 @@
 # configuration below); SET = best times only the settings that led that
 # sweep (docs/performance.md), on 1 and 2 cores.
 # Environment: SCENE (runs/A.scene), WARM (3000 warm-up steps, untimed),
-# TUMBLER (build/tumbler), QUIET (/work/validation/bin/quiet: the lock that
-# makes benchmarks take turns; skipped if absent).
+# TUMBLER (build/tumbler), QUIET (bench/quiet.sh: benchmarks take turns and
+# background runs pause; QUIET= to skip it).
 # What it models and how it differs from tumbler: docs/performance.md.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
@@ -20,7 +20,7 @@ set_=${3:-all}
 scene=${SCENE:-"$top/runs/A.scene"}
 warm=${WARM:-3000}
 tumbler=${TUMBLER:-"$top/build/tumbler"}
-quiet=${QUIET-/work/validation/bin/quiet}
+quiet=${QUIET-"$top/bench/quiet.sh"}
 [ -x "$quiet" ] || quiet=""
 case "$steps$repeats$warm" in *[!0-9]*) echo "run.sh: STEPS, REPEATS and WARM must be integers" >&2; exit 1;; esac
 case "$set_" in all|best) ;; *) echo "run.sh: SET must be all or best, got $set_" >&2; exit 1;; esac
