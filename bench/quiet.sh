@@ -9,7 +9,8 @@ lock=${QUIET_LOCK:-/tmp/tumbler-quiet.lock}
 pattern=${QUIET_PAUSE:-tumbler advance}
 exec 9> "$lock"
 flock 9
-pids=$(pgrep -f "$pattern" || true)
+# not this script itself, whose own command line may hold the pattern
+pids=$(pgrep -f "$pattern" | grep -v -x "$$" || true)
 [ -n "$pids" ] && kill -STOP $pids 2>/dev/null
 trap '[ -n "$pids" ] && kill -CONT $pids 2>/dev/null' EXIT INT TERM
 "$@"

@@ -1,8 +1,9 @@
 #!/bin/sh
-# The LAMMPS baseline of the benchmark (issue 7): run A's settled drum in
-# LAMMPS, particle-steps per second of each configuration on 1 and 2 cores,
-# medians of REPEATS runs taken in turn, and a check that the LAMMPS drum
-# behaves like tumbler's.
+# The benchmark of issue 7: run A's settled drum in LAMMPS and in tumbler,
+# particle-steps per second of each LAMMPS configuration and of tumbler on 1
+# and 2 cores, medians of REPEATS runs taken in turn (every configuration
+# once per round), the ratio tumbler / fastest LAMMPS, and a check that the
+# LAMMPS drum behaves like tumbler's.
 #   sh bench/lammps/run.sh [STEPS [REPEATS [SET]]]
 # defaults: 1000 steps per timed run, 3 repeats, SET = all (every
 # configuration below); SET = best times only the settings that led that
@@ -85,17 +86,19 @@ granular-base 2 granular
 granular-newton-off 2 granular -var newton off
 granular-every2 2 granular -var every 2
 hooke-base 2 hooke
+tumbler 1 tumbler
+tumbler 2 tumbler
 EOF
 else
     # the settings that came out ahead in the full sweep (docs/performance.md)
     printf '%s\n' "granular-base 1 granular" "granular-sort-100 1 granular -var sort \"100 0.0\"" \
         "granular-every2 1 granular -var every 2" "granular-base 2 granular" \
         "granular-sort-100 2 granular -var sort \"100 0.0\"" "granular-every2 2 granular -var every 2" \
-        "granular-newton-off 2 granular -var newton off" > "$configs"
+        "granular-newton-off 2 granular -var newton off" "tumbler 1 tumbler" "tumbler 2 tumbler" > "$configs"
 fi
 
 # the warm-up of each pair style in use, from the tumbler state (untimed)
-for pair in $(awk '{print $3}' "$configs" | sort -u); do
+for pair in $(awk '$3 != "tumbler" {print $3}' "$configs" | sort -u); do
     lmp_run 2 "$out/warm_$pair.log" -var pair "$pair" -var steps "$warm" -var write "warm_$pair"
 done
 
@@ -121,6 +124,19 @@ median_of() {  # CONFIG CORES [COLUMN]: the median rate of that configuration; C
 for r in $(seq "$repeats"); do
     while read -r cname np pair vars; do
         log="$out/$cname-np$np-r$r.log"
+        if [ "$pair" = tumbler ]; then
+            # tumbler from its own settled state (with its contact histories),
+            # threads for cores; CPU share from /usr/bin/time as LAMMPS's
+            rm -rf "$out/tumbler-run" && cp -r "$settled" "$out/tumbler-run"
+            $quiet /usr/bin/time -f 'time %e %U %S' -o "$log.time" env OMP_WAIT_POLICY=passive \
+                "$tumbler" advance "$out/tumbler-run" --steps "$steps" --threads "$np" > "$log" 2>&1 ||
+                { echo "run.sh: tumbler failed, see $log" >&2; tail -n 5 "$log" >&2; exit 3; }
+            awk -v np="$np" '/particle-steps\/s/ {for (i = 1; i <= NF; i++) {if ($(i + 1) == "particle-steps/s,") r = $i
+                                                   if ($i == "builds") b = $(i + 1)}}
+                 END {getline t < "'"$log.time"'"; split(t, a, " ")
+                      printf "tumbler %s %s %.1f%% %s 0\n", np, r, 100 * (a[3] + a[4]) / (a[2] * np), b}' "$log" >> "$out/rates"
+            continue
+        fi
         eval "set -- $vars"
         $quiet mpirun --allow-run-as-root -np "$np" lmp -in "$here/in.drum" -var here "$here" \
             -var dir "$out" -log "$log" -screen none -nocite -var steps "$steps" \
@@ -139,10 +155,18 @@ done < "$configs"
 # the fastest by the median rate per CPU share: on a machine that is not
 # quiet (CPU use below 100%) the wall-clock rate measures the load
 for np in 1 2; do
-    awk -v p="$np" '$2 == p {print $1}' "$configs" | while read -r c; do
+    awk -v p="$np" '$2 == p && $1 != "tumbler" {print $1}' "$configs" | while read -r c; do
         echo "$(median_of "$c" "$np" cpu) $(median_of "$c" "$np") $c"
     done | sort -g | tail -n 1 |
         awk -v p="$np" '{printf "fastest on %s core(s): %s, %.3g particle-steps/s per CPU share (wall-clock median %.3g)\n", p, $3, $1, $2}'
+done
+# the ratio: tumbler's median against the fastest LAMMPS configuration's
+for np in 1 2; do
+    grep -q "^tumbler $np " "$configs" || continue
+    best=$(awk -v p="$np" '$2 == p && $1 != "tumbler" {print $1}' "$configs" | while read -r c; do
+        echo "$(median_of "$c" "$np") $c"; done | sort -g | tail -n 1)
+    echo "$best $(median_of tumbler "$np")" | awk -v p="$np" '{
+        printf "tumbler / LAMMPS on %s core(s): %.3g / %.3g (%s) = %.2f (wall-clock medians)\n", p, $3, $1, $2, $3 / $1}'
 done
 echo "where the time goes (granular-base, 1 core, last run; LAMMPS's breakdown):"
 sed -n '/^Section |/,/^Other/p' "$out/granular-base-np1-r$repeats.log" | sed 's/^/  /'
