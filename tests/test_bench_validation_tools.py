@@ -1,0 +1,127 @@
+"""The helper scripts behind two documented figures, on inputs with known
+answers:
+
+- bench/tile_drum.py (cost against size): copies of a bed laid end to end
+  at the bed's length plus 0.5, cut at the new length, particles sunk more
+  than 0.099 d into the wall or the plates moved back to that overlap, and a
+  scene that tumbler accepts with exactly those particles;
+- runs/validation/spread.py (seed-to-seed spread of radial profiles): the
+  mean and sample deviation over seeds per slice, volume-weighted region
+  means, a region without volume refused by file and name;
+- runs/validation/axial_index.py (axial segregation): the deviation over
+  the slices without the end slices.
+
+Environment (set by ctest): TUMBLER, SRC, WORK.
+"""
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+SRC = os.environ.get("SRC", ".")
+WORK = os.environ.get("WORK", "/tmp/test_bench_validation_tools")
+TUMBLER = os.environ.get("TUMBLER", os.path.join(SRC, "build", "tumbler"))
+failures = 0
+
+
+def check(ok, msg):
+    global failures
+    if not ok:
+        failures += 1
+        print("test_bench_validation_tools: FAIL: " + msg, file=sys.stderr)
+
+
+def run(*cmd):
+    return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def tile_drum():
+    d = os.path.join(WORK, "tile")
+    os.makedirs(d)
+    scene = os.path.join(d, "bed.scene")
+    with open(scene, "w") as f:
+        f.write("[drum]\nlength = 10\ndiameter = 10\nomega = 0.2\ngravity = 5\n\n"
+                "[contact]\nkn = 1000\ngamma_n = 5\nkg = 500\nhistory_reset = 0.1\n\n"
+                "[species s]\ndiameter = 1\ngamma_s = 2\nmu = 0.1\n\n"
+                "[fill]\nlattice_density = 0.2\nseed = 1\n\n[run]\ndt = auto\nrevolutions = 1\n")
+    csv = os.path.join(d, "bed.csv")
+    with open(csv, "w") as f:
+        f.write("species,d,x,y,z,vx,vy,vz,wx,wy,wz\n")
+        f.write("s,1,0,-2,1,0.1,0,0,0,0,0\n")        # inside
+        f.write("s,1,0,-4.8,5,0,0,0,0,0,0\n")        # 0.3 d into the wall: moved to 0.099
+        f.write("s,1,2,0,0.2,0,0,0,0,0,0\n")         # 0.3 d into the plate z = 0
+        f.write("s,1,-2,0,9.8,0,0,0,0,0,0\n")        # 0.3 d into the plate z = 10
+    out = os.path.join(d, "long")
+    r = run(sys.executable, os.path.join(SRC, "bench", "tile_drum.py"), scene, csv, "25", out)
+    check(r.returncode == 0, f"tile_drum.py failed: {r.stderr}")
+    if r.returncode:
+        return
+    rows = [line.strip().split(",") for line in open(os.path.join(out, "particles.csv"))][1:]
+    zs = sorted(float(x[4]) for x in rows)
+    # tiles at 0, 10.5, 21 (cut at 25: the third tile keeps z <= 24.5)
+    want = sorted([1, 5, 0.401, 9.599, 11.5, 15.5, 10.901, 20.099, 22, 21.401])
+    check(len(zs) == len(want) and all(abs(a - b) < 1e-9 for a, b in zip(zs, want)),
+          f"tiled z {zs}, want {want}")
+    wall = [x for x in rows if abs(float(x[2])) < 1e-12 and float(x[3]) < -4]
+    check(all(abs(math.hypot(float(x[2]), float(x[3])) - (5 - 0.401)) < 1e-9 for x in wall) and wall,
+          "a particle in the wall is not moved back to 0.099 d")
+    text = open(os.path.join(out, "drum.scene")).read()
+    check("length = 25\n" in text and "lattice_density" not in text and "particles = " in text,
+          "the scene is not the bed's with a CSV fill and the new length")
+    r = run(TUMBLER, "init", os.path.join(out, "drum.scene"), os.path.join(out, "run"))
+    check(r.returncode == 0, f"tumbler refused the tiled drum: {r.stderr}")
+    r = run(TUMBLER, "info", os.path.join(out, "run"))
+    check("N: 10 " in r.stdout or "N: 10\n" in r.stdout, f"tumbler info: {r.stdout}")
+
+
+def radial_csv(path, rows):
+    with open(path, "w") as f:
+        f.write("# synthetic\nu_lo [d],u_hi [d],u_mid [d],phi_b [1],phi_m [1],phi_s [1],volume [d^3]\n")
+        for u, b, m, s, v in rows:
+            f.write(f"{u - 0.5},{u + 0.5},{u},{b},{m},{s},{v}\n")
+
+
+def spread():
+    a, b = os.path.join(WORK, "a.csv"), os.path.join(WORK, "b.csv")
+    radial_csv(a, [(-19.5, 0.5, 0.3, 0.2, 100), (-18.5, 0.4, 0.3, 0.3, 300), (-8.5, 0.2, 0.3, 0.5, 10)])
+    radial_csv(b, [(-19.5, 0.3, 0.3, 0.4, 100), (-18.5, 0.4, 0.3, 0.3, 300), (-8.5, 0.2, 0.3, 0.5, 10)])
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "spread.py"),
+            "--regions", "wall:-19.5:-18.5,core:-9:-8", a, b)
+    check(r.returncode == 0, f"spread.py failed: {r.stderr}")
+    # slice -19.5: b 0.5 and 0.3 -> mean 0.4, sd 0.1414
+    check("-19.5, 0.400, 0.141, 0.300, 0.000, 0.300, 0.141" in r.stdout, f"per-slice spread: {r.stdout}")
+    # wall of seed a: b (0.5*100 + 0.4*300)/400 = 0.425; seed b: 0.375 -> 0.400 +- 0.035
+    check("phi_b 0.400 +- 0.035 (0.425 0.375)" in r.stdout, f"region means: {r.stdout}")
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "spread.py"),
+            "--regions", "none:-3:-1", a)
+    check(r.returncode != 0 and "a.csv" in r.stderr and "none" in r.stderr,
+          f"an empty region is not refused by file and name: {r.stderr}")
+
+
+def axial_index():
+    p = os.path.join(WORK, "p.csv")
+    with open(p, "w") as f:
+        f.write("z_lo [d],z_hi [d],z_mid [d],phi_b [1],phi_s [1],volume [d^3]\n")
+        fr = [0.9, 0.5, 0.6, 0.4, 0.5, 0.1]   # end slices 0.9 and 0.1 left out with --ends 1
+        for k, x in enumerate(fr):
+            f.write(f"{k},{k + 1},{k + 0.5},{x},{1 - x},100\n")
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "axial_index.py"), "--ends", "1", p)
+    sd = math.sqrt(((0.0) ** 2 + 0.1 ** 2 + 0.1 ** 2 + 0.0) / 3)
+    check(r.returncode == 0 and f"b: mean 0.500 sd {sd:.3f} max excess +0.100" in r.stdout,
+          f"axial index: {r.stdout} {r.stderr}")
+
+
+def main():
+    shutil.rmtree(WORK, ignore_errors=True)
+    os.makedirs(WORK)
+    tile_drum()
+    spread()
+    axial_index()
+    if failures:
+        sys.exit(1)
+    print("test_bench_validation_tools: ok")
+
+
+if __name__ == "__main__":
+    main()
