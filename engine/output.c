@@ -382,7 +382,8 @@ static int scan_outdir(const tb_output *o, found **list, int64_t *count, tb_erro
                         strerror(errno));
             continue;
         }
-        if (!tb_segment_parse_name(nm, &a, &b)) continue;
+        /* a name too long for the index is not one this engine wrote */
+        if (!tb_segment_parse_name(nm, &a, &b) || len >= sizeof v[0].name) continue;
         if (n == cap) {
             int64_t nc = cap ? 2 * cap : 64;
             found *nv = realloc(v, (size_t)nc * sizeof *nv);
@@ -391,7 +392,7 @@ static int scan_outdir(const tb_output *o, found **list, int64_t *count, tb_erro
             cap = nc;
         }
         memset(&v[n], 0, sizeof v[n]);
-        snprintf(v[n].name, sizeof v[n].name, "%s", nm);
+        memcpy(v[n].name, nm, len + 1);
         v[n].first = a;
         v[n].last = b;
         n++;

@@ -102,7 +102,7 @@ void tb_stability_compute(const tb_scene *sc, const double dmin[TB_MAX_SPECIES],
     st->one = none;
     int pred = sc->damping_predicted;
     double m_pair = INFINITY, m_wall = INFINITY;
-    char what[64];
+    char what[2 * TB_NAME_MAX + 16];   /* "pair NAME-NAME" with the longest names */
     for (int a = 0; a < sc->nspecies; a++) {
         if (dmin[a] <= 0.0) continue;
         double ma = dmin[a] * dmin[a] * dmin[a];

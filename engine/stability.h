@@ -27,7 +27,7 @@ typedef struct tb_mode {
     double bound;    /* velocity-Verlet stability bound for one contact */
     double bound_z;  /* the same with TB_STABILITY_COORDINATION contacts */
     int transverse;  /* 0: normal mode, 1: transverse */
-    char what[64];   /* the contact: "pair s-s", "wall s", "curved wall s", "end plate s" */
+    char what[2 * TB_NAME_MAX + 16];   /* the contact: "pair s-s", "wall s", "curved wall s", "end plate s" */
 } tb_mode;
 
 typedef struct tb_stability {
