@@ -15,21 +15,11 @@ window; axial bands raise it several times over.
 import math
 import sys
 
+import profile_csv
+
 
 def read(path):
-    header, rows = None, []
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            cells = line.strip().split(",")
-            if header is None:
-                header = [c.split(" [")[0] for c in cells]
-                continue
-            rows.append(dict(zip(header, map(float, cells))))
-    if not rows:
-        sys.exit(f"axial_index.py: {path}: no slices")
-    return [h[4:] for h in header if h.startswith("phi_")], rows
+    return profile_csv.read(path, "axial_index.py")
 
 
 def main():

@@ -17,25 +17,14 @@ wall:-14.5:-12.5,core:-9.5:-7.5,surface:-5.5:-4.5
 import math
 import sys
 
+import profile_csv
+
 REGIONS = [("against the wall", -19.5, -17.5), ("the core", -10.5, -6.5),
            ("under the free surface", -2.5, -0.5)]
 
 
 def read(path):
-    rows, header = [], None
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            cells = line.strip().split(",")
-            if header is None:
-                header = [c.split(" [")[0] for c in cells]
-                continue
-            rows.append(dict(zip(header, map(float, cells))))
-    if not rows:
-        sys.exit(f"spread.py: {path}: no slices")
-    species = [h[4:] for h in header if h.startswith("phi_")]
-    return species, rows
+    return profile_csv.read(path, "spread.py")
 
 
 def mean_sd(xs):

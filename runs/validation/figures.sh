@@ -1,0 +1,60 @@
+#!/bin/sh
+# The figures and tables of docs/validation.md from the validation runs.
+#   sh runs/validation/figures.sh WORKDIR [OUTDIR]
+# WORKDIR: the runs (runs/validation/run.sh WORKDIR); OUTDIR (default
+# docs/validation): PNG and CSV files, and summary.txt with the numbers the
+# document quotes. A run that has not reached a figure's revolution is
+# skipped with a note.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/../.." && pwd)
+work=${1:?usage: figures.sh WORKDIR [OUTDIR]}
+out=${2:-"$src/docs/validation"}
+analyze=${ANALYZE:-$src/build/analysis/tumbler-analyze}
+tumbler=${TUMBLER:-$src/build/tumbler}
+mkdir -p "$out"
+summary="$out/summary.txt"
+: > "$summary"
+say() { echo "$*" | tee -a "$summary"; }
+revs() { "$tumbler" info "$1" 2>/dev/null | sed -n 's/^revolutions: \([0-9]*\) of.*/\1/p'; }
+
+# 1. radial segregation, D = 40: revolutions 26-35 of each seed, and the spread
+csvs=""
+for s in 1 2 3; do
+    run="$work/radial-seed$s"
+    r=$(revs "$run" || true)
+    if [ -z "$r" ] || [ "$r" -lt 35 ]; then say "radial-seed$s: at revolution ${r:-none}, not yet 35: skipped"; continue; fi
+    "$analyze" radial "$run" --at 35 --average 10 -o "$out/radial-seed$s-35" | head -n 1 | tee -a "$summary"
+    csvs="$csvs $out/radial-seed$s-35.csv"
+done
+[ -n "$csvs" ] && python3 "$here/spread.py" $csvs | tail -n 3 | tee -a "$summary"
+
+# 2. the D = 30 drum (the axial runs): radial profile from the frames (every
+# 5 revolutions) up to the paper's 37, radial contrast and axial index over time
+d30=wall:-14.5:-12.5,core:-9.5:-7.5,surface:-5.5:-4.5
+for name in axial-3species axial-2species; do
+    run="$work/$name"
+    r=$(revs "$run" || true)
+    if [ -z "$r" ] || [ "$r" -lt 5 ]; then say "$name: at revolution ${r:-none}: skipped"; continue; fi
+    say "$name: at revolution $r"
+    at=$r; [ "$at" -gt 35 ] && at=35
+    "$analyze" radial "$run" --at "$at" --average 7 -o "$out/$name-radial" | head -n 1 | tee -a "$summary"
+    python3 "$here/spread.py" --regions "$d30" "$out/$name-radial.csv" | tail -n 3 | tee -a "$summary"
+    # radial contrast per frame, axial index per 5-revolution window
+    k=5
+    while [ "$k" -le "$r" ]; do
+        "$analyze" radial "$run" --at "$k" --average 1 -o "$out/tmp-radial" > /dev/null
+        "$analyze" profiles "$run" --at "$k" --average 5 -o "$out/tmp-profile" > /dev/null
+        rad=$(python3 "$here/spread.py" --regions "$d30" "$out/tmp-radial.csv" | tail -n 3 |
+              sed -n 's/^\([a-z]*\) .*phi_s \([0-9.]*\) .*/\1 s \2/p' | tr '\n' ' ')
+        ax=$(python3 "$here/axial_index.py" "$out/tmp-profile.csv" | sed 's/^[^;]*; //')
+        say "  rev $k: radial $rad| axial $ax"
+        k=$((k + 5))
+        [ "$k" -gt 200 ] && k=$((k + 15))
+    done
+    rm -f "$out"/tmp-radial.* "$out"/tmp-profile.*
+    "$analyze" spacetime "$run" -o "$out/$name-spacetime" | tail -n 1 | tee -a "$summary"
+    rm -f "$out/$name-spacetime.csv"   # every slice at every revolution: the PNG is the figure
+    "$analyze" profiles "$run" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
+done
+say "written to $out"
