@@ -58,3 +58,7 @@ for name in axial-3species axial-2species; do
     "$analyze" profiles "$run" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
 done
 say "written to $out"
+# the files name the runs by WORKDIR and the tree by ., not by this machine's paths
+for f in "$out"/*.csv "$summary"; do
+    sed -i "s|$work|WORKDIR|g; s|$src/|./|g" "$f"
+done
