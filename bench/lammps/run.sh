@@ -26,14 +26,15 @@ quiet=${QUIET-"$top/bench/quiet.sh"}
 case "$steps$repeats$warm" in *[!0-9]*) echo "run.sh: STEPS, REPEATS and WARM must be integers" >&2; exit 1;; esac
 case "$set_" in all|best) ;; *) echo "run.sh: SET must be all or best, got $set_" >&2; exit 1;; esac
 
-# LAMMPS and mpirun as Debian packages, installed when missing (as the heavy tests do)
-if ! command -v lmp > /dev/null 2>&1 || ! command -v mpirun > /dev/null 2>&1; then
-    [ "$(id -u)" = 0 ] || { echo "run.sh: lmp or mpirun missing: apt-get install lammps openmpi-bin (as root)" >&2; exit 1; }
-    echo "run.sh: installing lammps openmpi-bin"
+# LAMMPS, mpirun and GNU time (tumbler's CPU share) as Debian packages,
+# installed when missing (as the heavy tests do)
+if ! command -v lmp > /dev/null 2>&1 || ! command -v mpirun > /dev/null 2>&1 || [ ! -x /usr/bin/time ]; then
+    [ "$(id -u)" = 0 ] || { echo "run.sh: lmp, mpirun or /usr/bin/time missing: apt-get install lammps openmpi-bin time (as root)" >&2; exit 1; }
+    echo "run.sh: installing lammps openmpi-bin time"
     export DEBIAN_FRONTEND=noninteractive
-    apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin > /dev/null 2>&1 ||
+    apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin time > /dev/null 2>&1 ||
         { apt-get update -q > /dev/null 2>&1 &&
-          apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin > /dev/null; }
+          apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin time > /dev/null; }
 fi
 [ -x "$tumbler" ] || sh "$top/scripts/build"
 
