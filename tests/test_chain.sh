@@ -136,6 +136,23 @@ env -i PATH=/usr/bin:/bin HOME="$WORK" /bin/sh -c "$cmd"
 calls=$((calls + 1))
 contains "$run/cron.log" "nothing to do" "the cron command"
 
+# --- a kill between the last checkpoint and the output index (the engine
+# dies at its index rename on the call that reaches the target): the next
+# call, at the target, still brings output/run.h5 up to date, the same file
+# as a kill-free run's
+sed -e 's/^revolutions = .*/revolutions = 1/' "$WORK/small.scene" > "$WORK/one.scene"
+"$TUMBLER" init "$WORK/one.scene" "$WORK/idx" > /dev/null
+cp -r "$WORK/idx" "$WORK/idx-ref"
+"$TUMBLER" advance "$WORK/idx-ref" --to-rev 1 --threads 1 > /dev/null
+# (the first index rename is at the engine's start, the second after its checkpoint)
+st=0; TUMBLER_CHAIN_BACKOFF=0 TUMBLER_FAULT=index-rename:2 "$chain" step "$WORK/idx" --threads 1 > "$WORK/idx.out" 2>&1 || st=$?
+ok; [ "$(revs_of "$WORK/idx")" = "1 of 1" ] || fail "index kill: the checkpoint did not land ($(revs_of "$WORK/idx"), exit $st)"
+ok; ! cmp -s "$WORK/idx/output/run.h5" "$WORK/idx-ref/output/run.h5" || fail "index kill: the index was written anyway"
+st=0; TUMBLER_CHAIN_BACKOFF=0 "$chain" step "$WORK/idx" --threads 1 > "$WORK/idx.out" 2>&1 || st=$?
+ok; [ $st = 0 ] || fail "index kill: the call at the target exited $st: $(cat "$WORK/idx.out")"
+contains "$WORK/idx/chain.log" "outcome=at-target" "index kill: the call at the target"
+ok; cmp -s "$WORK/idx/output/run.h5" "$WORK/idx-ref/output/run.h5" || fail "index kill: run.h5 not repaired at the target"
+
 # --- usage and help
 for c in step status cron slurm ensemble clear; do expect_status 0 "$chain" "$c" --help; done
 expect_status 0 "$chain" --help

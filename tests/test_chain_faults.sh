@@ -31,6 +31,9 @@ info)
     echo "revolutions: $d of $(sed -n 's/^revolutions = //p' "$run/scene.ini")"
     echo "state-hash: fake" ;;
 advance)
+    # asked for no steps (the chain at the target): the real engine only
+    # brings the output index up to date
+    if [ "$3" = --steps ] && [ "$4" = 0 ]; then echo "nothing to do"; exit 0; fi
     echo "$*" >> "$run/fake.calls"
     action=$(head -n 1 "$run/fake.plan"); sed -i 1d "$run/fake.plan"
     ok() { echo "$1" > "$run/fake.done"
