@@ -5,6 +5,8 @@
 #   sh bench/engine_ab.sh RUNDIR STEPS THREADS ROUNDS BINARY...
 # e.g. sh bench/engine_ab.sh bench/out/A-settled 1000 2 5 /tmp/old/tumbler build/tumbler
 # On a shared machine wrap it in bench/quiet.sh (pauses background runs).
+# MEASURE=cpu: each run's user+sys CPU seconds (GNU time) instead of the
+# rate, for 1-thread comparisons on a machine whose wall clock is not its own.
 set -eu
 [ $# -ge 5 ] || { sed -n '2,7p' "$0"; exit 1; }
 state=$1; steps=$2; threads=$3; rounds=$4; shift 4
@@ -16,8 +18,14 @@ for r in $(seq "$rounds"); do
     for b in "$@"; do
         k=$((k + 1))
         rm -rf "$work/run" && cp -r "$state" "$work/run"
-        rate=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" 2>/dev/null |
-               tail -n 1 | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p')
+        if [ "${MEASURE:-rate}" = cpu ]; then
+            OMP_WAIT_POLICY=passive /usr/bin/time -f '%U %S' -o "$work/time" \
+                "$b" advance "$work/run" --steps "$steps" --threads "$threads" > /dev/null 2>&1
+            rate=$(awk '{print $1 + $2}' "$work/time")
+        else
+            rate=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" 2>/dev/null |
+                   tail -n 1 | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p')
+        fi
         echo "$k $rate" >> "$out"
         echo "round $r: $b: $rate"
     done
@@ -27,5 +35,5 @@ for b in "$@"; do
     k=$((k + 1))
     rates=$(awk -v k="$k" '$1 == k {print $2}' "$out" | sort -g)
     median=$(printf '%s\n' $rates | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
-    echo "$b: median $median particle-steps/s (runs: $(echo $rates))"
+    echo "$b: median $median $([ "${MEASURE:-rate}" = cpu ] && echo CPU s || echo particle-steps/s) (runs: $(echo $rates))"
 done

@@ -137,6 +137,28 @@ static contact_rate contact_rate_eval(const tb_contact_params *cp, double gamma_
 
 /* The rates of the whole state; the geometry of pairs and boundaries is that
  * of forces.c and wall.c (tests/test_arkode_forces.c holds them equal). */
+/* Particle p against a boundary moving at vb at the contact (n into the
+ * drum, overlap delta): the rates of its force, torque, history (du, when
+ * rough) and of the energy terms; the particle's own gamma_s and mu. */
+static void boundary_rate(tb_arkode *a, const tb_contact_params *cp, int64_t p, tb_vec3 vel,
+                          tb_vec3 om, tb_vec3 n, double delta, tb_vec3 vb, int rough,
+                          const tb_vec3 *u, tb_vec3 *du, double *power, double *work)
+{
+    const tb_sim *s = a->s;
+    int c = s->species[p];
+    double ap = 0.5 * s->dcontact[p];
+    tb_vec3 w = v3_sub(v3_sub(vel, v3_scale(v3_cross(om, n), ap)), vb);
+    contact_rate cr = contact_rate_eval(cp, s->scene.gamma_s_pair[c][c], s->scene.mu_pair[c][c], n,
+                                        delta, v3_dot(n, w), w, u, rough);
+    a->f[p] = v3_add(a->f[p], cr.r.f);
+    a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.r.ft), -ap));
+    if (du && rough) *du = cr.vs;
+    *power += cr.power;
+    *work += v3_dot(cr.r.ft, vb);
+    double ov = delta / s->dcontact[p];
+    if (ov > a->overlap[p]) a->overlap[p] = ov;
+}
+
 static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
 {
     tb_sim *s = a->s;
@@ -192,8 +214,6 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
     const tb_vec3 *uw = s->wall_u ? vecs(y, a->off_wall) : NULL;
     tb_vec3 *duw = s->wall_u ? vecs(ydot, a->off_wall) : NULL;
     for (int64_t p = 0; p < a->n; p++) {
-        int c = s->species[p];
-        double gs = sc->gamma_s_pair[c][c], mu = sc->mu_pair[c][c];
         double ap = 0.5 * s->dcontact[p];
         tb_vec3 rp = pos[p];
         /* curved wall: n = -rho_hat, moving at omega z x R rho_hat */
@@ -202,19 +222,10 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         if (duw) duw[p] = v3(0.0, 0.0, 0.0);
         if (delta > 0.0 && rho > 0.0) {
             tb_vec3 rhat = v3(rp.x / rho, rp.y / rho, 0.0);
-            tb_vec3 n = v3(-rhat.x, -rhat.y, 0.0);
             tb_vec3 vb = v3(-omega * R * rhat.y, omega * R * rhat.x, 0.0);
-            tb_vec3 w = v3_sub(v3_sub(vel[p], v3_scale(v3_cross(om[p], n), ap)), vb);
-            int rough = sc->wall_rough && s->has_transverse;
-            contact_rate cr = contact_rate_eval(&cp, gs, mu, n, delta, v3_dot(n, w), w,
-                                                uw ? &uw[p] : NULL, rough);
-            a->f[p] = v3_add(a->f[p], cr.r.f);
-            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.r.ft), -ap));
-            if (duw && rough) duw[p] = cr.vs;
-            power += cr.power;
-            work += v3_dot(cr.r.ft, vb);
-            double ov = delta / s->dcontact[p];
-            if (ov > a->overlap[p]) a->overlap[p] = ov;
+            boundary_rate(a, &cp, p, vel[p], om[p], v3(-rhat.x, -rhat.y, 0.0), delta, vb,
+                          sc->wall_rough && s->has_transverse, uw ? &uw[p] : NULL,
+                          duw ? &duw[p] : NULL, &power, &work);
         }
         /* end plates, turning with the drum when rough */
         tb_vec3 vplate = sc->end_plates_rough ? v3(-omega * rp.y, omega * rp.x, 0.0) : v3(0, 0, 0);
@@ -224,18 +235,9 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
             if (dup) dup[p] = v3(0.0, 0.0, 0.0);
             double d = side == 0 ? ap - rp.z : rp.z + ap - L;
             if (!(d > 0.0)) continue;
-            tb_vec3 n = v3(0.0, 0.0, side == 0 ? 1.0 : -1.0);
-            tb_vec3 w = v3_sub(v3_sub(vel[p], v3_scale(v3_cross(om[p], n), ap)), vplate);
-            int rough = sc->end_plates_rough && s->has_transverse;
-            contact_rate cr = contact_rate_eval(&cp, gs, mu, n, d, v3_dot(n, w), w,
-                                                up ? &up[p] : NULL, rough);
-            a->f[p] = v3_add(a->f[p], cr.r.f);
-            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.r.ft), -ap));
-            if (dup && rough) dup[p] = cr.vs;
-            power += cr.power;
-            work += v3_dot(cr.r.ft, vplate);
-            double ov = d / s->dcontact[p];
-            if (ov > a->overlap[p]) a->overlap[p] = ov;
+            boundary_rate(a, &cp, p, vel[p], om[p], v3(0.0, 0.0, side == 0 ? 1.0 : -1.0), d, vplate,
+                          sc->end_plates_rough && s->has_transverse, up ? &up[p] : NULL,
+                          dup ? &dup[p] : NULL, &power, &work);
         }
         a->f[p].y -= s->mass[p] * sc->gravity;
     }

@@ -74,4 +74,19 @@ static inline int fixture_start(tb_sim *s)
     return 0;
 }
 
+/* Two spheres of diameters d1 (below) and d2 on the axis of a 40 x 40 drum
+ * scene, 0.1 apart at z = 20, approaching at v0 with zero total momentum. */
+static inline int fixture_headon(tb_sim *s, const tb_scene *sc, double d1, double d2, double v0)
+{
+    if (fixture_sim(s, sc, 2, d1)) return -1;
+    s->diameter[1] = s->dcontact[1] = d2;
+    tb_sim_set_masses(s);
+    double m1 = s->mass[0], m2 = s->mass[1];
+    s->pos[0] = (tb_vec3){0.0, 0.0, 20.0 - 0.5 * d1 - 0.05};
+    s->pos[1] = (tb_vec3){0.0, 0.0, 20.0 + 0.5 * d2 + 0.05};
+    s->vel[0].z = v0 * m2 / (m1 + m2);
+    s->vel[1].z = -v0 * m1 / (m1 + m2);
+    return fixture_start(s);
+}
+
 #endif

@@ -18,15 +18,8 @@ static void collide(double d1, double d2, double rtol, double e_tol)
     /* sampling interval t_c/20: it only decides how finely the contact time is seen */
     tb_scene sc = fixture_scene(40.0, 40.0, 0.0, 0.0, tc / 20.0);
     tb_sim s;
-    fixture_sim(&s, &sc, 2, d1);
-    s.diameter[1] = s.dcontact[1] = d2;
-    tb_sim_set_masses(&s);
     double v0 = 1.0;
-    s.pos[0] = (tb_vec3){0.0, 0.0, 20.0 - 0.5 * d1 - 0.05};
-    s.pos[1] = (tb_vec3){0.0, 0.0, 20.0 + 0.5 * d2 + 0.05};
-    s.vel[0].z = v0 * m2 / (m1 + m2);
-    s.vel[1].z = -v0 * m1 / (m1 + m2);
-    fixture_start(&s);
+    fixture_headon(&s, &sc, d1, d2, v0);
     double e0 = tb_energy_compute(&s).kinetic;
 
     tb_arkode_opts o = {rtol, 1e-3 * rtol, -1};

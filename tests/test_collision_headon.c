@@ -16,15 +16,8 @@ static double collide(double d1, double d2, double dt_fraction, int predicted)
     sc.damping_predicted = predicted;
     /* friction on: a head-on impact must not feel it */
     tb_sim s;
-    fixture_sim(&s, &sc, 2, d1);
-    s.diameter[1] = s.dcontact[1] = d2;
-    tb_sim_set_masses(&s);
     double v0 = 1.0;
-    s.pos[0] = (tb_vec3){0.0, 0.0, 20.0 - 0.5 * d1 - 0.05};
-    s.pos[1] = (tb_vec3){0.0, 0.0, 20.0 + 0.5 * d2 + 0.05};
-    s.vel[0].z = v0 * m2 / (m1 + m2);
-    s.vel[1].z = -v0 * m1 / (m1 + m2);
-    fixture_start(&s);
+    fixture_headon(&s, &sc, d1, d2, v0);
 
     tb_error err;
     int64_t in_contact = 0, first = -1, last = -1;
