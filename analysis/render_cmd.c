@@ -3,7 +3,11 @@
  * others transparent), or thin cross-sections seen along the axis. The CSV
  * says, per species, how many particles were drawn and how many are seen
  * (own at least one pixel), and the fraction of the covered pixels each
- * species owns: the surface composition a camera would measure. */
+ * species owns: the surface composition a camera would measure. Views of
+ * the whole drum also write OUT-axial.csv, that composition per 1 d of the
+ * axis: where the bands are at the surface a camera sees (the paper's
+ * remark that the s bands are narrower at the free surface than below it
+ * is a comparison of the top and bottom views' columns). */
 #include "render.h"
 
 #include <errno.h>
@@ -19,7 +23,8 @@ static const char usage[] =
     "species alone, from above), slices:Z1,Z2,... (slabs one largest diameter thick centred\n"
     "at each z, seen along the axis, side by side). Colours: paper (b copper, m silver,\n"
     "s gold; the default) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
-    "(visible particles per species; default render.*).\n";
+    "(visible particles per species; default render.*); top, bottom and species views\n"
+    "also OUT-axial.csv (the seen composition per 1 d of the axis).\n";
 
 #define MAX_SLICES 16
 
@@ -99,6 +104,48 @@ static void csv_panel(FILE *f, const an_run *r, const char *panel, double zlo, d
     }
 }
 
+/* The drum views' composition along the axis: the pixels each species owns
+ * per axial slice [k, k + 1) d (a pixel column belongs to the slice of its
+ * centre), as shares of the slice's covered pixels. */
+static int write_axial(const char *path, const an_run *r, const an_image *im, const an_camera *cam,
+                       double L, const char *vspec, double rev, long long step)
+{
+    int nz = (int)ceil(L);
+    if (nz < 1) nz = 1;
+    long long *pix = calloc((size_t)nz * AN_MAX_SPECIES, sizeof *pix);
+    if (!pix) { fprintf(stderr, "tumbler-analyze: out of memory\n"); return AN_IO; }
+    for (int i = cam->x0; i < cam->x0 + cam->w && i < im->width; i++) {
+        double z = cam->u0 + (i + 0.5 - cam->x0) / cam->scale;
+        int k = (int)floor(z);
+        if (k < 0 || k >= nz) continue;
+        for (int j = cam->y0; j < cam->y0 + cam->h && j < im->height; j++) {
+            int p = im->who[(size_t)j * (size_t)im->width + (size_t)i];
+            if (p >= 0) pix[(size_t)k * AN_MAX_SPECIES + (size_t)r->species_of[p]]++;
+        }
+    }
+    FILE *f = fopen(path, "w");
+    if (!f) { perror(path); free(pix); return AN_IO; }
+    fprintf(f, "# tumbler-analyze render: %s\n", r->path);
+    fprintf(f, "# view %s, frame at %s %.6g (step %lld); per 1 d slice of the axis: phi_X = pixels of X / "
+               "covered pixels (the composition the camera sees), pixels = covered pixels\n",
+            vspec, an_run_rev_unit(r), rev, step);
+    fprintf(f, "z_lo [d],z_hi [d],z_mid [d]");
+    for (int c = 0; c < r->nspecies; c++) fprintf(f, ",phi_%s [1]", r->species[c]);
+    fprintf(f, ",pixels [1]\n");
+    for (int k = 0; k < nz; k++) {
+        double zhi = k + 1 < L ? k + 1 : L;
+        long long tot = 0;
+        for (int c = 0; c < r->nspecies; c++) tot += pix[(size_t)k * AN_MAX_SPECIES + (size_t)c];
+        fprintf(f, "%d,%.6g,%.6g", k, zhi, 0.5 * (k + zhi));
+        for (int c = 0; c < r->nspecies; c++)
+            fprintf(f, ",%.6f", tot ? (double)pix[(size_t)k * AN_MAX_SPECIES + (size_t)c] / (double)tot : 0.0);
+        fprintf(f, ",%lld\n", tot);
+    }
+    free(pix);
+    if (fclose(f) != 0) { perror(path); return AN_IO; }
+    return AN_OK;
+}
+
 /* Removes --view and --colours from argv (the shared parser takes the rest). */
 static int take_own(int argc, char **argv, char **rest, int *nrest, const char **view, int *paper)
 {
@@ -145,8 +192,12 @@ int an_render_main(int argc, char **argv)
     }
     view_opts v;
     if ((rc = parse_view(vspec, &v))) return rc;
-    char png[4200], csv[4200];
+    char png[4200], csv[4200], axial[4200];
     if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
+    if ((size_t)snprintf(axial, sizeof axial, "%s-axial.csv", o.out) >= sizeof axial) {
+        fprintf(stderr, "tumbler-analyze: output name too long: %s\n", o.out);
+        return AN_USAGE;
+    }
 
     an_run r;
     if ((rc = an_run_open(&r, o.input))) return rc;
@@ -232,6 +283,7 @@ int an_render_main(int argc, char **argv)
         count_visible(&r, &im, &cam, keep, drawn, seen, pix);
         csv_panel(f, &r, v.view == AN_VIEW_BOTTOM ? "bottom" : v.only < 0 ? "top" : vspec, 0, L, drawn, seen, pix);
         for (int c = 0; c < r.nspecies; c++) { ndrawn += drawn[c]; nseen += seen[c]; }
+        if ((rc = write_axial(axial, &r, &im, &cam, L, vspec, rev, r.frame_step[t]))) goto out;
     }
     if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
     f = NULL;
@@ -239,6 +291,7 @@ int an_render_main(int argc, char **argv)
     printf("render: view %s of the frame at %s %g (step %lld): %lld particles drawn, %lld visible, %d x %d pixels\n",
            vspec, an_run_rev_unit(&r), rev, r.frame_step[t], ndrawn, nseen, w, h);
     printf("wrote %s\nwrote %s\n", png, csv);
+    if (v.view != AN_VIEW_AXIAL) printf("wrote %s\n", axial);
 
 out:
     if (f) fclose(f);

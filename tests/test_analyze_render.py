@@ -65,6 +65,28 @@ def check_centre(px, cx, cy, base, radius_px, what):
     check(near(px[y][x], want), "%s: pixel (%d,%d) is %s, want %s" % (what, x, y, px[y][x], want))
 
 
+def check_axial(path, covered, pure, what):
+    """render's OUT-axial.csv: one row per 1 d of the axis (L = 20), the
+    shares summing to one where anything is seen, every covered pixel in
+    exactly one slice; slices where one species alone is seen (pure: slice
+    -> species) have share 1; slice 0..3 and 14..19 see nothing."""
+    comments, head, rows = read_csv(path)
+    check(head == ["z_lo [d]", "z_hi [d]", "z_mid [d]", "phi_b [1]", "phi_m [1]", "phi_s [1]", "pixels [1]"],
+          "%s axial CSV header %s" % (what, head))
+    check(len(rows) == 20 and [float(r[0]) for r in rows] == list(range(20)), "%s: 20 slices: %s" % (what, rows))
+    check(sum(int(r[6]) for r in rows) == covered, "%s: slice pixels sum to the covered pixels %d" % (what, covered))
+    col = {"b": 3, "m": 4, "s": 5}
+    for k, r in enumerate(rows):
+        tot = sum(float(x) for x in r[3:6])
+        if int(r[6]):
+            check(abs(tot - 1) < 1e-5, "%s slice %d: shares sum to %g" % (what, k, tot))
+        if k in pure:
+            check(float(r[col[pure[k]]]) == 1.0, "%s slice %d: only %s seen: %s" % (what, k, pure[k], r))
+        if k < 4 or k >= 14:
+            check(int(r[6]) == 0, "%s slice %d: nothing there, yet %s pixels" % (what, k, r[6]))
+    return [[float(x) for x in r] for r in rows]
+
+
 def main():
     pos = [[(0, -1, 5), (0, -3, 5.5), (2, -2, 12)]]
     species = [0, 2, 1]
@@ -94,9 +116,14 @@ def main():
           % (by["b"][6], area_p))
     check(int(by["s"][6]) < 0.5 * area_p, "Q mostly hidden: %s pixels" % by["s"][6])
     check(abs(sum(float(row[7]) for row in rows) - 1) < 1e-5, "pixel fractions sum to one")
+    check_axial(out + "-axial.csv", sum(int(row[6]) for row in rows), {4: "b", 6: "s", 11: "m", 12: "m"}, "top")
 
     out = os.path.join(WORK, "bottom")
     analyze("render", path, "--at", 1, "--view", "bottom", "--colours", "rgb", "-o", out)
+    comments, head, rows = read_csv(out + ".csv")
+    # from below Q (s, z 4.5..6.5) hides P's middle: slice 5 is mostly s
+    ax = check_axial(out + "-axial.csv", sum(int(row[6]) for row in rows), {6: "s", 11: "m"}, "bottom")
+    check(ax[5][5] > 0.5 > ax[5][3], "bottom view, slice 5: Q seen more than P: %s" % (ax[5],))
     w, h, px = read_png(out + ".png")
     check_centre(px, 10 + 5.5 * 60, 10 + 600 - 5 * 60, RGB["s"], 60, "Q's centre from below")
     x, y = bottom_pixel(5, 0)
@@ -115,6 +142,7 @@ def main():
 
     out = os.path.join(WORK, "slices")
     analyze("render", path, "--at", 1, "--view", "slices:5,12", "--colours", "paper", "-o", out)
+    check(not os.path.exists(out + "-axial.csv"), "slices views write no axial composition")
     w, h, px = read_png(out + ".png")
     check((w, h) == (1000, 500), "two slice panels: %dx%d, expected 1000x500" % (w, h))
     # panel 0: slab z in [4, 6) holds P and Q; seen along the axis u = x, v = y

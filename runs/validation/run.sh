@@ -7,7 +7,8 @@
 #   sh runs/validation/run.sh WORKDIR [LANE]
 # LANE: radial (the three radial seeds, then the two-component axial run),
 # axial (the three-species axial run), or both (default: two lanes at once,
-# one thread each, niced).
+# one thread each, niced). THREADS=N gives each lane N threads (the result
+# is the same bit for bit; `THREADS=2 ... axial` puts both cores on one run).
 #   sh runs/validation/run.sh WORKDIR save
 # packs each run folder's newest checkpoint, its scene, its recorded output
 # and chain log into runs/validation/state/NAME.tar (to be committed, so
@@ -19,6 +20,7 @@ src=$(cd "$here/../.." && pwd)
 work=${1:?usage: run.sh WORKDIR [radial|axial|both]}
 lane=${2:-both}
 tumbler=${TUMBLER:-$src/build/tumbler}
+threads=${THREADS:-1}
 chain=$src/workflow/tumbler-chain
 mkdir -p "$work"
 
@@ -41,7 +43,7 @@ one_run() {
             return 0
         fi
         rc=0
-        nice -n 19 "$chain" step "$dir" --max-wall 1800 --threads 1 --tumbler "$tumbler" || rc=$?
+        nice -n 19 "$chain" step "$dir" --max-wall 1800 --threads "$threads" --tumbler "$tumbler" || rc=$?
         case $rc in
         0) ;;
         3|75) sleep 60 ;;
