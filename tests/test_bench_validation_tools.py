@@ -9,7 +9,10 @@ answers:
   mean and sample deviation over seeds per slice, volume-weighted region
   means, a region without volume refused by file and name;
 - runs/validation/axial_index.py (axial segregation): the deviation over
-  the slices without the end slices.
+  the slices without the end slices;
+- runs/validation/surface_bands.py (band widths at the surface and below):
+  views averaged slice by slice, majority runs shorter than --min-width
+  dropped, bottom bands paired with the top bands they overlap.
 
 Environment (set by ctest): TUMBLER, SRC, WORK.
 """
@@ -112,12 +115,39 @@ def axial_index():
           f"axial index: {r.stdout} {r.stderr}")
 
 
+def axial_csv(path, s_share):
+    """A render OUT-axial.csv: per slice s has s_share, b and m share the rest."""
+    with open(path, "w") as f:
+        f.write("# synthetic\nz_lo [d],z_hi [d],z_mid [d],phi_b [1],phi_m [1],phi_s [1],pixels [1]\n")
+        for k, x in enumerate(s_share):
+            f.write(f"{k},{k + 1},{k + 0.5},{0.6 * (1 - x)},{0.4 * (1 - x)},{x},100\n")
+
+
+def surface_bands():
+    t1, t2, bt = (os.path.join(WORK, n) for n in ("t1.csv", "t2.csv", "bt.csv"))
+    # top, averaged: s leads (share > 0.6 (1 - share), i.e. > 0.375) in slices 2-3 only; slice 7 alone
+    # leads (one slice: not a band); t1 alone would make 2-4 a band, t2 alone 1-3
+    axial_csv(t1, [0.1, 0.1, 0.5, 0.5, 0.5, 0.1, 0.1, 0.6, 0.1, 0.1])
+    axial_csv(t2, [0.1, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1, 0.6, 0.1, 0.1])
+    # bottom: s leads in 1-4 (4 d) and 7-8 (2 d)
+    axial_csv(bt, [0.1, 0.5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.6, 0.6, 0.1])
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "surface_bands.py"), t1, t2, "--", bt)
+    check(r.returncode == 0 and "2 s bands (>= 2 d), total 6 d: 1-5 7-9" in r.stdout
+          and "1 s bands (>= 2 d), total 2 d: 2-4" in r.stdout
+          and "bottom 1-5 (4 d): top 2-4 (2 d), ratio 0.50" in r.stdout
+          and "bottom 7-9 (2 d): top none (0 d), ratio 0.00" in r.stdout
+          and "mean 0.25, min 0.00, max 0.50" in r.stdout, f"surface bands: {r.stdout} {r.stderr}")
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "surface_bands.py"), "--species", "q", t1, "--", bt)
+    check(r.returncode != 0 and "no species q" in r.stderr, f"unknown species not refused: {r.stderr}")
+
+
 def main():
     shutil.rmtree(WORK, ignore_errors=True)
     os.makedirs(WORK)
     tile_drum()
     spread()
     axial_index()
+    surface_bands()
     if failures:
         sys.exit(1)
     print("test_bench_validation_tools: ok")
