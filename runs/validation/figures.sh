@@ -57,6 +57,47 @@ for name in axial-3species axial-2species; do
     rm -f "$out/$name-spacetime.csv"   # every slice at every revolution: the PNG is the figure
     "$analyze" profiles "$run" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
 done
+# 3.-5. the three-species run: bands and merge events (bands narrower than
+# 4 d absorbed, a vanished band must have lived 10 revolutions), where the
+# particles of the latest merge went, and the s and b band widths seen from
+# above (the free surface) against from below (through the wall), over the
+# last five frames (5 revolutions apart)
+run="$work/axial-3species"
+r=$(revs "$run" || true)
+if [ -n "$r" ] && [ "$r" -ge 60 ]; then
+    bopt="--min-width 4 --min-life 10"
+    "$analyze" bands "$run" $bopt -o "$out/axial-3species-bands" | grep -v '^wrote' | tee -a "$summary"
+    rm -f "$out/axial-3species-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
+    # the latest event with frames before and after it (frames come every 5 revolutions)
+    for ev in $(grep -v '^#' "$out/axial-3species-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
+        if "$analyze" merge "$run" --event "$ev" $bopt -o "$out/axial-3species-merge" > "$out/tmp-merge.txt" 2>&1; then
+            grep -v '^wrote' "$out/tmp-merge.txt" | tee -a "$summary"
+            # the tracked sets before and after (as the paper's Fig. 11); the whole
+            # drum's images (0.5 MB each) are left out: axial-3species-top.png shows it
+            rm -f "$out"/axial-3species-merge-before-all.png "$out"/axial-3species-merge-after-all.png
+            break
+        fi
+    done
+    rm -f "$out/tmp-merge.txt"
+    tops="" bottoms=""
+    for k in 0 1 2 3 4; do
+        at=$((r - 5 * k))
+        "$analyze" render "$run" --at "$at" --view top -o "$out/tmp-top-$k" | head -n 1 | tee -a "$summary"
+        "$analyze" render "$run" --at "$at" --view bottom -o "$out/tmp-bottom-$k" > /dev/null
+        tops="$tops $out/tmp-top-$k-axial.csv" bottoms="$bottoms $out/tmp-bottom-$k-axial.csv"
+    done
+    f0=$(( (r - 20) / 5 * 5 )) f1=$(( r / 5 * 5 ))
+    say "band widths seen from above against from below, frames at revolutions $f0-$f1:"
+    python3 "$here/surface_bands.py" $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
+    python3 "$here/surface_bands.py" --species b $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
+    for v in top bottom; do
+        mv "$out/tmp-$v-0.png" "$out/axial-3species-$v.png"
+        mv "$out/tmp-$v-0-axial.csv" "$out/axial-3species-$v-axial.csv"
+    done
+    rm -f "$out"/tmp-top-* "$out"/tmp-bottom-*
+else
+    say "axial-3species: at revolution ${r:-none}, not yet 60: no bands, merges or surface views"
+fi
 say "written to $out"
 # the files name the runs by WORKDIR and the tree by ., not by this machine's paths
 for f in "$out"/*.csv "$summary"; do
