@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 
 static int bad(const an_run *r, const char *what, const char *why)
@@ -134,6 +135,33 @@ static int series_index(an_run *r, const char *grp, long long n, long long **ste
     return read_all(r, p, H5T_NATIVE_DOUBLE, *time, (hsize_t)n);
 }
 
+/* A run folder whose output/ holds more segment files than its run.h5 maps:
+ * the last invocation stopped between writing a segment and rewriting the
+ * index (a kill; or one is running now). The samples read are still right,
+ * only the newest are missing: a warning, and the command that settles it. */
+static void warn_stale_index(const an_run *r, const char *rundir, double nsegments)
+{
+    char dir[4200];
+    snprintf(dir, sizeof dir, "%s/output", rundir);
+    DIR *d = opendir(dir);
+    if (!d || !(nsegments >= 0)) {
+        if (d) closedir(d);
+        return;
+    }
+    long long files = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        size_t n = strlen(e->d_name);
+        if (n > 7 && !strncmp(e->d_name, "seg-", 4) && !strcmp(e->d_name + n - 3, ".h5")) files++;
+    }
+    closedir(d);
+    if (files > (long long)nsegments)
+        fprintf(stderr,
+                "tumbler-analyze: warning: %s maps %.0f segments but %s holds %lld: the newest samples are not "
+                "in the index (an invocation stopped before rewriting it, or one is running now); "
+                "`tumbler advance %s --steps 0` brings it up to date\n",
+                r->path, nsegments, dir, files, rundir);
+}
+
 int an_run_open(an_run *r, const char *path)
 {
     memset(r, 0, sizeof *r);
@@ -156,6 +184,7 @@ int an_run_open(an_run *r, const char *path)
     r->file = f;
     r->dt = attr_f64(f, ".", "dt", 1.0);
     r->omega = attr_f64(f, ".", "omega", 0.0);
+    if (isdir) warn_stale_index(r, path, attr_f64(f, ".", "nsegments", NAN));
 
     int rc = AN_OK;
     H5E_BEGIN_TRY {

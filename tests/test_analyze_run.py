@@ -8,7 +8,11 @@ a frame every revolution (under a second); then:
 - profiles --at 3 --average 3: the volume-weighted fractions equal h5py's;
 - radial --at 3 --average 2: an angle is printed, |angle| < 90, fractions
   sum to one;
-- with the (only) segment file gone, every sample reads NaN, time included:
+- killed between its checkpoint and run.h5's rename while advancing to
+  revolution 4 (TUMBLER_FAULT=index-rename): spacetime warns that run.h5
+  maps fewer segments than output/ holds and names `advance --steps 0`,
+  which repairs it (no warning, 4 samples);
+- with the segment files gone, every sample reads NaN, time included:
   spacetime, profiles and radial refuse with status 2 and say the samples
   are missing.
 
@@ -120,10 +124,26 @@ def main():
         if row[3]:
             check(abs(sum(float(x) for x in row[3:3 + K]) - 1) < 1e-5, "radial fractions: %s" % row)
 
-    # the segment gone: NaN samples
+    # killed between the checkpoint and the index's rename (revolution 4): run.h5
+    # still maps one segment of the two; the analysis warns and names the repair,
+    # which `advance --steps 0` makes
+    env = dict(os.environ, TUMBLER_FAULT="index-rename")
+    k = subprocess.run([TUMBLER, "advance", rd, "--to-rev", "4", "--threads", "1"], env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    check(k.returncode == -9, "the index-rename fault should kill the advance: %d %s" % (k.returncode, k.stderr))
+    r = run(ANALYZE, "spacetime", rd, "-o", os.path.join(WORK, "st3"))
+    check("maps 1 segments but" in r.stderr and "holds 2" in r.stderr and "--steps 0" in r.stderr,
+          "stale index not reported: %r" % r.stderr)
+    check("3 samples" in r.stdout, "the stale index still reads its 3 samples: %r" % r.stdout)
+    run(TUMBLER, "advance", rd, "--steps", 0)
+    r = run(ANALYZE, "spacetime", rd, "-o", os.path.join(WORK, "st3"))
+    check("warning" not in r.stderr and "4 samples" in r.stdout, "after the repair: %r %r" % (r.stdout, r.stderr))
+
+    # the segments gone: NaN samples
     segs = glob.glob(os.path.join(rd, "output", "seg-*.h5"))
-    check(len(segs) == 1, "one segment expected: %s" % segs)
-    os.remove(segs[0])
+    check(len(segs) == 2, "two segments expected: %s" % segs)
+    for seg in segs:
+        os.remove(seg)
     r = run(ANALYZE, "spacetime", rd, "-o", os.path.join(WORK, "st2"), status=2)
     check("missing" in r.stderr, "spacetime of a lost segment: %r" % r.stderr)
     r = run(ANALYZE, "profiles", rd, "--at", 3, "-o", os.path.join(WORK, "pr2"), status=2)
