@@ -29,9 +29,20 @@ for s in 1 2 3; do
 done
 [ -n "$csvs" ] && python3 "$here/spread.py" $csvs | tail -n 3 | tee -a "$summary"
 
+# 1b. radial segregation, D = 30: the three short radial30 seeds, as the D = 40 ones
+d30=wall:-14.5:-12.5,core:-9.5:-7.5,surface:-5.5:-4.5
+csvs=""
+for s in 1 2 3; do
+    run="$work/radial30-seed$s"
+    r=$(revs "$run" || true)
+    if [ -z "$r" ] || [ "$r" -lt 35 ]; then say "radial30-seed$s: at revolution ${r:-none}, not yet 35: skipped"; continue; fi
+    "$analyze" radial "$run" --at 35 --average 10 -o "$out/radial30-seed$s-35" | head -n 1 | tee -a "$summary"
+    csvs="$csvs $out/radial30-seed$s-35.csv"
+done
+[ -n "$csvs" ] && python3 "$here/spread.py" --regions "$d30" $csvs | tail -n 3 | tee -a "$summary"
+
 # 2. the D = 30 drum (the axial runs): radial profile from the frames (every
 # 5 revolutions) up to the paper's 37, radial contrast and axial index over time
-d30=wall:-14.5:-12.5,core:-9.5:-7.5,surface:-5.5:-4.5
 for name in axial-3species axial-2species; do
     run="$work/$name"
     r=$(revs "$run" || true)

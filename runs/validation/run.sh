@@ -6,7 +6,8 @@
 # their newest checkpoint).
 #   sh runs/validation/run.sh WORKDIR [LANE]
 # LANE: radial (the three radial seeds, then the two-component axial run),
-# axial (the three-species axial run), or both (default: two lanes at once,
+# axial (the three-species axial run), radial30 (the three D = 30 radial
+# seeds), or both (default: the radial and axial lanes at once,
 # one thread each, niced). THREADS=N gives each lane N threads (the result
 # is the same bit for bit; `THREADS=2 ... axial` puts both cores on one run).
 #   sh runs/validation/run.sh WORKDIR save
@@ -17,7 +18,7 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
-work=${1:?usage: run.sh WORKDIR [radial|axial|both]}
+work=${1:?usage: run.sh WORKDIR [radial|axial|radial30|both|save]}
 lane=${2:-both}
 tumbler=${TUMBLER:-$src/build/tumbler}
 threads=${THREADS:-1}
@@ -73,7 +74,8 @@ save_runs() {
 case $lane in
 save) save_runs ;;
 radial) radial_lane ;;
+radial30) for s in 1 2 3; do one_run radial30-seed$s || :; done ;;
 axial) one_run axial-3species ;;
 both) radial_lane & one_run axial-3species & wait ;;
-*) echo "run.sh: unknown lane $lane (radial, axial, both or save)" >&2; exit 1 ;;
+*) echo "run.sh: unknown lane $lane (radial, axial, radial30, both or save)" >&2; exit 1 ;;
 esac
