@@ -12,7 +12,10 @@ answers:
   the slices without the end slices;
 - runs/validation/surface_bands.py (band widths at the surface and below):
   views averaged slice by slice, majority runs shorter than --min-width
-  dropped, bottom bands paired with the top bands they overlap.
+  dropped, bottom bands paired with the top bands they overlap;
+- runs/validation/band_composition.py (what the bands are made of): the
+  last band sample within the profile window, volume-weighted interiors,
+  bands at the plates apart, m bands between b and s counted.
 
 Environment (set by ctest): TUMBLER, SRC, WORK.
 """
@@ -141,6 +144,32 @@ def surface_bands():
     check(r.returncode != 0 and "no species q" in r.stderr, f"unknown species not refused: {r.stderr}")
 
 
+def band_composition():
+    prof, bands = os.path.join(WORK, "prof.csv"), os.path.join(WORK, "bands.csv")
+    # 12 slices: s 0-3 (plate), m 3-5, b 5-9, s 9-12 (plate); slice 6 has twice the volume
+    comp = [(0.1, 0.2, 0.7)] * 3 + [(0.3, 0.6, 0.1)] * 2 + [(0.8, 0.1, 0.1), (0.6, 0.3, 0.1), (0.8, 0.1, 0.1),
+                                                            (0.5, 0.2, 0.3)] + [(0.1, 0.1, 0.8)] * 3
+    with open(prof, "w") as f:
+        f.write("# tumbler-analyze profiles: x\n# 10 samples, revolutions 3..12 (steps 1..2); phi\n"
+                "z_lo [d],z_hi [d],z_mid [d],phi_b [1],phi_m [1],phi_s [1],volume [d^3]\n")
+        for k, (b, m, s_) in enumerate(comp):
+            f.write(f"{k},{k + 1},{k + 0.5},{b},{m},{s_},{200 if k == 6 else 100}\n")
+    with open(bands, "w") as f:
+        f.write("# bands\nrevolution [rev],step [1],band [1],species,z_lo [d],z_hi [d],width [d]\n")
+        f.write("12.0,2,1,b,0,12,12\n")                       # the last sample at or before 12: this one
+        for c, lo, hi in (("s", 0, 3), ("m", 3, 5), ("b", 5, 9), ("s", 9, 12)):
+            f.write(f"12.000007,3,2,{c},{lo},{hi},{hi - lo}\n")
+        f.write("13.0,4,1,b,0,12,12\n")                       # after the window: not used
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "band_composition.py"), prof, bands)
+    # b 5-9 interior 6-8 (slices 6, 7; volumes 200, 100): b (0.6*200 + 0.8*100)/300 = 0.667, m 0.233, s 0.1
+    check(r.returncode == 0 and "b 5-9 (4 d): phi_b 0.667 phi_m 0.233 phi_s 0.100" in r.stdout
+          and "bands at revolution 12" in r.stdout
+          and "m 3-5 (2 d): phi_b 0.300 phi_m 0.600 phi_s 0.100" in r.stdout      # too narrow: all slices
+          and "s 0-3 (3 d) end plate: phi_b 0.100 phi_m 0.200 phi_s 0.700" in r.stdout
+          and "b bands (not at the plates, 1): phi_b 0.667, phi_s 0.100" in r.stdout
+          and "1 of 1 m bands lie between a b and an s band" in r.stdout, f"band composition: {r.stdout} {r.stderr}")
+
+
 def main():
     shutil.rmtree(WORK, ignore_errors=True)
     os.makedirs(WORK)
@@ -148,6 +177,7 @@ def main():
     spread()
     axial_index()
     surface_bands()
+    band_composition()
     if failures:
         sys.exit(1)
     print("test_bench_validation_tools: ok")

@@ -68,7 +68,8 @@ for name in axial-3species axial-2species; do
     rm -f "$out/$name-spacetime.csv"   # every slice at every revolution: the PNG is the figure
     "$analyze" profiles "$run" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
 done
-# 3.-5. the three-species run: bands and merge events (bands narrower than
+# 3.-5. the three-species run: bands (and what they are made of, over the
+# profile window above) and merge events (bands narrower than
 # 4 d absorbed, a vanished band must have lived 10 revolutions), where the
 # particles of the latest merge went, and the s and b band widths seen from
 # above (the free surface) against from below (through the wall), over the
@@ -78,6 +79,7 @@ r=$(revs "$run" || true)
 if [ -n "$r" ] && [ "$r" -ge 60 ]; then
     bopt="--min-width 4 --min-life 10"
     "$analyze" bands "$run" $bopt -o "$out/axial-3species-bands" | grep -v '^wrote' | tee -a "$summary"
+    python3 "$here/band_composition.py" "$out/axial-3species-profiles.csv" "$out/axial-3species-bands.csv" | tee -a "$summary"
     rm -f "$out/axial-3species-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
     # the latest event with frames before and after it (frames come every 5 revolutions)
     for ev in $(grep -v '^#' "$out/axial-3species-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
