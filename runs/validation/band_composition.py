@@ -34,18 +34,9 @@ def window_end(path):
 def last_bands(path, rev):
     """[(species, z_lo, z_hi)] of the last sample at or before rev (+0.5)."""
     samples = {}
-    with open(path) as f:
-        header = None
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            cells = line.strip().split(",")
-            if header is None:
-                header = [c.split(" [")[0] for c in cells]
-                continue
-            row = dict(zip(header, cells))
-            samples.setdefault(float(row["revolution"]), []).append(
-                (row["species"], float(row["z_lo"]), float(row["z_hi"])))
+    for row in profile_csv.table(path):
+        samples.setdefault(float(row["revolution"]), []).append(
+            (row["species"], float(row["z_lo"]), float(row["z_hi"])))
     at = [r for r in samples if r <= rev + 0.5]
     if not at:
         sys.exit(f"band_composition.py: {path}: no band sample at or before revolution {rev:g}")

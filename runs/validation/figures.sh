@@ -18,28 +18,27 @@ summary="$out/summary.txt"
 say() { echo "$*" | tee -a "$summary"; }
 revs() { "$tumbler" info "$1" 2>/dev/null | sed -n 's/^revolutions: \([0-9]*\) of.*/\1/p'; }
 
-# 1. radial segregation, D = 40: revolutions 26-35 of each seed, and the spread
-csvs=""
-for s in 1 2 3; do
-    run="$work/radial-seed$s"
-    r=$(revs "$run" || true)
-    if [ -z "$r" ] || [ "$r" -lt 35 ]; then say "radial-seed$s: at revolution ${r:-none}, not yet 35: skipped"; continue; fi
-    "$analyze" radial "$run" --at 35 --average 10 -o "$out/radial-seed$s-35" | head -n 1 | tee -a "$summary"
-    csvs="$csvs $out/radial-seed$s-35.csv"
-done
-[ -n "$csvs" ] && python3 "$here/spread.py" $csvs | tail -n 3 | tee -a "$summary"
-
-# 1b. radial segregation, D = 30: the three short radial30 seeds, as the D = 40 ones
+# 1. radial segregation: revolutions 26-35 of each seed of NAME-seed1..3,
+# and the spread over the seeds (spread.py's options after NAME)
+radial_seeds() {
+    name=$1; shift
+    csvs=""
+    for s in 1 2 3; do
+        run="$work/$name-seed$s"
+        r=$(revs "$run" || true)
+        if [ -z "$r" ] || [ "$r" -lt 35 ]; then say "$name-seed$s: at revolution ${r:-none}, not yet 35: skipped"; continue; fi
+        "$analyze" radial "$run" --at 35 --average 10 -o "$out/$name-seed$s-35" | head -n 1 | tee -a "$summary"
+        csvs="$csvs $out/$name-seed$s-35.csv"
+    done
+    if [ -n "$csvs" ]; then python3 "$here/spread.py" "$@" $csvs | tail -n 3 | tee -a "$summary"; fi
+}
 d30=wall:-14.5:-12.5,core:-9.5:-7.5,surface:-5.5:-4.5
-csvs=""
-for s in 1 2 3; do
-    run="$work/radial30-seed$s"
-    r=$(revs "$run" || true)
-    if [ -z "$r" ] || [ "$r" -lt 35 ]; then say "radial30-seed$s: at revolution ${r:-none}, not yet 35: skipped"; continue; fi
-    "$analyze" radial "$run" --at 35 --average 10 -o "$out/radial30-seed$s-35" | head -n 1 | tee -a "$summary"
-    csvs="$csvs $out/radial30-seed$s-35.csv"
-done
-[ -n "$csvs" ] && python3 "$here/spread.py" --regions "$d30" $csvs | tail -n 3 | tee -a "$summary"
+radial_seeds radial                        # D = 40 (run C's cross-section)
+r=$(revs "$work/radial-seed1" || true)         # and seed 1 ten revolutions earlier
+if [ -n "$r" ] && [ "$r" -ge 25 ]; then
+    "$analyze" radial "$work/radial-seed1" --at 25 --average 10 -o "$out/radial-seed1-25" | head -n 1 | tee -a "$summary"
+fi
+radial_seeds radial30 --regions "$d30"     # D = 30 (run A's), the short cylinder
 
 # 2. the D = 30 drum (the axial runs): radial profile from the frames (every
 # 5 revolutions) up to the paper's 37, radial contrast and axial index over time

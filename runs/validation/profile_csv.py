@@ -1,10 +1,11 @@
-"""The CSV tables tumbler-analyze writes (radial, profiles): comment lines
-start with #, one header line of names with [units], then numbers."""
+"""The CSV tables tumbler-analyze writes (radial, profiles, render's axial,
+bands): comment lines start with #, one header line of names with [units],
+then the rows."""
 import sys
 
 
-def read(path, tool):
-    """(species names, rows as dicts keyed by column name without unit)."""
+def table(path):
+    """Rows as dicts of strings keyed by column name without unit."""
     header, rows = None, []
     with open(path) as f:
         for line in f:
@@ -14,7 +15,13 @@ def read(path, tool):
             if header is None:
                 header = [c.split(" [")[0] for c in cells]
                 continue
-            rows.append(dict(zip(header, map(float, cells))))
+            rows.append(dict(zip(header, cells)))
+    return rows
+
+
+def read(path, tool):
+    """A table of numbers per slice: (species names, rows as dicts of floats)."""
+    rows = [{k: float(v) for k, v in r.items()} for r in table(path)]
     if not rows:
         sys.exit(f"{tool}: {path}: no slices")
-    return [h[4:] for h in header if h.startswith("phi_")], rows
+    return [k[4:] for k in rows[0] if k.startswith("phi_")], rows
