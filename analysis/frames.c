@@ -246,7 +246,9 @@ int an_run_open(an_run *r, const char *path)
                 goto out;
         }
         if (!has_pos && r->nprofiles == 0 && !exists(f, "observables/axial_volume"))
-            rc = bad(r, "file", "has neither particles/all/position nor observables/axial_volume: not a run's output or H5MD file");
+            rc = attr_f64(f, ".", "nsegments", NAN) == 0
+                     ? bad(r, "file", "maps no segments yet: the run has not recorded a sample (advance it further)")
+                     : bad(r, "file", "has neither particles/all/position nor observables/axial_volume: not a run's output or H5MD file");
     out:;
     } H5E_END_TRY;
     if (rc) an_run_close(r);

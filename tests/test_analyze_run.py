@@ -8,6 +8,8 @@ a frame every revolution (under a second); then:
 - profiles --at 3 --average 3: the volume-weighted fractions equal h5py's;
 - radial --at 3 --average 2: an angle is printed, |angle| < 90, fractions
   sum to one;
+- killed before its first segment: run.h5 maps none, every command says
+  so (exit 2);
 - killed between its checkpoint and run.h5's rename while advancing to
   revolution 4 (TUMBLER_FAULT=index-rename): spacetime warns that run.h5
   maps fewer segments than output/ holds and names `advance --steps 0`,
@@ -85,6 +87,12 @@ def main():
     open(scene, "w").write(text + "\n[output]\nprofile_every = 1\nframe_every = 1\n")
     rd = os.path.join(WORK, "run")
     run(TUMBLER, "init", scene, rd)
+    # killed before its first segment: run.h5 exists and maps nothing; said so, exit 2
+    k = subprocess.run([TUMBLER, "advance", rd, "--to-rev", "3", "--threads", "1"],
+                       env=dict(os.environ, TUMBLER_FAULT="segment-write"), capture_output=True, text=True)
+    check(k.returncode == -9, "the segment-write fault should kill the advance: %d %s" % (k.returncode, k.stderr))
+    r = run(ANALYZE, "spacetime", rd, "-o", os.path.join(WORK, "st0"), status=2)
+    check("maps no segments yet" in r.stderr, "a run without samples: %r" % r.stderr)
     run(TUMBLER, "advance", rd, "--to-rev", 3, "--threads", 1)
 
     with h5py.File(os.path.join(rd, "output", "run.h5"), "r") as f:
