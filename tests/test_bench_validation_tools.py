@@ -7,7 +7,8 @@ answers:
   scene that tumbler accepts with exactly those particles;
 - runs/validation/spread.py (seed-to-seed spread of radial profiles): the
   mean and sample deviation over seeds per slice, volume-weighted region
-  means, a region without volume refused by file and name;
+  means, a species' contrast against the core with its standard error, a
+  region without volume refused by file and name;
 - runs/validation/axial_index.py (axial segregation): the deviation over
   the slices without the end slices;
 - runs/validation/surface_bands.py (band widths at the surface and below):
@@ -99,6 +100,11 @@ def spread():
     check("-19.5, 0.400, 0.141, 0.300, 0.000, 0.300, 0.141" in r.stdout, f"per-slice spread: {r.stdout}")
     # wall of seed a: b (0.5*100 + 0.4*300)/400 = 0.425; seed b: 0.375 -> 0.400 +- 0.035
     check("phi_b 0.400 +- 0.035 (0.425 0.375)" in r.stdout, f"region means: {r.stdout}")
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "spread.py"),
+            "--regions", "wall:-19.5:-18.5,core:-9:-8", "--contrast", "b", a, b)
+    # b wall - core: seed a 0.425 - 0.2 = +0.225, seed b 0.375 - 0.2 = +0.175: mean 0.2, sd 0.0354, se 0.025
+    check(r.returncode == 0 and "phi_b wall - core: +0.200 +- 0.025 (standard error; per seed +0.225 +0.175)"
+          in r.stdout, f"contrast: {r.stdout} {r.stderr}")
     r = run(sys.executable, os.path.join(SRC, "runs", "validation", "spread.py"),
             "--regions", "none:-3:-1", a)
     check(r.returncode != 0 and "a.csv" in r.stderr and "none" in r.stderr,

@@ -30,7 +30,7 @@ radial_seeds() {
         "$analyze" radial "$run" --at 35 --average 10 -o "$out/$name-seed$s-35" | head -n 1 | tee -a "$summary"
         csvs="$csvs $out/$name-seed$s-35.csv"
     done
-    if [ -n "$csvs" ]; then python3 "$here/spread.py" "$@" $csvs | tail -n 3 | tee -a "$summary"; fi
+    if [ -n "$csvs" ]; then python3 "$here/spread.py" "$@" --contrast m $csvs | tail -n 5 | tee -a "$summary"; fi
 }
 d30=wall:-14.5:-12.5,core:-9.5:-7.5,surface:-5.5:-4.5
 radial_seeds radial                        # D = 40 (run C's cross-section)
@@ -56,7 +56,8 @@ for name in axial-3species axial-2species; do
         "$analyze" radial "$run" --at "$k" --average 1 -o "$out/tmp-radial" > /dev/null
         "$analyze" profiles "$run" --at "$k" --average 5 -o "$out/tmp-profile" > /dev/null
         rad=$(python3 "$here/spread.py" --regions "$d30" "$out/tmp-radial.csv" | tail -n 3 |
-              sed -n 's/^\([a-z]*\) .*phi_s \([0-9.]*\) .*/\1 s \2/p' | tr '\n' ' ')
+              sed -n 's/^\([a-z]*\) .*phi_m \([0-9.]*\) .*phi_s \([0-9.]*\) .*/\1 m \2 s \3/p;
+                      s/^\([a-z]*\) .*phi_s \([0-9.]*\) .*/\1 s \2/p' | tr '\n' ' ')
         ax=$(python3 "$here/axial_index.py" "$out/tmp-profile.csv" | sed 's/^[^;]*; //')
         say "  rev $k: radial $rad| axial $ax"
         k=$((k + 5))
