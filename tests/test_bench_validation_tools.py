@@ -16,7 +16,9 @@ answers:
   dropped, bottom bands paired with the top bands they overlap;
 - runs/validation/band_composition.py (what the bands are made of): the
   last band sample within the profile window, volume-weighted interiors,
-  bands at the plates apart, m bands between b and s counted.
+  bands at the plates apart, m bands between b and s counted;
+- runs/validation/band_count.py (coarsening): bands per sample and their
+  width per window of revolutions, the plate bands left out.
 
 Environment (set by ctest): TUMBLER, SRC, WORK.
 """
@@ -176,6 +178,22 @@ def band_composition():
           and "1 of 1 m bands lie between a b and an s band" in r.stdout, f"band composition: {r.stdout} {r.stderr}")
 
 
+def band_count():
+    bands = os.path.join(WORK, "count.csv")
+    with open(bands, "w") as f:
+        f.write("# bands\nrevolution [rev],step [1],band [1],species,z_lo [d],z_hi [d],width [d]\n")
+        # samples 1, 2: two inner b bands (4 and 6 d wide) and plate s bands; 3, 4: one inner b 12 wide
+        for rev, rows in ((1.000006, [("s", 0, 2), ("b", 2, 6), ("s", 6, 10), ("b", 10, 16), ("s", 16, 20)]),
+                          (2.000007, [("s", 0, 2), ("b", 2, 6), ("s", 6, 10), ("b", 10, 16), ("s", 16, 20)]),
+                          (3.000003, [("s", 0, 4), ("b", 4, 16), ("s", 16, 20)]),
+                          (4.000004, [("s", 0, 4), ("b", 4, 16), ("s", 16, 20)])):
+            for c, lo, hi in rows:
+                f.write(f"{rev},1,1,{c},{lo},{hi},{hi - lo}\n")
+    r = run(sys.executable, os.path.join(SRC, "runs", "validation", "band_count.py"), "--window", "2", bands)
+    check(r.returncode == 0 and "rev 1-2 (2 samples): b 2.0 x 5.0, s 1.0 x 4.0" in r.stdout
+          and "rev 3-4 (2 samples): b 1.0 x 12.0, s 0.0 x 0.0" in r.stdout, f"band count: {r.stdout} {r.stderr}")
+
+
 def main():
     shutil.rmtree(WORK, ignore_errors=True)
     os.makedirs(WORK)
@@ -184,6 +202,7 @@ def main():
     axial_index()
     surface_bands()
     band_composition()
+    band_count()
     if failures:
         sys.exit(1)
     print("test_bench_validation_tools: ok")

@@ -80,6 +80,7 @@ if [ -n "$r" ] && [ "$r" -ge 60 ]; then
     bopt="--min-width 4 --min-life 10"
     "$analyze" bands "$run" $bopt -o "$out/axial-3species-bands" | grep -v '^wrote' | tee -a "$summary"
     python3 "$here/band_composition.py" "$out/axial-3species-profiles.csv" "$out/axial-3species-bands.csv" | tee -a "$summary"
+    python3 "$here/band_count.py" --window 20 "$out/axial-3species-bands.csv" | tee -a "$summary"
     rm -f "$out/axial-3species-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
     # the latest event with frames before and after it (frames come every 5 revolutions)
     for ev in $(grep -v '^#' "$out/axial-3species-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
