@@ -10,7 +10,10 @@
  *      sample it overlaps most (a split: the larger overlap keeps it);
  *   4. a merge: a band overlapping two bands of its species at the previous
  *      sample; the bands between them vanished. Kept as an event if one of
- *      the vanished bands had lived at least min_life samples.
+ *      the vanished bands had lived at least min_life samples, and (with
+ *      min_after > 0) the merged band then stays whole across the gap for
+ *      min_after more samples: a band that merely dips below the majority
+ *      for a while and comes back is not a merge.
  * Profiles stream one at a time; only the bands are kept. */
 #include "bands.h"
 
@@ -24,6 +27,7 @@ void an_band_opts_default(an_band_opts *o)
     o->threshold = 0;
     o->min_width = 2.0;
     o->min_life = 3;
+    o->min_after = 0;
 }
 
 static void slice_bounds(const an_run *r, int k, double *lo, double *hi)
@@ -216,6 +220,32 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
     return 0;
 }
 
+/* Step 4's confirmation: keeps the events whose merged band exists and
+ * contains the gap's middle at each of the min_after samples after the
+ * merge, renumbered 1.. in order; those the run ends too soon for are
+ * counted apart. */
+static void confirm_events(an_band_series *s, int min_after)
+{
+    int kept = 0;
+    s->unconfirmed = 0;
+    for (int i = 0; i < s->nevents; i++) {
+        an_band_event e = s->events[i];
+        if (e.after + min_after >= s->nsamples) {
+            s->unconfirmed++;
+            continue;
+        }
+        int whole = 1;
+        for (long long t = e.after + 1; t <= e.after + min_after && whole; t++) {
+            const an_band *b = an_bands_find(s, t, e.id_merged);
+            whole = b && b->z_lo <= e.z && e.z < b->z_hi;
+        }
+        if (!whole) continue;
+        e.number = ++kept;
+        s->events[kept - 1] = e;
+    }
+    s->nevents = kept;
+}
+
 int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
 {
     memset(s, 0, sizeof *s);
@@ -261,6 +291,7 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
         fprintf(stderr, "tumbler-analyze: %s: every profile is missing (their segment files are gone)\n", r->path);
         rc = AN_BAD_INPUT;
     }
+    if (!rc && o->min_after > 0) confirm_events(s, o->min_after);
     goto out;
 oom:
     fprintf(stderr, "tumbler-analyze: out of memory tracking bands\n");

@@ -10,13 +10,16 @@
 #include <string.h>
 
 static const char usage[] =
-    "usage: tumbler-analyze bands INPUT [--species-threshold F] [--min-width W] [--min-life N] [-o OUT]\n"
+    "usage: tumbler-analyze bands INPUT [--species-threshold F] [--min-width W] [--min-life N]\n"
+    "                             [--min-after M] [-o OUT]\n"
     "Axial bands at every profile (observables/axial_volume): runs of slices of one majority\n"
     "species (a slice's majority must hold a volume fraction >= F, default 0: plain majority;\n"
     "others are split between their neighbours), bands narrower than W d absorbed (default 2),\n"
     "tracked by overlap; a merge event: two bands of one species become one as the bands\n"
-    "between them vanish (one of which lived >= N samples, default 3). Writes OUT.png (bands\n"
-    "over time), OUT.csv (every band at every sample), OUT-events.csv (default bands.*).\n";
+    "between them vanish (one of which lived >= N samples, default 3), and the merged band\n"
+    "then stays whole across the gap for M more samples (default 0: not required). Writes\n"
+    "OUT.png (bands over time), OUT.csv (every band at every sample), OUT-events.csv\n"
+    "(default bands.*).\n";
 
 /* Options of this command and merge's: returns AN_OK, AN_USAGE; argv's
  * other arguments go to rest for the shared parser. */
@@ -26,8 +29,9 @@ int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *
     *nrest = 0;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        int thr = !strcmp(a, "--species-threshold"), mw = !strcmp(a, "--min-width"), ml = !strcmp(a, "--min-life");
-        if (!thr && !mw && !ml) {
+        int thr = !strcmp(a, "--species-threshold"), mw = !strcmp(a, "--min-width"), ml = !strcmp(a, "--min-life"),
+            ma = !strcmp(a, "--min-after");
+        if (!thr && !mw && !ml && !ma) {
             rest[(*nrest)++] = argv[i];
             continue;
         }
@@ -43,6 +47,7 @@ int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *
         if (thr) { ok = ok && x >= 0 && x <= 1; o->threshold = x; }
         if (mw) { ok = ok && x >= 0 && x < 1e9; o->min_width = x; }
         if (ml) { ok = ok && x >= 0 && x <= 1e9 && x == (long long)x; o->min_life = (int)x; }
+        if (ma) { ok = ok && x >= 0 && x <= 1e9 && x == (long long)x; o->min_after = (int)x; }
         if (!ok) {
             fprintf(stderr, "tumbler-analyze: bad value for %s: %s\n%s", a, val, usage_text);
             return AN_USAGE;
@@ -68,8 +73,9 @@ static int write_csvs(const char *csv, const char *ev, const an_run *r, const an
     FILE *f = fopen(csv, "w");
     if (!f) { perror(csv); return AN_IO; }
     fprintf(f, "# tumbler-analyze bands: %s\n", r->path);
-    fprintf(f, "# species threshold %g, min width %g d, min life %d samples; band: its id (kept by overlap)\n",
-            o->threshold, o->min_width, o->min_life);
+    fprintf(f, "# species threshold %g, min width %g d, min life %d samples, min after %d samples; band: its id "
+               "(kept by overlap)\n",
+            o->threshold, o->min_width, o->min_life, o->min_after);
     fprintf(f, "revolution [%s],step [1],band [1],species,z_lo [d],z_hi [d],width [d]\n", an_run_rev_unit(r));
     for (long long t = 0; t < s->nsamples; t++) {
         const an_band_sample *sm = &s->samples[t];
@@ -176,6 +182,9 @@ int an_bands_main(int argc, char **argv)
     printf("bands: %lld samples, %s %g..%g: %d bands at the first, %d at the last (min %d, max %d); %d merge events\n",
            T, an_run_rev_unit(&r), s.samples[0].rev, s.samples[T - 1].rev, s.samples[0].count,
            s.samples[T - 1].count, cmin, cmax, s.nevents);
+    if (s.unconfirmed)
+        printf("bands: %d more merges within the last %d samples, not yet confirmed (--min-after %d): not events\n",
+               s.unconfirmed, bo.min_after, bo.min_after);
     printf("band count:");
     int shown = T < 12 ? (int)T : 12;
     for (int i = 0; i < shown; i++) {

@@ -39,6 +39,7 @@ typedef struct {
     double threshold;         /* a slice's majority needs this volume fraction (0: plain majority) */
     double min_width;         /* d; narrower bands are absorbed (below) */
     int min_life;             /* samples a vanishing band must have lived for a merge event */
+    int min_after;            /* samples the merged band must then stay whole across the gap (0: any) */
 } an_band_opts;
 
 typedef struct {
@@ -53,6 +54,7 @@ typedef struct {
     long long *birth;         /* per id: the sample index where it appeared */
     int nids;
     long long missing;        /* profiles left out: their segment file is gone */
+    int unconfirmed;          /* merges too close to the end to be confirmed by min_after (not events) */
 } an_band_series;
 
 void an_band_opts_default(an_band_opts *o);
@@ -66,7 +68,7 @@ const an_band *an_bands_find(const an_band_series *s, long long sample, int id);
 /* The last sample whose revolution is at or before rev (to a step); -1 if none. */
 long long an_bands_sample_at(const an_run *r, const an_band_series *s, double rev);
 
-/* The band options (--species-threshold, --min-width, --min-life) of
+/* The band options (--species-threshold, --min-width, --min-life, --min-after) of
  * `bands` and `merge`; the other arguments are copied to rest. AN_OK or
  * AN_USAGE (message printed with usage_text). */
 int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *o, char **rest, int *nrest);

@@ -22,7 +22,7 @@ static const char usage_main[] =
     "                                     prints the fitted dynamic angle of repose\n"
     "  render INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours paper|rgb]\n"
     "                                     shaded, depth-correct sphere images of one frame\n"
-    "  bands INPUT [--species-threshold F] [--min-width W] [--min-life N]\n"
+    "  bands INPUT [--species-threshold F] [--min-width W] [--min-life N] [--min-after M]\n"
     "                                     axial bands over time and their merge events\n"
     "  merge INPUT --event K | --from REV1 --to REV2 --z Z1,Z2\n"
     "                                     where the particles of a band merge went (Fig. 11)\n"

@@ -19,7 +19,7 @@ static const char usage[] =
     "usage: tumbler-analyze merge INPUT --event K [band options] [-o OUT]\n"
     "       tumbler-analyze merge INPUT --from REV1 --to REV2 --z Z1,Z2 [band options] [-o OUT]\n"
     "Tracks the particles of a band merge (the paper's Fig. 11): merge event K of `bands`\n"
-    "(same band options: --species-threshold, --min-width, --min-life), or the bands at REV1\n"
+    "(same band options: --species-threshold, --min-width, --min-life, --min-after), or the bands at REV1\n"
     "whose centres lie in Z1..Z2 (the first and last of one species merge, those between\n"
     "vanish) followed to REV2. Prints and writes to OUT.csv, per species, the fractions of\n"
     "the tracked particles in the merged band, its neighbours and elsewhere; images\n"

@@ -10,6 +10,11 @@
   merged, s vanished; frames at revolutions 1 and 10 whose particles were
   placed so that the tracked fractions are known (m: only the inner halves
   19-22 and 32-35 of its bands count).
+- Confirmation (--min-after M): s 0-10 | b 10-20 | s 20-30 | b 30-40 | s
+  40-60, whose middle s band is gone at revolutions 7-8, back at 9-12 and
+  gone for good from 13 (20 samples): two merges without M; with M = 3 only
+  the second (the first band's successor does not cover z 25 at 9),
+  numbered 1; with M = 10 none, one unconfirmed (12 + 10 > 20 samples).
 - Bad input: --event beyond the count, no profiles, no frames, wrong shape,
   an empty run, --z not spanning a merge: exit 2 with a message.
 """
@@ -197,6 +202,30 @@ def test_merge():
     analyze("merge", path, "--event", 0, "-o", out, status=1)
 
 
+def test_confirm():
+    whole = [(0, 10, "s"), (10, 40, "b"), (40, 60, "s")]
+    split = [(0, 10, "s"), (10, 20, "b"), (20, 30, "s"), (30, 40, "b"), (40, 60, "s")]
+    layouts = [split] * 6 + [whole] * 2 + [split] * 4 + [whole] * 8
+    path = os.path.join(WORK, "confirm.h5")
+    write_run(path, layouts)
+    out = os.path.join(WORK, "confirm")
+    r = analyze("bands", path, "-o", out)
+    check("2 merge events" in r.stdout and "merge 1 at rev 7" in r.stdout and "merge 2 at rev 13" in r.stdout,
+          "without --min-after, the dip and the merge: %r" % r.stdout)
+    r = analyze("bands", path, "--min-after", 3, "-o", out)
+    check("1 merge events" in r.stdout and "merge 1 at rev 13" in r.stdout and "rev 7 (after" not in r.stdout,
+          "--min-after 3 keeps the lasting merge only, renumbered: %r" % r.stdout)
+    comments, head, ev = read_csv(out + "-events.csv")
+    check(len(ev) == 1 and ev[0][0] == "1" and float(ev[0][1]) == 13 and float(ev[0][4]) == 25,
+          "confirmed event row: %s" % ev)
+    check(any("min after 3" in c for c in read_csv(out + ".csv")[0]), "the CSV records --min-after")
+    r = analyze("bands", path, "--min-after", 10, "-o", out)
+    check("0 merge events" in r.stdout and "1 more merges" in r.stdout and "not yet confirmed" in r.stdout,
+          "--min-after 10: the merge too close to the end: %r" % r.stdout)
+    analyze("bands", path, "--min-after", -1, "-o", out, status=1)
+    analyze("bands", path, "--min-after", 1.5, "-o", out, status=1)
+
+
 def test_bad_input():
     out = os.path.join(WORK, "bad")
     frames_only = os.path.join(WORK, "frames_only.h5")
@@ -226,6 +255,7 @@ def test_bad_input():
 def main():
     test_banded()
     test_merge()
+    test_confirm()
     test_bad_input()
     print("test_analyze_bands: all checks passed")
 

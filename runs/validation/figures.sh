@@ -68,27 +68,33 @@ for name in axial-3species axial-2species; do
     rm -f "$out/$name-spacetime.csv"   # every slice at every revolution: the PNG is the figure
     "$analyze" profiles "$run" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
 done
-# 3.-5. the three-species run: bands (and what they are made of, over the
-# profile window above) and merge events (bands narrower than
-# 4 d absorbed, a vanished band must have lived 10 revolutions), where the
-# particles of the latest merge went, and the s and b band widths seen from
-# above (the free surface) against from below (through the wall), over the
-# last five frames (5 revolutions apart)
-run="$work/axial-3species"
-r=$(revs "$run" || true)
-if [ -n "$r" ] && [ "$r" -ge 60 ]; then
-    bopt="--min-width 4 --min-life 10"
-    "$analyze" bands "$run" $bopt -o "$out/axial-3species-bands" | grep -v '^wrote' | tee -a "$summary"
-    python3 "$here/band_composition.py" "$out/axial-3species-profiles.csv" "$out/axial-3species-bands.csv" | tee -a "$summary"
-    python3 "$here/band_count.py" --window 20 "$out/axial-3species-bands.csv" | tee -a "$summary"
-    rm -f "$out/axial-3species-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
+# 3.-5. banding NAME (an axial run from revolution 60 on): bands (and what
+# they are made of, over the profile window above), their count and width
+# over time, and merge events (bands narrower than 4 d absorbed, a vanished
+# band must have lived 10 revolutions, the merged band must stay whole for
+# 10 more); where the particles of the latest
+# merge went; the s and b band widths seen from above (the free surface)
+# against from below (through the wall), over the last five frames (5
+# revolutions apart)
+banding() {
+    name=$1 run="$work/$1"
+    r=$(revs "$run" || true)
+    if [ -z "$r" ] || [ "$r" -lt 60 ]; then
+        say "$name: at revolution ${r:-none}, not yet 60: no bands, merges or surface views"
+        return 0
+    fi
+    bopt="--min-width 4 --min-life 10 --min-after 10"
+    "$analyze" bands "$run" $bopt -o "$out/$name-bands" | grep -v '^wrote' | tee -a "$summary"
+    python3 "$here/band_composition.py" "$out/$name-profiles.csv" "$out/$name-bands.csv" | tee -a "$summary"
+    python3 "$here/band_count.py" --window 20 "$out/$name-bands.csv" | tee -a "$summary"
+    rm -f "$out/$name-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
     # the latest event with frames before and after it (frames come every 5 revolutions)
-    for ev in $(grep -v '^#' "$out/axial-3species-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
-        if "$analyze" merge "$run" --event "$ev" $bopt -o "$out/axial-3species-merge" > "$out/tmp-merge.txt" 2>&1; then
+    for ev in $(grep -v '^#' "$out/$name-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
+        if "$analyze" merge "$run" --event "$ev" $bopt -o "$out/$name-merge" > "$out/tmp-merge.txt" 2>&1; then
             grep -v '^wrote' "$out/tmp-merge.txt" | tee -a "$summary"
             # the tracked sets before and after (as the paper's Fig. 11); the whole
-            # drum's images (0.5 MB each) are left out: axial-3species-top.png shows it
-            rm -f "$out"/axial-3species-merge-before-all.png "$out"/axial-3species-merge-after-all.png
+            # drum's images (0.5 MB each) are left out: NAME-top.png shows it
+            rm -f "$out/$name-merge-before-all.png" "$out/$name-merge-after-all.png"
             break
         fi
     done
@@ -101,17 +107,17 @@ if [ -n "$r" ] && [ "$r" -ge 60 ]; then
         tops="$tops $out/tmp-top-$k-axial.csv" bottoms="$bottoms $out/tmp-bottom-$k-axial.csv"
     done
     f0=$(( (r - 20) / 5 * 5 )) f1=$(( r / 5 * 5 ))
-    say "band widths seen from above against from below, frames at revolutions $f0-$f1:"
+    say "$name: band widths seen from above against from below, frames at revolutions $f0-$f1:"
     python3 "$here/surface_bands.py" $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
     python3 "$here/surface_bands.py" --species b $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
     for v in top bottom; do
-        mv "$out/tmp-$v-0.png" "$out/axial-3species-$v.png"
-        mv "$out/tmp-$v-0-axial.csv" "$out/axial-3species-$v-axial.csv"
+        mv "$out/tmp-$v-0.png" "$out/$name-$v.png"
+        mv "$out/tmp-$v-0-axial.csv" "$out/$name-$v-axial.csv"
     done
     rm -f "$out"/tmp-top-* "$out"/tmp-bottom-*
-else
-    say "axial-3species: at revolution ${r:-none}, not yet 60: no bands, merges or surface views"
-fi
+}
+banding axial-3species
+banding axial-2species
 say "written to $out"
 # the files name the runs by WORKDIR and the tree by ., not by this machine's paths
 for f in "$out"/*.csv "$summary"; do
