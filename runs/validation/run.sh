@@ -7,15 +7,20 @@
 #   sh runs/validation/run.sh WORKDIR [LANE]
 # LANE: radial (the three radial seeds, then the two-component axial run),
 # axial (the three-species axial run), radial30 (the three D = 30 radial
-# seeds), any scene's name (that run alone), or both (default: the radial and axial
-# lanes at once,
-# one thread each, niced). THREADS=N gives each lane N threads (the result
-# is the same bit for bit; `THREADS=2 ... axial` puts both cores on one run).
+# seeds), any scene's name (that run alone), or both (default: the radial
+# and axial lanes at once, one thread each, niced). THREADS=N gives each
+# lane N threads (the result is the same bit for bit; `THREADS=2 ... axial`
+# puts both cores on one run).
 #   sh runs/validation/run.sh WORKDIR save
-# packs each run folder's newest checkpoint, its scene, its recorded output
-# and chain log into runs/validation/state/NAME.tar (to be committed, so
-# that a later session on another machine continues the run); a run folder
-# missing from WORKDIR is unpacked from there before it continues.
+# packs each run folder's newest checkpoint, its scene, its chain log and
+# its records without the frames (records.h5, records_h5.py: profiles and
+# energy series, a few hundred kB) into runs/validation/state/NAME.tar, to
+# be committed so that a later session on another machine continues the
+# run. A run folder missing from WORKDIR is unpacked from there before it
+# continues; its output then starts afresh at the checkpoint (the engine is
+# told, with --rebuild-output, that the earlier segments stay behind) and
+# the earlier records are in the folder's records.h5. The frames are never
+# committed: the scene and the checkpoints reproduce them bit for bit.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
@@ -35,6 +40,9 @@ one_run() {
     dir=$work/$name
     if [ ! -d "$dir" ] && [ -f "$here/state/$name.tar" ]; then
         mkdir "$dir" && tar -C "$dir" -xf "$here/state/$name.tar"
+        if [ ! -d "$dir/output" ]; then   # committed without the segments: record afresh from here
+            "$tumbler" advance "$dir" --steps 0 --rebuild-output > "$work/$name.unpack.log" 2>&1
+        fi
         echo "$(date -u +%FT%TZ) $name: continued from runs/validation/state/$name.tar"
     fi
     [ -d "$dir" ] || "$tumbler" init "$here/$name.scene" "$dir" > "$work/$name.init.log"
@@ -62,12 +70,26 @@ radial_lane() {
 
 save_runs() {
     mkdir -p "$here/state"
+    py=/usr/bin/python3; [ -x "$py" ] || py=python3   # Debian's, with h5py
     for scene in "$here"/*.scene; do
         name=$(basename "$scene" .scene)
         dir=$work/$name
         [ -d "$dir/checkpoints" ] || continue
         newest=$(ls "$dir/checkpoints" | grep '^ckpt-.*\.h5$' | sort | tail -n 1)
-        (cd "$dir" && tar -cf "$here/state/$name.tar" scene.ini chain.log "checkpoints/$newest" output)
+        tmp=$(mktemp -d)
+        # the records: run.h5's, after those of an earlier machine (records.h5 of an unpacked run)
+        earlier=; [ -f "$dir/records.h5" ] && earlier=$dir/records.h5
+        if [ -f "$dir/output/run.h5" ]; then
+            HDF5_PLUGIN_PATH=${HDF5_PLUGIN_PATH:-$src/build/hdf5-plugins} \
+                "$py" "$here/records_h5.py" "$dir" "$tmp/records.h5" $earlier > /dev/null
+        elif [ -n "$earlier" ]; then
+            cp "$earlier" "$tmp/records.h5"
+        fi
+        set -- -C "$dir" scene.ini chain.log "checkpoints/$newest"
+        [ -f "$tmp/records.h5" ] && set -- "$@" -C "$tmp" records.h5
+        tar -cf "$here/state/.$name.tar.tmp" "$@"
+        mv "$here/state/.$name.tar.tmp" "$here/state/$name.tar"
+        rm -rf "$tmp"
         echo "$name: $("$tumbler" info "$dir" | sed -n 's/^revolutions: //p'), $(du -h "$here/state/$name.tar" | cut -f1)"
     done
 }
