@@ -221,9 +221,9 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
 }
 
 /* Step 4's confirmation: keeps the events whose merged band exists and
- * contains the gap's middle at each of the min_after samples after the
- * merge, renumbered 1.. in order; those the run ends too soon for are
- * counted apart. */
+ * covers the whole gap (where the vanished bands were) at each of the
+ * min_after samples after the merge, renumbered 1.. in order; those the
+ * run ends too soon for are counted apart. */
 static void confirm_events(an_band_series *s, int min_after)
 {
     int kept = 0;
@@ -234,10 +234,12 @@ static void confirm_events(an_band_series *s, int min_after)
             s->unconfirmed++;
             continue;
         }
+        double gap_lo = s->vanished[e.vanished_first].z_lo;
+        double gap_hi = s->vanished[e.vanished_first + e.nvanished - 1].z_hi;
         int whole = 1;
         for (long long t = e.after + 1; t <= e.after + min_after && whole; t++) {
             const an_band *b = an_bands_find(s, t, e.id_merged);
-            whole = b && b->z_lo <= e.z && e.z < b->z_hi;
+            whole = b && b->z_lo <= gap_lo && gap_hi <= b->z_hi;
         }
         if (!whole) continue;
         e.number = ++kept;

@@ -8,8 +8,8 @@ a frame every revolution (under a second); then:
 - profiles --at 3 --average 3: the volume-weighted fractions equal h5py's;
 - radial --at 3 --average 2: an angle is printed, |angle| < 90, fractions
   sum to one;
-- killed before its first segment: run.h5 maps none, every command says
-  so (exit 2);
+- killed before its first segment: run.h5 maps none; spacetime, profiles,
+  radial and bands say so (exit 2);
 - killed between its checkpoint and run.h5's rename while advancing to
   revolution 4 (TUMBLER_FAULT=index-rename): spacetime warns that run.h5
   maps fewer segments than output/ holds and names `advance --steps 0`,
@@ -91,8 +91,9 @@ def main():
     k = subprocess.run([TUMBLER, "advance", rd, "--to-rev", "3", "--threads", "1"],
                        env=dict(os.environ, TUMBLER_FAULT="segment-write"), capture_output=True, text=True)
     check(k.returncode == -9, "the segment-write fault should kill the advance: %d %s" % (k.returncode, k.stderr))
-    r = run(ANALYZE, "spacetime", rd, "-o", os.path.join(WORK, "st0"), status=2)
-    check("maps no segments yet" in r.stderr, "a run without samples: %r" % r.stderr)
+    for cmd in (["spacetime"], ["profiles", "--at", 1], ["radial", "--at", 1], ["bands"]):
+        r = run(ANALYZE, cmd[0], rd, *cmd[1:], "-o", os.path.join(WORK, "st0"), status=2)
+        check("maps no segments yet" in r.stderr, "%s of a run without samples: %r" % (cmd[0], r.stderr))
     run(TUMBLER, "advance", rd, "--to-rev", 3, "--threads", 1)
 
     with h5py.File(os.path.join(rd, "output", "run.h5"), "r") as f:

@@ -1,7 +1,9 @@
 # runs/validation/run.sh's committed state, end to end on a tiny drum: a run
 # advanced to revolution 2 is packed (`save`: checkpoint, scene, chain log,
 # records.h5 without frames), unpacked into a fresh WORKDIR as on another
-# machine, taken on to revolution 4 and packed again. Checks: the tar holds
+# machine, packed again at once (nothing recorded there yet: the records of
+# the first machine must survive), taken on to revolution 4 and packed
+# again. Checks: the tar holds
 # no segment and no frames; the continued run ends in the state an
 # uninterrupted run to revolution 4 reaches (bit for bit); the second tar's
 # records.h5 holds the profiles of all four revolutions (the two packed the
@@ -32,6 +34,17 @@ ok; [ "$(grep -c '^checkpoints/ckpt-' "$WORK/list")" = 1 ] || fail "one checkpoi
 mkdir -p "$WORK/b"
 expect_status 0 $run "$WORK/b" tiny            # unpacks, already at its target of 2
 ok; [ -f "$WORK/b/tiny/records.h5" ] || fail "the unpacked run has no records.h5"
+expect_status 0 $run "$WORK/b" save            # at once: run.h5 maps no segment yet
+mkdir -p "$WORK/y" && tar -C "$WORK/y" -xf "$tree/runs/validation/state/tiny.tar"
+ok; HDF5_PLUGIN_PATH="$tree/build/hdf5-plugins" "$py" - "$WORK/y/records.h5" "$WORK/b/tiny/records.h5" <<'EOF' ||
+import sys
+import h5py
+import numpy as np
+a, b = (h5py.File(p, "r")["observables/axial_volume"] for p in sys.argv[1:])
+assert len(a["step"]) > 0 and np.array_equal(a["step"][...], b["step"][...])
+assert np.array_equal(a["value"][...], b["value"][...])
+EOF
+    fail "packing an unpacked run at once lost the records it came with"
 sed -i 's/^revolutions = 2$/revolutions = 4/' "$WORK/b/tiny/scene.ini"
 expect_status 0 $run "$WORK/b" tiny
 expect_status 0 $run "$WORK/b" save
@@ -40,7 +53,7 @@ expect_status 0 $run "$WORK/b" save
 sed 's/^revolutions = 2$/revolutions = 4/' "$tree/runs/validation/tiny.scene" > "$WORK/tiny4.scene"
 "$TUMBLER" init "$WORK/tiny4.scene" "$WORK/c" > /dev/null
 "$TUMBLER" advance "$WORK/c" --to-rev 4 --threads 1 > /dev/null 2>&1
-ok; [ "$(state_hash "$WORK/b/tiny")" = "$(state_hash "$WORK/c")" ] ||
+ok; [ -n "$(state_hash "$WORK/c")" ] && [ "$(state_hash "$WORK/b/tiny")" = "$(state_hash "$WORK/c")" ] ||
     fail "continued run $(state_hash "$WORK/b/tiny"), uninterrupted $(state_hash "$WORK/c")"
 
 mkdir -p "$WORK/x" && tar -C "$WORK/x" -xf "$tree/runs/validation/state/tiny.tar"

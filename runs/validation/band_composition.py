@@ -49,10 +49,13 @@ def composition(rows, species, lo, hi, edge):
     if not inner:
         inner = [r for r in rows if r["z_lo"] >= lo and r["z_hi"] <= hi]
     vol = sum(r["volume"] for r in inner)
+    if not vol > 0:        # no whole slice with volume inside the band
+        return {c: float("nan") for c in species}, 0.0
     return {c: sum(r["phi_" + c] * r["volume"] for r in inner) / vol for c in species}, vol
 
 
 def mean_over(items, c):
+    items = [(phi, v) for phi, v in items if v > 0]
     vol = sum(v for _, v in items)
     return sum(phi[c] * v for phi, v in items) / vol if vol > 0 else float("nan")
 

@@ -35,7 +35,7 @@ def main():
     windows = {}
     for rev, bands in samples.items():
         # a sample "at revolution k" is taken a fraction of a step after k periods
-        windows.setdefault(math.floor((round(rev) - 1) / window), []).append(bands)
+        windows.setdefault(max(0, math.floor((round(rev) - 1) / window)), []).append(bands)
     print(f"per {window:g}-revolution window: mean bands per sample (not touching a plate) and mean width [d]")
     for k in sorted(windows):
         per = windows[k]

@@ -4,7 +4,9 @@
 # WORKDIR: the runs (runs/validation/run.sh WORKDIR); OUTDIR (default
 # docs/validation): PNG and CSV files, and summary.txt with the numbers the
 # document quotes. A run that has not reached a figure's revolution is
-# skipped with a note.
+# skipped with a note. A run continued from a committed state (run.sh) has
+# its earlier records in records.h5 and no earlier frames: the profile
+# figures use both records together, the frame figures what frames there are.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
@@ -13,10 +15,22 @@ out=${2:-"$src/docs/validation"}
 analyze=${ANALYZE:-$src/build/analysis/tumbler-analyze}
 tumbler=${TUMBLER:-$src/build/tumbler}
 mkdir -p "$out"
-summary="$out/summary.txt"
+summary="$out/summary.txt.tmp"      # summary.txt is replaced only by a complete one
 : > "$summary"
 say() { echo "$*" | tee -a "$summary"; }
 revs() { "$tumbler" info "$1" 2>/dev/null | sed -n 's/^revolutions: \([0-9]*\) of.*/\1/p'; }
+# records RUN: what the profile commands read: RUN itself, or for a run
+# continued from a committed state its records.h5 and run.h5 together
+records() {
+    if [ -f "$1/records.h5" ]; then
+        py=/usr/bin/python3; [ -x "$py" ] || py=python3
+        HDF5_PLUGIN_PATH=${HDF5_PLUGIN_PATH:-$src/build/hdf5-plugins} \
+            "$py" "$here/records_h5.py" "$1" "$out/tmp-$(basename "$1")-records.h5" "$1/records.h5" > /dev/null
+        echo "$out/tmp-$(basename "$1")-records.h5"
+    else
+        echo "$1"
+    fi
+}
 
 # 1. radial segregation: revolutions 26-35 of each seed of NAME-seed1..3,
 # and the spread over the seeds (spread.py's options after NAME)
@@ -47,26 +61,30 @@ for name in axial-3species axial-2species; do
     r=$(revs "$run" || true)
     if [ -z "$r" ] || [ "$r" -lt 5 ]; then say "$name: at revolution ${r:-none}: skipped"; continue; fi
     say "$name: at revolution $r"
+    prof=$(records "$run")
     at=$r; [ "$at" -gt 35 ] && at=35
     "$analyze" radial "$run" --at "$at" --average 7 -o "$out/$name-radial" | head -n 1 | tee -a "$summary"
     python3 "$here/spread.py" --regions "$d30" "$out/$name-radial.csv" | tail -n 3 | tee -a "$summary"
     # radial contrast per frame, axial index per 5-revolution window
     k=5
     while [ "$k" -le "$r" ]; do
-        "$analyze" radial "$run" --at "$k" --average 1 -o "$out/tmp-radial" > /dev/null
-        "$analyze" profiles "$run" --at "$k" --average 5 -o "$out/tmp-profile" > /dev/null
-        rad=$(python3 "$here/spread.py" --regions "$d30" "$out/tmp-radial.csv" | tail -n 3 |
-              sed -n 's/^\([a-z]*\) .*phi_m \([0-9.]*\) .*phi_s \([0-9.]*\) .*/\1 m \2 s \3/p;
-                      s/^\([a-z]*\) .*phi_s \([0-9.]*\) .*/\1 s \2/p' | tr '\n' ' ')
-        ax=$(python3 "$here/axial_index.py" "$out/tmp-profile.csv" | sed 's/^[^;]*; //')
+        rad="(no frame) " ax="(no profiles)"
+        if "$analyze" radial "$run" --at "$k" --average 1 -o "$out/tmp-radial" > /dev/null 2>&1; then
+            rad=$(python3 "$here/spread.py" --regions "$d30" "$out/tmp-radial.csv" | tail -n 3 |
+                  sed -n 's/^\([a-z]*\) .*phi_m \([0-9.]*\) .*phi_s \([0-9.]*\) .*/\1 m \2 s \3/p;
+                          s/^\([a-z]*\) .*phi_s \([0-9.]*\) .*/\1 s \2/p' | tr '\n' ' ')
+        fi
+        if "$analyze" profiles "$prof" --at "$k" --average 5 -o "$out/tmp-profile" > /dev/null 2>&1; then
+            ax=$(python3 "$here/axial_index.py" "$out/tmp-profile.csv" | sed 's/^[^;]*; //')
+        fi
         say "  rev $k: radial $rad| axial $ax"
         k=$((k + 5))
         [ "$k" -gt 200 ] && k=$((k + 15))
     done
     rm -f "$out"/tmp-radial.* "$out"/tmp-profile.*
-    "$analyze" spacetime "$run" -o "$out/$name-spacetime" | tail -n 1 | tee -a "$summary"
+    "$analyze" spacetime "$prof" -o "$out/$name-spacetime" | tail -n 1 | tee -a "$summary"
     rm -f "$out/$name-spacetime.csv"   # every slice at every revolution: the PNG is the figure
-    "$analyze" profiles "$run" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
+    "$analyze" profiles "$prof" --at "$r" --average 10 -o "$out/$name-profiles" | tail -n 1 | tee -a "$summary"
 done
 # 3.-5. banding NAME (an axial run from revolution 60 on): bands (and what
 # they are made of, over the profile window above), their count and width
@@ -84,7 +102,7 @@ banding() {
         return 0
     fi
     bopt="--min-width 4 --min-life 10 --min-after 10"
-    "$analyze" bands "$run" $bopt -o "$out/$name-bands" | grep -v '^wrote' | tee -a "$summary"
+    "$analyze" bands "$(records "$run")" $bopt -o "$out/$name-bands" | grep -v '^wrote' | tee -a "$summary"
     python3 "$here/band_composition.py" "$out/$name-profiles.csv" "$out/$name-bands.csv" | tee -a "$summary"
     python3 "$here/band_count.py" --window 20 "$out/$name-bands.csv" | tee -a "$summary"
     rm -f "$out/$name-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
@@ -99,27 +117,38 @@ banding() {
         fi
     done
     rm -f "$out/tmp-merge.txt"
-    tops="" bottoms=""
+    tops="" bottoms="" seen=""
     for k in 0 1 2 3 4; do
         at=$((r - 5 * k))
-        "$analyze" render "$run" --at "$at" --view top -o "$out/tmp-top-$k" | head -n 1 | tee -a "$summary"
-        "$analyze" render "$run" --at "$at" --view bottom -o "$out/tmp-bottom-$k" > /dev/null
-        tops="$tops $out/tmp-top-$k-axial.csv" bottoms="$bottoms $out/tmp-bottom-$k-axial.csv"
+        if "$analyze" render "$run" --at "$at" --view top -o "$out/tmp-top-$k" > "$out/tmp-render.txt" 2>&1 &&
+           "$analyze" render "$run" --at "$at" --view bottom -o "$out/tmp-bottom-$k" > /dev/null 2>&1; then
+            head -n 1 "$out/tmp-render.txt" | tee -a "$summary"
+            tops="$tops $out/tmp-top-$k-axial.csv" bottoms="$bottoms $out/tmp-bottom-$k-axial.csv"
+            seen="$seen $k"
+        fi
     done
-    f0=$(( (r - 20) / 5 * 5 )) f1=$(( r / 5 * 5 ))
-    say "$name: band widths seen from above against from below, frames at revolutions $f0-$f1:"
-    python3 "$here/surface_bands.py" $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
-    python3 "$here/surface_bands.py" --species b $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
-    for v in top bottom; do
-        mv "$out/tmp-$v-0.png" "$out/$name-$v.png"
-        mv "$out/tmp-$v-0-axial.csv" "$out/$name-$v-axial.csv"
-    done
+    rm -f "$out/tmp-render.txt"
+    if [ -z "$seen" ]; then
+        say "$name: no frames at revolutions $((r - 20))-$r: no surface views"
+    else
+        f0=$(( (r - 20) / 5 * 5 )) f1=$(( r / 5 * 5 ))
+        say "$name: band widths seen from above against from below, frames at revolutions $f0-$f1:"
+        python3 "$here/surface_bands.py" $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
+        python3 "$here/surface_bands.py" --species b $tops -- $bottoms | sed "s|$out/||g" | tee -a "$summary"
+        k=${seen# }; k=${k%% *}              # the newest frame drawn
+        for v in top bottom; do
+            mv "$out/tmp-$v-$k.png" "$out/$name-$v.png"
+            mv "$out/tmp-$v-$k-axial.csv" "$out/$name-$v-axial.csv"
+        done
+    fi
     rm -f "$out"/tmp-top-* "$out"/tmp-bottom-*
 }
 banding axial-3species
 banding axial-2species
 say "written to $out"
+rm -f "$out"/tmp-*-records.h5
 # the files name the runs by WORKDIR and the tree by ., not by this machine's paths
 for f in "$out"/*.csv "$summary"; do
     sed -i "s|$work|WORKDIR|g; s|$src/|./|g" "$f"
 done
+mv "$summary" "$out/summary.txt"

@@ -37,37 +37,56 @@ def copy_attrs(src, dst, skip=()):
             dst.attrs[k] = v
 
 
+def series_of(group, where):
+    """(value, step, time) of one observable, its missing samples (a gone
+    segment reads NaN time through the index) left out with a warning."""
+    data = {part: group[part][...] for part in ("value", "step", "time")}
+    gone = np.isnan(data["time"])
+    if gone.any():
+        print(f"records_h5.py: warning: {where}: {int(gone.sum())} samples of {group.name} are missing "
+              f"(their segment files are gone): left out", file=sys.stderr)
+        data = {part: d[~gone] for part, d in data.items()}
+    return data
+
+
 def main():
     if len(sys.argv) not in (3, 4):
         sys.exit(__doc__.strip().splitlines()[2].strip())
     rundir, out = sys.argv[1:3]
-    earlier = h5py.File(sys.argv[3], "r") if len(sys.argv) == 4 else None
     index = os.path.join(rundir, "output", "run.h5")
     if not os.path.exists(index):
         sys.exit(f"records_h5.py: {index}: no such file (has the run advanced?)")
+    earlier = h5py.File(sys.argv[3], "r") if len(sys.argv) == 4 else None
     with h5py.File(index, "r") as f, h5py.File(out + ".tmp", "w") as g:
-        copy_attrs(f, g, SKIP_ROOT_ATTRS)
-        for name in ("h5md", "h5md/author", "h5md/creator", "observables"):
-            if name in f:
-                copy_attrs(f[name], g.require_group(name))
-        for name, obs in f.get("observables", {}).items():
-            grp = g.create_group("observables/" + name)
-            copy_attrs(obs, grp)
-            series = {part: obs[part][...] for part in ("value", "step", "time")}
-            if np.isnan(series["value"]).any():
-                print(f"records_h5.py: warning: {index}: observables/{name} has missing samples "
-                      f"(NaN: their segment files are gone)", file=sys.stderr)
-            if earlier is not None and "observables/" + name in earlier:
-                old = earlier["observables/" + name]
-                first = series["step"][0] if len(series["step"]) else np.iinfo(np.int64).max
-                keep = old["step"][...] < first
-                series = {part: np.concatenate([old[part][...][keep], data]) for part, data in series.items()}
-            for part, data in series.items():
-                grp.create_dataset(part, data=data, compression="gzip", compression_opts=9, shuffle=True)
-        if "particles/all/box" in f:
-            box = g.create_group("particles/all/box")
-            copy_attrs(f["particles/all/box"], box)
-            box["edges"] = f["particles/all/box/edges"][...]
+        # the header from the index, else (an index without records yet) from the earlier file
+        for src in (earlier, f):
+            if src is None:
+                continue
+            copy_attrs(src, g, SKIP_ROOT_ATTRS)
+            for name in ("h5md", "h5md/author", "h5md/creator", "observables", "particles/all/box"):
+                if name in src:
+                    copy_attrs(src[name], g.require_group(name))
+            if "particles/all/box/edges" in src:
+                if "particles/all/box/edges" in g:
+                    del g["particles/all/box/edges"]
+                g["particles/all/box/edges"] = src["particles/all/box/edges"][...]
+        names = set(f.get("observables", {}))
+        if earlier is not None:
+            names |= set(earlier.get("observables", {}))
+        for name in sorted(names):
+            key = "observables/" + name
+            new = series_of(f[key], index) if key in f else None
+            old = series_of(earlier[key], sys.argv[3]) if earlier is not None and key in earlier else None
+            if new is not None and old is not None:
+                first = new["step"].min() if len(new["step"]) else np.iinfo(np.int64).max
+                keep = old["step"] < first     # the samples recorded before the move
+                data = {part: np.concatenate([old[part][keep], new[part]]) for part in new}
+            else:
+                data = new if new is not None else old
+            grp = g.require_group(key)
+            copy_attrs((f if key in f else earlier)[key], grp)
+            for part, d in data.items():
+                grp.create_dataset(part, data=d, compression="gzip", compression_opts=9, shuffle=True)
     if earlier is not None:
         earlier.close()
     os.replace(out + ".tmp", out)

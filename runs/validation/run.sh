@@ -39,13 +39,26 @@ one_run() {
     name=$1
     dir=$work/$name
     if [ ! -d "$dir" ] && [ -f "$here/state/$name.tar" ]; then
-        mkdir "$dir" && tar -C "$dir" -xf "$here/state/$name.tar"
-        if [ ! -d "$dir/output" ]; then   # committed without the segments: record afresh from here
-            "$tumbler" advance "$dir" --steps 0 --rebuild-output > "$work/$name.unpack.log" 2>&1
+        # unpacked aside and moved into place only when whole, so that a failed
+        # or killed unpack is simply done again by the next call
+        rm -rf "$dir.unpack" && mkdir "$dir.unpack"
+        if ! tar -C "$dir.unpack" -xf "$here/state/$name.tar"; then
+            echo "$(date -u +%FT%TZ) $name: cannot unpack runs/validation/state/$name.tar" >&2
+            return 1
         fi
+        # committed without its segments: the output starts afresh at the checkpoint
+        if [ ! -d "$dir.unpack/output" ] &&
+           ! "$tumbler" advance "$dir.unpack" --steps 0 --rebuild-output > "$work/$name.unpack.log" 2>&1; then
+            echo "$(date -u +%FT%TZ) $name: unpacked, but advance --rebuild-output failed: $work/$name.unpack.log" >&2
+            return 1
+        fi
+        mv "$dir.unpack" "$dir"
         echo "$(date -u +%FT%TZ) $name: continued from runs/validation/state/$name.tar"
     fi
-    [ -d "$dir" ] || "$tumbler" init "$here/$name.scene" "$dir" > "$work/$name.init.log"
+    if [ ! -d "$dir" ] && ! "$tumbler" init "$here/$name.scene" "$dir" > "$work/$name.init.log" 2>&1; then
+        echo "$(date -u +%FT%TZ) $name: tumbler init failed: $work/$name.init.log" >&2
+        return 1
+    fi
     while :; do
         set -- $(revs_done "$dir")
         if [ $# -eq 2 ] && [ "$1" -ge "$2" ]; then
@@ -68,30 +81,49 @@ radial_lane() {
     one_run axial-2species
 }
 
+# save: run folders are packed only when no lane is advancing them (run.h5
+# is first brought up to date, which takes the run's lock); a run that
+# cannot be packed keeps its previous tar and makes the exit status 1.
 save_runs() {
     mkdir -p "$here/state"
     py=/usr/bin/python3; [ -x "$py" ] || py=python3   # Debian's, with h5py
+    tmp=$(mktemp -d)
+    trap 'rm -rf "$tmp"' EXIT
+    failed=0
     for scene in "$here"/*.scene; do
         name=$(basename "$scene" .scene)
         dir=$work/$name
         [ -d "$dir/checkpoints" ] || continue
         newest=$(ls "$dir/checkpoints" | grep '^ckpt-.*\.h5$' | sort | tail -n 1)
-        tmp=$(mktemp -d)
-        # the records: run.h5's, after those of an earlier machine (records.h5 of an unpacked run)
-        earlier=; [ -f "$dir/records.h5" ] && earlier=$dir/records.h5
-        if [ -f "$dir/output/run.h5" ]; then
-            HDF5_PLUGIN_PATH=${HDF5_PLUGIN_PATH:-$src/build/hdf5-plugins} \
-                "$py" "$here/records_h5.py" "$dir" "$tmp/records.h5" $earlier > /dev/null
-        elif [ -n "$earlier" ]; then
-            cp "$earlier" "$tmp/records.h5"
+        if [ -z "$newest" ]; then
+            echo "$name: no checkpoint in $dir/checkpoints: not packed" >&2; failed=1; continue
         fi
-        set -- -C "$dir" scene.ini chain.log "checkpoints/$newest"
-        [ -f "$tmp/records.h5" ] && set -- "$@" -C "$tmp" records.h5
-        tar -cf "$here/state/.$name.tar.tmp" "$@"
+        rc=0
+        "$tumbler" advance "$dir" --steps 0 > "$tmp/advance.log" 2>&1 || rc=$?
+        if [ "$rc" -ne 0 ]; then
+            echo "$name: not packed: tumbler advance --steps 0 exited $rc ($( [ "$rc" = 75 ] && echo 'a lane is advancing it: stop it first' || tail -n 1 "$tmp/advance.log"))" >&2
+            failed=1; continue
+        fi
+        # the records: run.h5's, after those of an earlier machine (records.h5 of an unpacked run)
+        rm -f "$tmp/records.h5"
+        set --
+        [ -f "$dir/records.h5" ] && set -- "$dir/records.h5"
+        if ! HDF5_PLUGIN_PATH=${HDF5_PLUGIN_PATH:-$src/build/hdf5-plugins} \
+                "$py" "$here/records_h5.py" "$dir" "$tmp/records.h5" "$@" > /dev/null; then
+            echo "$name: not packed: records_h5.py failed (h5py missing? apt install python3-h5py)" >&2
+            failed=1; continue
+        fi
+        set -- -C "$dir" scene.ini "checkpoints/$newest"
+        [ -f "$dir/chain.log" ] && set -- "$@" chain.log
+        set -- "$@" -C "$tmp" records.h5
+        if ! tar -cf "$here/state/.$name.tar.tmp" "$@"; then
+            rm -f "$here/state/.$name.tar.tmp"
+            echo "$name: not packed: tar failed" >&2; failed=1; continue
+        fi
         mv "$here/state/.$name.tar.tmp" "$here/state/$name.tar"
-        rm -rf "$tmp"
         echo "$name: $("$tumbler" info "$dir" | sed -n 's/^revolutions: //p'), $(du -h "$here/state/$name.tar" | cut -f1)"
     done
+    return $failed
 }
 
 case $lane in

@@ -93,8 +93,8 @@ def main():
                 continue
             d = [p[contrast] - q[contrast] for p, q in zip(per_seed, by_region[core[0]])]
             m, sd = mean_sd(d)
-            print(f"phi_{contrast} {name} - {core[0]}: {m:+.3f} +- {sd / math.sqrt(len(d)):.3f} "
-                  f"(standard error; per seed " + " ".join(f"{x:+.3f}" for x in d) + ")")
+            se = f"+- {sd / math.sqrt(len(d)):.3f} (standard error; " if len(d) > 1 else "(one seed: no error; "
+            print(f"phi_{contrast} {name} - {core[0]}: {m:+.3f} {se}per seed " + " ".join(f"{x:+.3f}" for x in d) + ")")
 
 
 if __name__ == "__main__":

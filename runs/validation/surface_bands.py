@@ -20,32 +20,32 @@ import profile_csv
 
 
 def average(paths):
-    """(species, z_lo list, per-species mean share per slice)."""
-    species, mean, zlo = None, None, None
+    """(species, (z_lo, z_hi) per slice, per-species mean share per slice)."""
+    species, mean, slices = None, None, None
     for path in paths:
         names, rows = profile_csv.read(path, "surface_bands.py")
-        z = [r["z_lo"] for r in rows]
+        z = [(r["z_lo"], r["z_hi"]) for r in rows]
         if species is None:
-            species, zlo = names, z
+            species, slices = names, z
             mean = {c: [0.0] * len(rows) for c in names}
-        elif names != species or z != zlo:
+        elif names != species or z != slices:
             sys.exit(f"surface_bands.py: {path}: other slices or species than {paths[0]}")
         for c in names:
             for k, r in enumerate(rows):
                 mean[c][k] += r["phi_" + c] / len(paths)
-    return species, zlo, mean
+    return species, slices, mean
 
 
-def bands(species, zlo, mean, x, min_width):
+def bands(species, slices, mean, x, min_width):
     """[(z_lo, z_hi)] of the runs of slices where x has the largest share."""
     out, start = [], None
-    for k in range(len(zlo) + 1):
-        top = k < len(zlo) and mean[x][k] > 0 and all(mean[x][k] >= mean[c][k] for c in species)
+    for k in range(len(slices) + 1):
+        top = k < len(slices) and mean[x][k] > 0 and all(mean[x][k] >= mean[c][k] for c in species)
         if top and start is None:
             start = k
         if not top and start is not None:
             if k - start >= min_width:
-                out.append((zlo[start], zlo[k - 1] + 1))
+                out.append((slices[start][0], slices[k - 1][1]))
             start = None
     return out
 
@@ -66,11 +66,11 @@ def main():
     cut = args.index("--")
     views = {}
     for name, paths in (("top", args[:cut]), ("bottom", args[cut + 1:])):
-        species, zlo, mean = average(paths)
+        species, slices, mean = average(paths)
         if x not in species:
             sys.exit(f"surface_bands.py: {paths[0]}: no species {x} (has {', '.join(species)})")
-        views[name] = bands(species, zlo, mean, x, min_width)
-        share = sum(mean[x]) / len(zlo)
+        views[name] = bands(species, slices, mean, x, min_width)
+        share = sum(mean[x]) / len(slices)
         listed = " ".join(f"{a:g}-{b:g}" for a, b in views[name]) or "none"
         print(f"{name} ({len(paths)} frames): {x} share {share:.3f}; {len(views[name])} {x} bands "
               f"(>= {min_width} d), total {sum(b - a for a, b in views[name]):g} d: {listed}")
