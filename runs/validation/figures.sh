@@ -106,16 +106,27 @@ banding() {
     python3 "$here/band_composition.py" "$out/$name-profiles.csv" "$out/$name-bands.csv" | tee -a "$summary"
     python3 "$here/band_count.py" --window 20 "$out/$name-bands.csv" | tee -a "$summary"
     rm -f "$out/$name-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
-    # the latest event with frames before and after it (frames come every 5 revolutions)
-    for ev in $(grep -v '^#' "$out/$name-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
-        if "$analyze" merge "$run" --event "$ev" $bopt -o "$out/$name-merge" > "$out/tmp-merge.txt" 2>&1; then
-            grep -v '^wrote' "$out/tmp-merge.txt" | tee -a "$summary"
-            # the tracked sets before and after (as the paper's Fig. 11); the whole
-            # drum's images (0.5 MB each) are left out: NAME-top.png shows it
-            rm -f "$out/$name-merge-before-all.png" "$out/$name-merge-after-all.png"
-            break
-        fi
+    # the latest event with frames before and after it (frames come every 5
+    # revolutions); with no confirmed event, the latest unconfirmed one (a band
+    # dipping below the majority and coming back, --min-after 0), labelled so:
+    # what `merge` shows of a dip
+    merged=
+    for opts in "$bopt" "--min-width 4 --min-life 10"; do
+        "$analyze" bands "$(records "$run")" $opts -o "$out/tmp-bands" > /dev/null 2>&1 || continue
+        for ev in $(grep -v '^#' "$out/tmp-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
+            if "$analyze" merge "$run" --event "$ev" $opts -o "$out/$name-merge" > "$out/tmp-merge.txt" 2>&1; then
+                [ "$opts" = "$bopt" ] || say "$name: no confirmed merge; merge on unconfirmed event $ev (bands $opts):"
+                grep -v '^wrote' "$out/tmp-merge.txt" | tee -a "$summary"
+                # the tracked sets before and after (as the paper's Fig. 11); the whole
+                # drum's images (0.5 MB each) are left out: NAME-top.png shows it
+                rm -f "$out/$name-merge-before-all.png" "$out/$name-merge-after-all.png"
+                merged=1
+                break
+            fi
+        done
+        if [ -n "$merged" ]; then break; fi
     done
+    rm -f "$out"/tmp-bands.* "$out"/tmp-bands-events.csv
     rm -f "$out/tmp-merge.txt"
     tops="" bottoms="" seen=""
     for k in 0 1 2 3 4; do
