@@ -37,12 +37,24 @@ typedef struct {
     double slice_width;
     long long *profile_step;
     double *profile_time;
+    /* a run folder's earlier profiles (record_join.c): samples 0..nrecords-1
+     * come from RUNDIR/records.h5, the rest from run.h5 */
+    long long records_file;   /* hid_t, -1 if none */
+    long long nrecords;
 } an_run;
 
 /* Opens RUNDIR (-> RUNDIR/output/run.h5) or an H5MD file. Returns AN_OK or
  * AN_BAD_INPUT with a message on stderr naming the file and dataset. */
 int an_run_open(an_run *r, const char *path);
 void an_run_close(an_run *r);
+
+/* record_join.c: prepends RUNDIR/records.h5's profiles from before run.h5's
+ * first (if the file exists); reads one of them; closes it. */
+int an_records_join(an_run *r, const char *rundir);
+int an_records_profile(const an_run *r, long long t, double *vol);
+void an_records_close(an_run *r);
+/* A run folder with records.h5 and no recorded segment: path := records.h5, 1. */
+int an_records_only(const char *rundir, char *path, size_t n);
 
 /* Revolutions elapsed at time t: t * omega / 2 pi; with no omega, t itself. */
 double an_run_rev(const an_run *r, double t);

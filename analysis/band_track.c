@@ -1,19 +1,26 @@
 /* Axial bands from the volume profiles, tracked from sample to sample, and
  * their merge events (bands.h; rules in docs/analysis.md, "bands"):
- *   1. each slice takes its volume-weighted majority species, if that
- *      species' fraction reaches the threshold; other slices (and empty
- *      ones) are undecided and split between the bands on either side;
+ *   1. each slice takes the species whose volume fraction exceeds the bed's
+ *      mix (the whole drum's fractions at that sample) most, if that excess
+ *      reaches `contrast` times the sampling noise of a slice of its solid
+ *      volume (contrast 0: the plain volume majority); other slices are
+ *      undecided: a run of them narrower than the minimum width is split
+ *      between the bands on either side, a wider one is mixed (no band);
  *   2. runs of one species are bands; the narrowest band below the minimum
  *      width is absorbed, repeatedly: between two bands of one species it
- *      fuses them, otherwise it joins its wider neighbour;
+ *      fuses them, otherwise it joins its wider neighbour, or, with mixed
+ *      bed on both sides, it is dropped;
  *   3. a band keeps the id of the band of the same species at the previous
- *      sample it overlaps most (a split: the larger overlap keeps it);
- *   4. a merge: a band overlapping two bands of its species at the previous
- *      sample; the bands between them vanished. Kept as an event if one of
- *      the vanished bands had lived at least min_life samples, and (with
- *      min_after > 0) the merged band then stays whole across the gap for
- *      min_after more samples: a band that merely dips below the majority
- *      for a while and comes back is not a merge.
+ *      sample it overlaps most (a split: the larger overlap keeps it); a
+ *      band that overlaps none takes back the id of a band of its species
+ *      unseen for at most `gap` revolutions whose last extent it overlaps,
+ *      so a flickering band keeps one identity;
+ *   4. a merge candidate: a band overlapping two bands of its species at the
+ *      previous sample; the bands between them (and those unseen within
+ *      `gap` there) vanished. It is an event only when final: one vanished
+ *      band had lived min_life revolutions, none of them comes back, and
+ *      the merged band stays whole across the gap for min_after
+ *      revolutions; of candidates sharing a vanished band the last counts.
  * Profiles stream one at a time; only the bands are kept. */
 #include "bands.h"
 
@@ -25,9 +32,11 @@
 void an_band_opts_default(an_band_opts *o)
 {
     o->threshold = 0;
-    o->min_width = 2.0;
-    o->min_life = 3;
-    o->min_after = 0;
+    o->contrast = 2.5;
+    o->min_width = 3.0;
+    o->min_life = 10;
+    o->min_after = 10;
+    o->gap = 10;
 }
 
 static void slice_bounds(const an_run *r, int k, double *lo, double *hi)
@@ -38,42 +47,84 @@ static void slice_bounds(const an_run *r, int k, double *lo, double *hi)
     if (*hi > L) *hi = L;
 }
 
-/* Step 1: label[k] = species or -1 everywhere undecided. */
-static void label_slices(const an_run *r, const double *vol, double threshold, int *label)
-{
-    int K = r->nspecies, S = r->nslices;
-    for (int k = 0; k < S; k++) {
-        double sum = 0, best = -1;
-        int m = -1;
-        for (int c = 0; c < K; c++) {
-            double v = vol[c * S + k];
-            sum += v;
-            if (v > best) { best = v; m = c; }
-        }
-        label[k] = sum > 0 && best >= threshold * sum ? m : -1;
-    }
-    /* undecided runs: the left half to the left band, the rest to the right */
-    for (int i = 0; i < S;) {
-        if (label[i] >= 0) { i++; continue; }
-        int j = i;
-        while (j + 1 < S && label[j + 1] < 0) j++;
-        int a = i > 0 ? label[i - 1] : -1, b = j + 1 < S ? label[j + 1] : -1;
-        int n = j - i + 1;
-        for (int k = i; k <= j; k++) {
-            if (a < 0) label[k] = b;
-            else if (b < 0) label[k] = a;
-            else label[k] = k - i < n / 2 ? a : b;
-        }
-        i = j + 1;
-    }
-}
-
 static double width_of(const an_run *r, int k_lo, int k_hi)
 {
     double lo, hi, lo2, hi2;
     slice_bounds(r, k_lo, &lo, &hi);
     slice_bounds(r, k_hi, &lo2, &hi2);
     return hi2 - lo;
+}
+
+/* The bed's mix at this sample: each species' share of all solid volume. */
+static void bed_mix(const an_run *r, const double *vol, double *mix)
+{
+    int K = r->nspecies, S = r->nslices;
+    double all = 0;
+    for (int c = 0; c < K; c++) {
+        mix[c] = 0;
+        for (int k = 0; k < S; k++) mix[c] += vol[c * S + k];
+        all += mix[c];
+    }
+    for (int c = 0; c < K; c++) mix[c] = all > 0 ? mix[c] / all : 0;
+}
+
+/* Step 1: label[k] = species, -1 undecided (split later), -2 mixed. Also the
+ * largest excess over the mix in any slice (*best_ex, in noise units *best_sig,
+ * its species *best_c). */
+static void label_slices(const an_run *r, const double *vol, const an_band_opts *o, int *label,
+                         double *best_ex, double *best_sig, int *best_c)
+{
+    int K = r->nspecies, S = r->nslices;
+    double mix[AN_MAX_SPECIES];
+    bed_mix(r, vol, mix);
+    *best_ex = 0;
+    *best_sig = 0;
+    *best_c = -1;
+    /* the local mix: over the slices within half a drum diameter (else L/8) */
+    double half = r->box[0] > 0 ? 0.5 * r->box[0] : S * r->slice_width / 8;
+    int hk = (int)(half / r->slice_width);
+    for (int k = 0; k < S; k++) {
+        double sum = 0, best = -1, ex = -2, loc[AN_MAX_SPECIES] = {0}, lall = 0;
+        int m = -1, me = -1;
+        for (int c = 0; c < K; c++) sum += vol[c * S + k];
+        for (int c = 0; c < K; c++)
+            for (int q = k - hk < 0 ? 0 : k - hk; q <= k + hk && q < S; q++) { loc[c] += vol[c * S + q]; lall += vol[c * S + q]; }
+        for (int c = 0; c < K; c++) {
+            double v = vol[c * S + k];
+            if (v > best) { best = v; m = c; }
+            if (!(sum > 0)) continue;
+            /* against the bed's mix or against its surroundings, whichever stands out more */
+            double e = fmax(v / sum - mix[c], lall > 0 ? v / sum - loc[c] / lall : -1);
+            if (e > ex) { ex = e; me = c; }
+        }
+        label[k] = -1;
+        if (!(sum > 0)) continue;
+        double sig = ex / (AN_BAND_NOISE / sqrt(sum));
+        if (ex > *best_ex) { *best_ex = ex; *best_sig = sig; *best_c = me; }
+        if (o->contrast > 0) {
+            if (sig >= o->contrast && vol[me * S + k] >= o->threshold * sum) label[k] = me;
+        } else if (best >= o->threshold * sum) {
+            label[k] = m;
+        }
+    }
+    /* undecided runs: narrower than the minimum width (or any, for the plain
+     * majority) the left half to the left band, the rest to the right; wider
+     * ones are mixed bed */
+    for (int i = 0; i < S;) {
+        if (label[i] >= 0) { i++; continue; }
+        int j = i;
+        while (j + 1 < S && label[j + 1] < 0) j++;
+        int a = i > 0 ? label[i - 1] : -1, b = j + 1 < S ? label[j + 1] : -1;
+        int n = j - i + 1;
+        int split = o->contrast <= 0 || width_of(r, i, j) < o->min_width;
+        for (int k = i; k <= j; k++) {
+            if (!split || (a < 0 && b < 0)) label[k] = -2;
+            else if (a < 0) label[k] = b;
+            else if (b < 0) label[k] = a;
+            else label[k] = k - i < n / 2 ? a : b;
+        }
+        i = j + 1;
+    }
 }
 
 /* Step 2: runs -> bands (species, k_lo, k_hi) in out; returns the count. */
@@ -90,7 +141,7 @@ static int build_bands(const an_run *r, const int *label, double min_width, an_b
         n++;
         k = j + 1;
     }
-    while (n > 1) {
+    while (n > 0) {
         int w = -1;
         double wmin = min_width;
         for (int i = 0; i < n; i++) {
@@ -98,11 +149,19 @@ static int build_bands(const an_run *r, const int *label, double min_width, an_b
             if (wd < wmin) { wmin = wd; w = i; }
         }
         if (w < 0) break;
-        int has_l = w > 0, has_r = w + 1 < n;
+        /* neighbours that touch it (not across mixed bed) */
+        int has_l = w > 0 && out[w - 1].k_hi + 1 == out[w].k_lo;
+        int has_r = w + 1 < n && out[w + 1].k_lo == out[w].k_hi + 1;
         if (has_l && has_r && out[w - 1].species == out[w + 1].species) {
             out[w - 1].k_hi = out[w + 1].k_hi;
             memmove(out + w, out + w + 2, sizeof *out * (size_t)(n - w - 2));
             n -= 2;
+            continue;
+        }
+        if (!has_l && !has_r) {
+            if (n == 1 && w == 0 && out[0].k_lo == 0 && out[0].k_hi == S - 1) break;   /* the whole drum */
+            memmove(out + w, out + w + 1, sizeof *out * (size_t)(n - w - 1));
+            n--;
             continue;
         }
         int into;
@@ -145,20 +204,44 @@ static int reserve(void **p, long long *cap, long long need, size_t elem)
 }
 
 typedef struct {
-    long long bands, samples, events, vanished, ids;
+    long long bands, samples, events, vanished, ids, idl, idx;
 } caps;
 
 static int new_id(an_band_series *s, caps *cp, long long sample)
 {
-    if (reserve((void **)&s->birth, &cp->ids, s->nids + 1, sizeof *s->birth)) return -1;
+    if (reserve((void **)&s->birth, &cp->ids, s->nids + 1, sizeof *s->birth) ||
+        reserve((void **)&s->last_seen, &cp->idl, s->nids + 1, sizeof *s->last_seen) ||
+        reserve((void **)&s->last, &cp->idx, s->nids + 1, sizeof *s->last))
+        return -1;
     s->birth[s->nids] = sample;
+    s->last_seen[s->nids] = sample;
     return s->nids++;
 }
 
+/* An id unseen at sample t - 1 but within `gap` revolutions, of this
+ * species, whose last extent overlaps b most and that no band of sample t
+ * holds yet; -1 if none. */
+static int dormant_id(const an_band_series *s, const an_band_opts *o, const an_band *b, const an_band *cur, int nc,
+                      long long t, double rev)
+{
+    int best = -1;
+    double most = 0;
+    for (int id = 0; id < s->nids; id++) {
+        long long ls = s->last_seen[id];
+        if (ls >= t - 1 || s->last[id].species != b->species || rev - s->samples[ls].rev > o->gap + 1e-9) continue;
+        double ov = overlap(&s->last[id], b);
+        if (!(ov > most)) continue;
+        int held = 0;
+        for (int j = 0; j < nc && !held; j++) held = cur[j].id == id;
+        if (!held) { most = ov; best = id; }
+    }
+    return best;
+}
+
 /* Step 3 and 4 between the previous sample's bands (old, no) and the
- * current ones (cur, nc) at sample index t. */
+ * current ones (cur, nc) at sample index t (revolution rev). */
 static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const an_band *old, int no,
-                      an_band *cur, int nc, long long t)
+                      an_band *cur, int nc, long long t, double rev)
 {
     int *claim = malloc(sizeof *claim * (size_t)(nc ? nc : 1));
     double *amount = malloc(sizeof *amount * (size_t)(nc ? nc : 1));
@@ -166,6 +249,7 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
     for (int j = 0; j < nc; j++) {
         claim[j] = -1;
         amount[j] = 0;
+        cur[j].id = -1;
         for (int i = 0; i < no; i++) {
             if (old[i].species != cur[j].species) continue;
             double ov = overlap(&old[i], &cur[j]);
@@ -178,7 +262,12 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
             if (j2 != j && claim[j2] == claim[j] &&
                 (amount[j2] > amount[j] || (amount[j2] == amount[j] && j2 < j)))
                 keeps = 0;
-        cur[j].id = keeps ? old[claim[j]].id : new_id(s, cp, t);
+        if (keeps) cur[j].id = old[claim[j]].id;
+    }
+    for (int j = 0; j < nc; j++) {
+        if (cur[j].id >= 0) continue;
+        int id = o->gap > 0 ? dormant_id(s, o, &cur[j], cur, nc, t, rev) : -1;
+        cur[j].id = id >= 0 ? id : new_id(s, cp, t);
         if (cur[j].id < 0) { free(claim); free(amount); return -1; }
     }
     free(claim);
@@ -188,16 +277,38 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
         int prev = -1;
         for (int i = 0; i < no; i++) {
             if (old[i].species != cur[j].species || !(overlap(&old[i], &cur[j]) > 0)) continue;
-            if (prev >= 0 && i > prev + 1) {
-                long long life = 0;
-                for (int v = prev + 1; v < i; v++) {
-                    long long l = t - s->birth[old[v].id];
+            if (prev >= 0) {
+                /* the vanished: the bands between, and those unseen there within the gap */
+                double glo = old[prev].z_hi, ghi = old[i].z_lo;
+                int nv = 0;
+                if (reserve((void **)&s->vanished, &cp->vanished, s->nvanished + (i - prev - 1) + s->nids,
+                            sizeof *s->vanished))
+                    return -1;
+                an_band *v0 = s->vanished + s->nvanished;
+                for (int v = prev + 1; v < i; v++) v0[nv++] = old[v];
+                for (int id = 0; id < s->nids && o->gap > 0; id++) {
+                    const an_band *d = &s->last[id];
+                    long long ls = s->last_seen[id];
+                    if (ls >= t - 1 || d->species == cur[j].species || rev - s->samples[ls].rev > o->gap + 1e-9 ||
+                        d->z_lo < glo - 1e-9 || d->z_hi > ghi + 1e-9)
+                        continue;
+                    int held = 0;   /* back at this sample: not vanished */
+                    for (int j2 = 0; j2 < nc && !held; j2++) held = cur[j2].id == id;
+                    if (!held) v0[nv++] = *d;
+                }
+                double life = 0;
+                for (int v = 0; v < nv; v++) {
+                    long long b = s->birth[v0[v].id], end = s->last_seen[v0[v].id] + 1;
+                    double l = (end < t ? s->samples[end].rev : rev) - s->samples[b].rev;
                     if (l > life) life = l;
                 }
-                if (life >= o->min_life) {
-                    if (reserve((void **)&s->events, &cp->events, s->nevents + 1, sizeof *s->events) ||
-                        reserve((void **)&s->vanished, &cp->vanished, s->nvanished + (i - prev - 1), sizeof *s->vanished))
-                        return -1;
+                /* a lasting separation is a band too: both merging bands lived min_life
+                 * (the gap may have faded to mixed bed before they met) */
+                double la = rev - s->samples[s->birth[old[prev].id]].rev, lb = rev - s->samples[s->birth[old[i].id]].rev;
+                if (fmin(la, lb) > life) life = fmin(la, lb);
+                s->candidates++;
+                if (life >= o->min_life - 1e-9) {
+                    if (reserve((void **)&s->events, &cp->events, s->nevents + 1, sizeof *s->events)) return -1;
                     an_band_event *e = &s->events[s->nevents];
                     e->number = ++s->nevents;
                     e->before = t - 1;
@@ -210,8 +321,8 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
                     e->z_lo = old[prev].z_lo;
                     e->z_hi = old[i].z_hi;
                     e->vanished_first = s->nvanished;
-                    e->nvanished = i - prev - 1;
-                    for (int v = prev + 1; v < i; v++) s->vanished[s->nvanished++] = old[v];
+                    e->nvanished = nv;
+                    s->nvanished += nv;
                 }
             }
             prev = i;
@@ -220,32 +331,66 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
     return 0;
 }
 
-/* Step 4's confirmation: keeps the events whose merged band exists and
- * covers the whole gap (where the vanished bands were) at each of the
- * min_after samples after the merge, renumbered 1.. in order; those the
- * run ends too soon for are counted apart. */
-static void confirm_events(an_band_series *s, int min_after)
+/* Step 4's finality: keeps the candidates none of whose vanished bands is
+ * seen again, whose merged band exists and covers the whole gap at every
+ * sample of the min_after revolutions after the merge, and that no later
+ * kept candidate shares a vanished band with (the flicker's last vanishing
+ * counts); renumbered 1.. in order. Those the run ends too soon for are
+ * counted apart. */
+static void confirm_events(an_band_series *s, const an_band_opts *o)
 {
-    int kept = 0;
+    int n = s->nevents, kept = 0;
+    char *ok = calloc((size_t)(n ? n : 1), 1);
+    if (!ok) return;
     s->unconfirmed = 0;
-    for (int i = 0; i < s->nevents; i++) {
-        an_band_event e = s->events[i];
-        if (e.after + min_after >= s->nsamples) {
-            s->unconfirmed++;
-            continue;
+    double end = s->samples[s->nsamples - 1].rev;
+    for (int i = 0; i < n; i++) {
+        const an_band_event *e = &s->events[i];
+        int back = 0;
+        for (int v = 0; v < e->nvanished && !back; v++) back = s->last_seen[s->vanished[e->vanished_first + v].id] >= e->after;
+        if (back) continue;
+        double t0 = s->samples[e->after].rev;
+        const an_band *A = an_bands_find(s, e->before, e->id_a), *B = an_bands_find(s, e->before, e->id_b);
+        double gap_lo = A->z_hi, gap_hi = B->z_lo;
+        for (int v = 0; v < e->nvanished; v++) {
+            const an_band *b = &s->vanished[e->vanished_first + v];
+            gap_lo = fmin(gap_lo, b->z_lo);
+            gap_hi = fmax(gap_hi, b->z_hi);
         }
-        double gap_lo = s->vanished[e.vanished_first].z_lo;
-        double gap_hi = s->vanished[e.vanished_first + e.nvanished - 1].z_hi;
         int whole = 1;
-        for (long long t = e.after + 1; t <= e.after + min_after && whole; t++) {
-            const an_band *b = an_bands_find(s, t, e.id_merged);
+        for (long long t = e->after + 1; t < s->nsamples && s->samples[t].rev <= t0 + o->min_after + 1e-9 && whole; t++) {
+            const an_band *b = an_bands_find(s, t, e->id_merged);
             whole = b && b->z_lo <= gap_lo && gap_hi <= b->z_hi;
         }
         if (!whole) continue;
+        ok[i] = end >= t0 + o->min_after - 1e-9 ? 1 : 2;
+    }
+    for (int i = 0; i < n; i++) {   /* a later kept candidate with a shared vanished band supersedes */
+        if (!ok[i]) continue;
+        for (int j = i + 1; j < n && ok[i]; j++) {
+            if (!ok[j]) continue;
+            const an_band_event *x = &s->events[i], *y = &s->events[j];
+            if ((x->id_a == y->id_a && x->id_b == y->id_b) || (x->id_a == y->id_b && x->id_b == y->id_a)) {
+                ok[i] = 0;
+                break;
+            }
+            for (int a = 0; a < s->events[i].nvanished && ok[i]; a++)
+                for (int b = 0; b < s->events[j].nvanished; b++)
+                    if (s->vanished[s->events[i].vanished_first + a].id == s->vanished[s->events[j].vanished_first + b].id) {
+                        ok[i] = 0;
+                        break;
+                    }
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        if (ok[i] == 2) s->unconfirmed++;
+        if (ok[i] != 1) continue;
+        an_band_event e = s->events[i];
         e.number = ++kept;
         s->events[kept - 1] = e;
     }
     s->nevents = kept;
+    free(ok);
 }
 
 int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
@@ -266,25 +411,29 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
         int got = an_run_profile(r, p, vol);
         if (got == AN_BAD_INPUT) { rc = got; goto out; }
         if (got == 1) { s->missing++; continue; }
-        label_slices(r, vol, o->threshold, label);
+        label_slices(r, vol, o, label, &s->last_excess, &s->last_excess_sigma, &s->last_excess_species);
         int nc = build_bands(r, label, o->min_width, cur);
         long long t = s->nsamples;
         if (reserve((void **)&s->samples, &cp.samples, t + 1, sizeof *s->samples) ||
             reserve((void **)&s->bands, &cp.bands, s->nbands + nc, sizeof *s->bands))
             goto oom;
-        if (t == 0) {
-            for (int j = 0; j < nc; j++)
-                if ((cur[j].id = new_id(s, &cp, t)) < 0) goto oom;
-        } else {
-            const an_band_sample *ps = &s->samples[t - 1];
-            if (link_bands(s, &cp, o, s->bands + ps->first, ps->count, cur, nc, t)) goto oom;
-        }
         an_band_sample *ns = &s->samples[t];
         ns->profile = p;
         ns->step = r->profile_step[p];
         ns->rev = an_run_rev(r, r->profile_time[p]);
         ns->first = s->nbands;
         ns->count = nc;
+        if (t == 0) {
+            for (int j = 0; j < nc; j++)
+                if ((cur[j].id = new_id(s, &cp, t)) < 0) goto oom;
+        } else {
+            const an_band_sample *ps = &s->samples[t - 1];
+            if (link_bands(s, &cp, o, s->bands + ps->first, ps->count, cur, nc, t, ns->rev)) goto oom;
+        }
+        for (int j = 0; j < nc; j++) {
+            s->last_seen[cur[j].id] = t;
+            s->last[cur[j].id] = cur[j];
+        }
         if (nc > 0) memcpy(s->bands + s->nbands, cur, sizeof *cur * (size_t)nc);
         s->nbands += nc;
         s->nsamples++;
@@ -293,7 +442,7 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
         fprintf(stderr, "tumbler-analyze: %s: every profile is missing (their segment files are gone)\n", r->path);
         rc = AN_BAD_INPUT;
     }
-    if (!rc && o->min_after > 0) confirm_events(s, o->min_after);
+    if (!rc) confirm_events(s, o);
     goto out;
 oom:
     fprintf(stderr, "tumbler-analyze: out of memory tracking bands\n");
@@ -313,6 +462,8 @@ void an_bands_free(an_band_series *s)
     free(s->events);
     free(s->vanished);
     free(s->birth);
+    free(s->last_seen);
+    free(s->last);
     memset(s, 0, sizeof *s);
 }
 

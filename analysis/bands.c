@@ -10,15 +10,19 @@
 #include <string.h>
 
 static const char usage[] =
-    "usage: tumbler-analyze bands INPUT [--species-threshold F] [--min-width W] [--min-life N]\n"
-    "                             [--min-after M] [-o OUT]\n"
-    "Axial bands at every profile (observables/axial_volume): runs of slices of one majority\n"
-    "species (a slice's majority must hold a volume fraction >= F, default 0: plain majority;\n"
-    "others are split between their neighbours), bands narrower than W d absorbed (default 2),\n"
-    "tracked by overlap; a merge event: two bands of one species become one as the bands\n"
-    "between them vanish (one of which lived >= N samples, default 3), and the merged band\n"
-    "then stays whole across the gap for M more samples (default 0: not required). Writes\n"
-    "OUT.png (bands over time), OUT.csv (every band at every sample), OUT-events.csv\n"
+    "usage: tumbler-analyze bands INPUT [--contrast Z] [--species-threshold F] [--min-width W]\n"
+    "                             [--min-life R] [--min-after R] [--gap R] [-o OUT]\n"
+    "Axial bands at every profile (observables/axial_volume). A slice belongs to the species\n"
+    "whose volume fraction exceeds the bed's mix most, if by Z times the sampling noise\n"
+    "0.7/sqrt(V) of its solid volume V (default 2.5; 0: the plain majority, F its least\n"
+    "fraction); wider undecided stretches are mixed bed. Bands narrower than W d are\n"
+    "absorbed (default 3), tracked by overlap, a band unseen for at most R revolutions\n"
+    "keeping its id (--gap, default 10). A merge event: two bands of one species become one\n"
+    "as the bands between them vanish (one of which lived >= --min-life revolutions,\n"
+    "default 10), for good: none comes back and the merged band stays whole across the gap\n"
+    "for --min-after revolutions (default 10); counted once, at the last vanishing.\n"
+    "INPUT: a run folder (its records.h5, if any, then output/run.h5) or an H5MD file.\n"
+    "Writes OUT.png (bands over time), OUT.csv (every band at every sample), OUT-events.csv\n"
     "(default bands.*).\n";
 
 /* Options of this command and merge's: returns AN_OK, AN_USAGE; argv's
@@ -30,8 +34,8 @@ int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         int thr = !strcmp(a, "--species-threshold"), mw = !strcmp(a, "--min-width"), ml = !strcmp(a, "--min-life"),
-            ma = !strcmp(a, "--min-after");
-        if (!thr && !mw && !ml && !ma) {
+            ma = !strcmp(a, "--min-after"), ct = !strcmp(a, "--contrast"), gp = !strcmp(a, "--gap");
+        if (!thr && !mw && !ml && !ma && !ct && !gp) {
             rest[(*nrest)++] = argv[i];
             continue;
         }
@@ -46,14 +50,30 @@ int an_bands_parse(int argc, char **argv, const char *usage_text, an_band_opts *
         int ok = !errno && end != val && !*end;
         if (thr) { ok = ok && x >= 0 && x <= 1; o->threshold = x; }
         if (mw) { ok = ok && x >= 0 && x < 1e9; o->min_width = x; }
-        if (ml) { ok = ok && x >= 0 && x <= 1e9 && x == (long long)x; o->min_life = (int)x; }
-        if (ma) { ok = ok && x >= 0 && x <= 1e9 && x == (long long)x; o->min_after = (int)x; }
+        if (ml) { ok = ok && x >= 0 && x < 1e9; o->min_life = x; }
+        if (ma) { ok = ok && x >= 0 && x < 1e9; o->min_after = x; }
+        if (ct) { ok = ok && x >= 0 && x < 1e6; o->contrast = x; }
+        if (gp) { ok = ok && x >= 0 && x < 1e9; o->gap = x; }
         if (!ok) {
             fprintf(stderr, "tumbler-analyze: bad value for %s: %s\n%s", a, val, usage_text);
             return AN_USAGE;
         }
     }
     return AN_OK;
+}
+
+void an_bands_print_segregation(FILE *out, const an_run *r, const an_band_series *s, const an_band_opts *o)
+{
+    const an_band_sample *last = &s->samples[s->nsamples - 1];
+    const char *sp = s->last_excess_species >= 0 ? r->species[s->last_excess_species] : "none";
+    if (o->contrast > 0 && last->count == 0)
+        fprintf(out, "bands: not yet segregated at %s %g: the largest species contrast along the axis is %s %+.3f "
+                     "over the bed's or local mix (%.1f sigma of the sampling noise), under the %g sigma a band needs; "
+                     "no band\n", an_run_rev_unit(r), last->rev, sp, s->last_excess, s->last_excess_sigma, o->contrast);
+    else
+        fprintf(out, "bands: segregation at %s %g: the largest species contrast along the axis is %s %+.3f over the "
+                     "bed's or local mix (%.1f sigma of the sampling noise)\n", an_run_rev_unit(r), last->rev, sp,
+                s->last_excess, s->last_excess_sigma);
 }
 
 static void print_event(FILE *out, const an_run *r, const an_band_series *s, const an_band_event *e)
@@ -73,9 +93,9 @@ static int write_csvs(const char *csv, const char *ev, const an_run *r, const an
     FILE *f = fopen(csv, "w");
     if (!f) { perror(csv); return AN_IO; }
     fprintf(f, "# tumbler-analyze bands: %s\n", r->path);
-    fprintf(f, "# species threshold %g, min width %g d, min life %d samples, min after %d samples; band: its id "
-               "(kept by overlap)\n",
-            o->threshold, o->min_width, o->min_life, o->min_after);
+    fprintf(f, "# contrast %g (noise 0.7/sqrt(V)), species threshold %g, min width %g d, min life %g rev, min after "
+               "%g rev, gap %g rev; band: its id (kept by overlap and across gaps)\n",
+            o->contrast, o->threshold, o->min_width, o->min_life, o->min_after, o->gap);
     fprintf(f, "revolution [%s],step [1],band [1],species,z_lo [d],z_hi [d],width [d]\n", an_run_rev_unit(r));
     for (long long t = 0; t < s->nsamples; t++) {
         const an_band_sample *sm = &s->samples[t];
@@ -183,8 +203,12 @@ int an_bands_main(int argc, char **argv)
            T, an_run_rev_unit(&r), s.samples[0].rev, s.samples[T - 1].rev, s.samples[0].count,
            s.samples[T - 1].count, cmin, cmax, s.nevents);
     if (s.unconfirmed)
-        printf("bands: %d more merges within the last %d samples, not yet confirmed (--min-after %d): not events\n",
+        printf("bands: %d more merges within the last %g revolutions, not yet confirmed (--min-after %g): not events\n",
                s.unconfirmed, bo.min_after, bo.min_after);
+    if (s.candidates > s.nevents)
+        printf("bands: %d merge candidates, %d of them final events (the others: short-lived bands, flickers that "
+               "came back, dips, repeats)\n", s.candidates, s.nevents);
+    an_bands_print_segregation(stdout, &r, &s, &bo);
     printf("band count:");
     int shown = T < 12 ? (int)T : 12;
     for (int i = 0; i < shown; i++) {

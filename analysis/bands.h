@@ -6,6 +6,8 @@
 
 #include "analyze.h"
 
+#include <stdio.h>
+
 /* One band at one sample: a run of slices of one majority species. */
 typedef struct {
     int species;
@@ -37,10 +39,18 @@ typedef struct {
 
 typedef struct {
     double threshold;         /* a slice's majority needs this volume fraction (0: plain majority) */
+    double contrast;          /* a slice's species excess over the bed's mix, in units of the
+                                 sampling noise AN_BAND_NOISE / sqrt(V); 0: plain majority */
     double min_width;         /* d; narrower bands are absorbed (below) */
-    int min_life;             /* samples a vanishing band must have lived for a merge event */
-    int min_after;            /* samples the merged band must then stay whole across the gap (0: any) */
+    double min_life;          /* revolutions a vanishing band must have lived for a merge event */
+    double min_after;         /* revolutions the merged band must then stay whole across the gap */
+    double gap;               /* revolutions a band may be unseen and keep its id */
 } an_band_opts;
+
+/* The sampling noise of a species' volume fraction in a slice of solid
+ * volume V in a mixed bed is AN_BAND_NOISE / sqrt(V / d^3): the largest
+ * measured (docs/analysis.md, "bands"). */
+#define AN_BAND_NOISE 0.7
 
 typedef struct {
     an_band *bands;
@@ -52,9 +62,16 @@ typedef struct {
     an_band *vanished;
     long long nvanished;
     long long *birth;         /* per id: the sample index where it appeared */
+    long long *last_seen;     /* per id: the last sample index where it was */
+    an_band *last;            /* per id: its extent there */
     int nids;
     long long missing;        /* profiles left out: their segment file is gone */
     int unconfirmed;          /* merges too close to the end to be confirmed by min_after (not events) */
+    int candidates;           /* merges seen before the finality rules (flickers, dips, repeats) */
+    /* the segregation at the last sample: the largest species excess over the
+     * bed's mix in any slice, that species, and that excess in noise units */
+    double last_excess, last_excess_sigma;
+    int last_excess_species;
 } an_band_series;
 
 void an_band_opts_default(an_band_opts *o);
@@ -67,6 +84,10 @@ void an_bands_free(an_band_series *s);
 const an_band *an_bands_find(const an_band_series *s, long long sample, int id);
 /* The last sample whose revolution is at or before rev (to a step); -1 if none. */
 long long an_bands_sample_at(const an_run *r, const an_band_series *s, double rev);
+
+/* One line on stdout-like out: the largest species contrast at the last
+ * sample, and "not yet segregated" when no band reaches the contrast. */
+void an_bands_print_segregation(FILE *out, const an_run *r, const an_band_series *s, const an_band_opts *o);
 
 /* The band options (--species-threshold, --min-width, --min-life, --min-after) of
  * `bands` and `merge`; the other arguments are copied to rest. AN_OK or

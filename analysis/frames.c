@@ -166,9 +166,12 @@ int an_run_open(an_run *r, const char *path)
 {
     memset(r, 0, sizeof *r);
     r->file = -1;
+    r->records_file = -1;
     struct stat st;
     int isdir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
-    if (isdir)
+    if (isdir && an_records_only(path, r->path, sizeof r->path))
+        isdir = 0;   /* unpacked, nothing recorded since: its records alone */
+    else if (isdir)
         snprintf(r->path, sizeof r->path, "%s/output/run.h5", path);
     else
         snprintf(r->path, sizeof r->path, "%s", path);
@@ -251,6 +254,7 @@ int an_run_open(an_run *r, const char *path)
                      : bad(r, "file", "has neither particles/all/position nor observables/axial_volume: not a run's output or H5MD file");
     out:;
     } H5E_END_TRY;
+    if (!rc && isdir) rc = an_records_join(r, path);   /* a run's whole record */
     if (rc) an_run_close(r);
     return rc;
 }
@@ -259,6 +263,7 @@ void an_run_close(an_run *r)
 {
     if (r->file >= 0) H5Fclose((hid_t)r->file);
     r->file = -1;
+    an_records_close(r);
     free(r->species_of);
     free(r->diameter);
     free(r->frame_step);
@@ -322,6 +327,8 @@ static int read_sample(const an_run *r, const char *path, long long t, hsize_t a
 
 int an_run_profile(const an_run *r, long long t, double *vol)
 {
+    if (t < r->nrecords) return an_records_profile(r, t, vol);
+    t -= r->nrecords;
     int rc = read_sample(r, "observables/axial_volume/value", t, (hsize_t)r->nspecies,
                          (hsize_t)r->nslices, H5T_NATIVE_DOUBLE, vol);
     if (rc) return rc;
