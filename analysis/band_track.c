@@ -1,26 +1,26 @@
 /* Axial bands from the volume profiles, tracked from sample to sample, and
  * their merge events (bands.h; rules in docs/analysis.md, "bands"):
  *   1. each slice takes the species whose volume fraction exceeds the bed's
- *      mix (the whole drum's fractions at that sample) most, if that excess
- *      reaches `contrast` times the sampling noise of a slice of its solid
- *      volume (contrast 0: the plain volume majority); other slices are
- *      undecided: a run of them narrower than the minimum width is split
- *      between the bands on either side, a wider one is mixed (no band);
- *   2. runs of one species are bands; the narrowest band below the minimum
- *      width is absorbed, repeatedly: between two bands of one species it
- *      fuses them, otherwise it joins its wider neighbour, or, with mixed
- *      bed on both sides, it is dropped;
- *   3. a band keeps the id of the band of the same species at the previous
- *      sample it overlaps most (a split: the larger overlap keeps it); a
- *      band that overlaps none takes back the id of a band of its species
- *      unseen for at most `gap` revolutions whose last extent it overlaps,
- *      so a flickering band keeps one identity;
- *   4. a merge candidate: a band overlapping two bands of its species at the
+ *      mix (the whole drum's fractions at that sample) most (contrast 0:
+ *      the plain volume majority, if it reaches the threshold);
+ *   2. runs of one species; the narrowest run below the minimum width is
+ *      absorbed, repeatedly: between two runs of one species it fuses them,
+ *      otherwise it joins its wider neighbour;
+ *   3. a run is a band if its species' fraction over it exceeds the bed's
+ *      mix or its surroundings' by `contrast` times the sampling noise of its
+ *      solid volume; the others are mixed bed (no band);
+ *   4. a band keeps the id of the band of the same species at the previous
+ *      sample it overlaps most (a split: the larger overlap keeps it); one
+ *      that overlaps none takes back the id of a band of its species unseen
+ *      for at most `gap` revolutions whose last extent it overlaps most, so
+ *      a flickering band keeps one identity;
+ *   5. a merge candidate: a band overlapping two bands of its species at the
  *      previous sample; the bands between them (and those unseen within
- *      `gap` there) vanished. It is an event only when final: one vanished
- *      band had lived min_life revolutions, none of them comes back, and
- *      the merged band stays whole across the gap for min_after
- *      revolutions; of candidates sharing a vanished band the last counts.
+ *      `gap` there) vanished. It is an event only when final: a vanished
+ *      band (or both merging ones) had lived min_life revolutions, none of
+ *      the vanished comes back, and the merged band stays whole across the
+ *      gap for min_after revolutions; of candidates of one pair of bands or
+ *      sharing a vanished band, the last counts.
  * Profiles stream one at a time; only the bands are kept. */
 #include "bands.h"
 
@@ -32,7 +32,7 @@
 void an_band_opts_default(an_band_opts *o)
 {
     o->threshold = 0;
-    o->contrast = 2.5;
+    o->contrast = 3.5;
     o->min_width = 3.0;
     o->min_life = 10;
     o->min_after = 10;
@@ -68,63 +68,87 @@ static void bed_mix(const an_run *r, const double *vol, double *mix)
     for (int c = 0; c < K; c++) mix[c] = all > 0 ? mix[c] / all : 0;
 }
 
-/* Step 1: label[k] = species, -1 undecided (split later), -2 mixed. Also the
- * largest excess over the mix in any slice (*best_ex, in noise units *best_sig,
- * its species *best_c). */
-static void label_slices(const an_run *r, const double *vol, const an_band_opts *o, int *label,
-                         double *best_ex, double *best_sig, int *best_c)
+/* Step 1: label[k] = the species whose fraction exceeds the bed's mix most
+ * (contrast > 0) or the majority (contrast 0, with the threshold); -1
+ * undecided (empty, or below the threshold): split between the neighbours. */
+static void label_slices(const an_run *r, const double *vol, const an_band_opts *o, int *label)
 {
     int K = r->nspecies, S = r->nslices;
     double mix[AN_MAX_SPECIES];
     bed_mix(r, vol, mix);
-    *best_ex = 0;
-    *best_sig = 0;
-    *best_c = -1;
-    /* the local mix: over the slices within half a drum diameter (else L/8) */
-    double half = r->box[0] > 0 ? 0.5 * r->box[0] : S * r->slice_width / 8;
-    int hk = (int)(half / r->slice_width);
     for (int k = 0; k < S; k++) {
-        double sum = 0, best = -1, ex = -2, loc[AN_MAX_SPECIES] = {0}, lall = 0;
+        double sum = 0, best = -1, ex = -2;
         int m = -1, me = -1;
         for (int c = 0; c < K; c++) sum += vol[c * S + k];
-        for (int c = 0; c < K; c++)
-            for (int q = k - hk < 0 ? 0 : k - hk; q <= k + hk && q < S; q++) { loc[c] += vol[c * S + q]; lall += vol[c * S + q]; }
         for (int c = 0; c < K; c++) {
             double v = vol[c * S + k];
             if (v > best) { best = v; m = c; }
-            if (!(sum > 0)) continue;
-            /* against the bed's mix or against its surroundings, whichever stands out more */
-            double e = fmax(v / sum - mix[c], lall > 0 ? v / sum - loc[c] / lall : -1);
-            if (e > ex) { ex = e; me = c; }
+            if (sum > 0 && v / sum - mix[c] > ex) { ex = v / sum - mix[c]; me = c; }
         }
         label[k] = -1;
         if (!(sum > 0)) continue;
-        double sig = ex / (AN_BAND_NOISE / sqrt(sum));
-        if (ex > *best_ex) { *best_ex = ex; *best_sig = sig; *best_c = me; }
-        if (o->contrast > 0) {
-            if (sig >= o->contrast && vol[me * S + k] >= o->threshold * sum) label[k] = me;
-        } else if (best >= o->threshold * sum) {
-            label[k] = m;
-        }
+        if (o->contrast > 0) label[k] = me;
+        else if (best >= o->threshold * sum) label[k] = m;
     }
-    /* undecided runs: narrower than the minimum width (or any, for the plain
-     * majority) the left half to the left band, the rest to the right; wider
-     * ones are mixed bed */
+    /* undecided runs: the left half to the left band, the rest to the right */
     for (int i = 0; i < S;) {
         if (label[i] >= 0) { i++; continue; }
         int j = i;
         while (j + 1 < S && label[j + 1] < 0) j++;
         int a = i > 0 ? label[i - 1] : -1, b = j + 1 < S ? label[j + 1] : -1;
         int n = j - i + 1;
-        int split = o->contrast <= 0 || width_of(r, i, j) < o->min_width;
         for (int k = i; k <= j; k++) {
-            if (!split || (a < 0 && b < 0)) label[k] = -2;
-            else if (a < 0) label[k] = b;
+            if (a < 0) label[k] = b;
             else if (b < 0) label[k] = a;
             else label[k] = k - i < n / 2 ? a : b;
         }
         i = j + 1;
     }
+}
+
+/* A band's contrast: its species' volume fraction over the band minus that
+ * of the bed's mix or of its surroundings (the band and half a drum diameter
+ * each side; L/8 without a box), whichever is larger; *sigma the same in
+ * units of the sampling noise AN_BAND_NOISE / sqrt(V) of the band's solid
+ * volume V. */
+static double band_contrast(const an_run *r, const double *vol, const an_band *b, double *sigma)
+{
+    int K = r->nspecies, S = r->nslices, c = b->species;
+    double mix[AN_MAX_SPECIES];
+    bed_mix(r, vol, mix);
+    double half = r->box[0] > 0 ? 0.5 * r->box[0] : S * r->slice_width / 8;
+    int hk = (int)(half / r->slice_width);
+    int lo = b->k_lo - hk < 0 ? 0 : b->k_lo - hk, hi = b->k_hi + hk >= S ? S - 1 : b->k_hi + hk;
+    double vb = 0, vc = 0, lb = 0, lc = 0;
+    for (int k = lo; k <= hi; k++) {
+        double all = 0;
+        for (int q = 0; q < K; q++) all += vol[q * S + k];
+        lb += all;
+        lc += vol[c * S + k];
+        if (k >= b->k_lo && k <= b->k_hi) { vb += all; vc += vol[c * S + k]; }
+    }
+    if (!(vb > 0)) { *sigma = 0; return 0; }
+    double ex = fmax(vc / vb - mix[c], lb > vb ? vc / vb - (lc - vc) / (lb - vb) : -1);
+    *sigma = ex / (AN_BAND_NOISE / sqrt(vb));
+    return ex;
+}
+
+/* Step 3 (contrast > 0): the bands whose contrast is under `contrast` sigma
+ * are mixed bed, not bands; the largest contrast of all is kept for the
+ * summary. Returns the new count. */
+static int keep_contrasted(const an_run *r, const double *vol, const an_band_opts *o, an_band *b, int n,
+                           double *best_ex, double *best_sig, int *best_c)
+{
+    int kept = 0;
+    *best_ex = 0;
+    *best_sig = 0;
+    *best_c = -1;
+    for (int i = 0; i < n; i++) {
+        double sig, ex = band_contrast(r, vol, &b[i], &sig);
+        if (sig > *best_sig) { *best_sig = sig; *best_ex = ex; *best_c = b[i].species; }
+        if (o->contrast <= 0 || sig >= o->contrast) b[kept++] = b[i];
+    }
+    return kept;
 }
 
 /* Step 2: runs -> bands (species, k_lo, k_hi) in out; returns the count. */
@@ -141,7 +165,7 @@ static int build_bands(const an_run *r, const int *label, double min_width, an_b
         n++;
         k = j + 1;
     }
-    while (n > 0) {
+    while (n > 1) {
         int w = -1;
         double wmin = min_width;
         for (int i = 0; i < n; i++) {
@@ -149,19 +173,11 @@ static int build_bands(const an_run *r, const int *label, double min_width, an_b
             if (wd < wmin) { wmin = wd; w = i; }
         }
         if (w < 0) break;
-        /* neighbours that touch it (not across mixed bed) */
-        int has_l = w > 0 && out[w - 1].k_hi + 1 == out[w].k_lo;
-        int has_r = w + 1 < n && out[w + 1].k_lo == out[w].k_hi + 1;
+        int has_l = w > 0, has_r = w + 1 < n;
         if (has_l && has_r && out[w - 1].species == out[w + 1].species) {
             out[w - 1].k_hi = out[w + 1].k_hi;
             memmove(out + w, out + w + 2, sizeof *out * (size_t)(n - w - 2));
             n -= 2;
-            continue;
-        }
-        if (!has_l && !has_r) {
-            if (n == 1 && w == 0 && out[0].k_lo == 0 && out[0].k_hi == S - 1) break;   /* the whole drum */
-            memmove(out + w, out + w + 1, sizeof *out * (size_t)(n - w - 1));
-            n--;
             continue;
         }
         int into;
@@ -411,8 +427,9 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
         int got = an_run_profile(r, p, vol);
         if (got == AN_BAD_INPUT) { rc = got; goto out; }
         if (got == 1) { s->missing++; continue; }
-        label_slices(r, vol, o, label, &s->last_excess, &s->last_excess_sigma, &s->last_excess_species);
+        label_slices(r, vol, o, label);
         int nc = build_bands(r, label, o->min_width, cur);
+        nc = keep_contrasted(r, vol, o, cur, nc, &s->last_excess, &s->last_excess_sigma, &s->last_excess_species);
         long long t = s->nsamples;
         if (reserve((void **)&s->samples, &cp.samples, t + 1, sizeof *s->samples) ||
             reserve((void **)&s->bands, &cp.bands, s->nbands + nc, sizeof *s->bands))

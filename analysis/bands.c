@@ -12,15 +12,16 @@
 static const char usage[] =
     "usage: tumbler-analyze bands INPUT [--contrast Z] [--species-threshold F] [--min-width W]\n"
     "                             [--min-life R] [--min-after R] [--gap R] [-o OUT]\n"
-    "Axial bands at every profile (observables/axial_volume). A slice belongs to the species\n"
-    "whose volume fraction exceeds the bed's mix most, if by Z times the sampling noise\n"
-    "0.7/sqrt(V) of its solid volume V (default 2.5; 0: the plain majority, F its least\n"
-    "fraction); wider undecided stretches are mixed bed. Bands narrower than W d are\n"
-    "absorbed (default 3), tracked by overlap, a band unseen for at most R revolutions\n"
-    "keeping its id (--gap, default 10). A merge event: two bands of one species become one\n"
-    "as the bands between them vanish (one of which lived >= --min-life revolutions,\n"
-    "default 10), for good: none comes back and the merged band stays whole across the gap\n"
-    "for --min-after revolutions (default 10); counted once, at the last vanishing.\n"
+    "Axial bands at every profile (observables/axial_volume): runs of slices where one species\n"
+    "exceeds the bed's mix most, runs narrower than W d absorbed (default 3); a run is a band\n"
+    "if its species' fraction over it exceeds the bed's mix or its surroundings' by Z times\n"
+    "the sampling noise 1/sqrt(V) of its solid volume V (default 3.5; 0: plain majority\n"
+    "bands, a slice's majority needing a fraction >= F), else it is mixed bed. Bands are\n"
+    "tracked by overlap; one unseen for at most --gap revolutions keeps its id (default 10).\n"
+    "A merge event: two bands of one species become one as the bands between them vanish,\n"
+    "one of which (or both merging ones) lived >= --min-life revolutions (default 10), for\n"
+    "good: none comes back and the merged band stays whole across the gap for --min-after\n"
+    "revolutions (default 10); counted once, at the last vanishing.\n"
     "INPUT: a run folder (its records.h5, if any, then output/run.h5) or an H5MD file.\n"
     "Writes OUT.png (bands over time), OUT.csv (every band at every sample), OUT-events.csv\n"
     "(default bands.*).\n";
@@ -93,7 +94,7 @@ static int write_csvs(const char *csv, const char *ev, const an_run *r, const an
     FILE *f = fopen(csv, "w");
     if (!f) { perror(csv); return AN_IO; }
     fprintf(f, "# tumbler-analyze bands: %s\n", r->path);
-    fprintf(f, "# contrast %g (noise 0.7/sqrt(V)), species threshold %g, min width %g d, min life %g rev, min after "
+    fprintf(f, "# contrast %g (noise 1/sqrt(V)), species threshold %g, min width %g d, min life %g rev, min after "
                "%g rev, gap %g rev; band: its id (kept by overlap and across gaps)\n",
             o->contrast, o->threshold, o->min_width, o->min_life, o->min_after, o->gap);
     fprintf(f, "revolution [%s],step [1],band [1],species,z_lo [d],z_hi [d],width [d]\n", an_run_rev_unit(r));

@@ -50,7 +50,7 @@ typedef struct {
 /* The sampling noise of a species' volume fraction in a slice of solid
  * volume V in a mixed bed is AN_BAND_NOISE / sqrt(V / d^3): the largest
  * measured (docs/analysis.md, "bands"). */
-#define AN_BAND_NOISE 0.7
+#define AN_BAND_NOISE 1.0
 
 typedef struct {
     an_band *bands;
