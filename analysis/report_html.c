@@ -156,8 +156,24 @@ static void numbers(FILE *f, const rp_product *ps, int n, int merge_events)
         fprintf(f, "%.2f&deg; (sd %.2f&deg; over the frames; <a href=\"#radial\">radial</a>)", ang, sd);
     else
         fputs("not measured (<a href=\"#radial\">radial</a> did not succeed)", f);
-    fputs("</td></tr>\n<tr><th>bands</th><td>", f);
+    /* whether there are bands at all, before any band count or majority colour */
     p = find(ps, n, "bands");
+    const char *seg = p && rp_product_ok(p) && p->out ? strstr(p->out, "bands: not yet segregated") : NULL;
+    if (!seg && p && rp_product_ok(p) && p->out) seg = strstr(p->out, "bands: segregation at");
+    fputs("</td></tr>\n<tr><th>segregation along the axis</th><td>", f);
+    if (seg) {
+        const char *end = strchr(seg, '\n');
+        size_t len = end ? (size_t)(end - seg) : strlen(seg);
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line - 1 ? len : sizeof line - 1), seg + 7);
+        if (!strncmp(seg, "bands: not yet", 14)) fputs("<strong>", f);
+        esc(f, line);
+        if (!strncmp(seg, "bands: not yet", 14))
+            fputs("</strong>: the space-time plot's majority colours are fluctuations of a mixed bed, not bands", f);
+    } else {
+        fputs("not measured (<a href=\"#bands\">bands</a> did not succeed)", f);
+    }
+    fputs("</td></tr>\n<tr><th>bands</th><td>", f);
     if (p && rp_product_ok(p)) {
         fputs("<pre>", f);
         output_text(f, p->out, 12, 400);

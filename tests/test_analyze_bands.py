@@ -1,25 +1,35 @@
 """tumbler-analyze bands and merge on synthetic runs with known answers.
 
+Profiles hold 135 d^3 of solid per 1-d slice (as the D = 30 validation
+drum), so a band's contrast in noise units (docs/analysis.md, "bands") is
+computed here from the built volumes.
+
 - A banded profile series (60 slices of width 1): s 0-12 (with a one-slice b
   blip at 5-6, absorbed by the minimum width), m 12-20, b 20-32, m 32-36,
   s 36-48, b 48-60: six bands with those bounds at every sample; eight with
-  --min-width 0; none with --species-threshold 0.9 (no slice that pure).
-- A merge: s 0-6 | b 6-16 | m 16-(22+t) | s (22+t)-(32-t) | m (32-t)-38 |
-  b 38-48 | s 48-60 at samples t = 0..4 (revolutions 1..5), the s band gone
-  from t = 5 (revolution 6) on: one event, at revolution 6, z = 27, m bands
-  merged, s vanished; frames at revolutions 1 and 10 whose particles were
-  placed so that the tracked fractions are known (m: only the inner halves
-  19-22 and 32-35 of its bands count).
-- Confirmation (--min-after M): s 0-10 | b 10-20 | s 20-30 | b 30-40 | s
-  40-60, whose middle s band is gone at revolutions 7-8, back at 9-12 and
-  gone for good from 13 (20 samples): two merges without M; with M = 3 only
-  the second (the first band's successor does not cover z 25 at 9),
-  numbered 1; with M = 10 none, one unconfirmed (12 + 10 > 20 samples).
+  --min-width 0; none with --contrast 0 --species-threshold 0.9.
+- Noise is not a band: a mixed bed with Gaussian noise of 0.5/sqrt(V) per
+  slice (half the documented noise) over 200 samples: no band, no merge,
+  "not yet segregated"; a weak broad band (b +0.1 over 20 slices, 5.2
+  sigma by the formula) is found, the same 3 slices wide (2 sigma) is not.
+- A merge: s 0-6 | b 6-16 | m 16-(22+k) | s (22+k)-(32-k) | m (32-k)-38 |
+  b 38-48 | s 48-60 with k = max(0, t - 10) at samples t = 0..13, the s band
+  (2 d wide from t = 14, under the minimum width 3) gone from revolution 15:
+  one event, at revolution 15, z = 27, m bands merged, s [25:29] vanished;
+  frames at revolutions 10 and 30 whose particles were placed so that the
+  tracked fractions are known (m: only the inner halves 19-22 and 32-35 of
+  its bands count).
+- A flicker: s 0-10 | b 10-20 | s 20-30 | b 30-40 | s 40-60, whose middle s
+  band is gone at revolutions 7-8, back at 9-12 and gone for good from 13
+  (30 samples): it keeps one id through the gap and the merge is counted
+  once, at 13; with --gap 0 --min-after 0 --min-life 0 (no following) both
+  vanishings are events; with --min-after 20 none, one unconfirmed.
 - Bad input: --event beyond the count, no profiles, no frames, wrong shape,
   an empty run, --z not spanning a merge: exit 2 with a message.
 """
 import math
 import os
+import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -28,15 +38,20 @@ from analyze_common import analyze, check, h5py, names_attr, read_csv, read_png,
 SP = {"b": 0, "m": 1, "s": 2}
 
 
+SCALE = 30.0   # 4.5 * 30 = 135 d^3 per slice
+
+
 def profile(layout, S=60):
-    """Volumes (K, S): the layout's species holds 3, the others 1 and 0.5."""
+    """Volumes (K, S): the layout's species holds 3, the others 1 and 0.5 (x SCALE)."""
+    if isinstance(layout, np.ndarray):
+        return layout
     v = np.zeros((3, S))
     for lo, hi, c in layout:
         for k in range(lo, hi):
             v[:, k] = 1.0
             v[(SP[c] + 1) % 3, k] = 0.5
             v[SP[c], k] = 3.0
-    return v
+    return v * SCALE
 
 
 def write_run(path, layouts, frames=None, species=None, frame_revs=None):
@@ -94,13 +109,69 @@ def test_banded():
     comments, head, rows = read_csv(out + ".csv")
     check(len(bands_at(rows, 1)) == 8 and bands_at(rows, 1)[1] == ("b", 5, 6),
           "min width 0 keeps the blip: %s" % bands_at(rows, 1))
-    r = analyze("bands", path, "--species-threshold", 0.9, "-o", out)
+    r = analyze("bands", path, "--contrast", 0, "--species-threshold", 0.9, "-o", out)
     check("0 bands at the first" in r.stdout, "threshold 0.9 (slices hold 3/4.5 = 0.67): %r" % r.stdout)
+    r = analyze("bands", path, "--contrast", 0, "-o", out)
+    check("6 bands at the first" in r.stdout, "plain majority bands: %r" % r.stdout)
+
+
+def noisy_bed(rng, T, S=60, V=135.0, amp=0.5, band=None):
+    """T profiles of a mixed bed (1/3 each) with Gaussian noise amp/sqrt(V)
+    on each fraction; band = (lo, hi, excess of b) adds a b-rich stretch."""
+    out = []
+    for _ in range(T):
+        phi = np.full((3, S), 1 / 3) + rng.normal(0, amp / math.sqrt(V), (3, S))
+        if band:
+            phi[0, band[0]:band[1]] += band[2]
+            phi[1:, band[0]:band[1]] -= band[2] / 2
+        phi = np.clip(phi, 0.01, None)
+        out.append(phi / phi.sum(0) * V)
+    return out
+
+
+def contrast_sigma(vol, lo, hi, c, half=5):
+    """The documented contrast of species c over slices lo..hi-1, against the bed's
+    mix or the surroundings (half a drum diameter, 5 d here, each side), in noise units."""
+    mix = vol[c].sum() / vol.sum()
+    vb = vol[:, lo:hi].sum()
+    around = np.r_[max(0, lo - half):lo, hi:min(vol.shape[1], hi + half)]
+    local = vol[c, around].sum() / vol[:, around].sum()
+    return (vol[c, lo:hi].sum() / vb - min(mix, local)) / (1.0 / math.sqrt(vb))
+
+
+def test_noise():
+    rng = np.random.default_rng(7)
+    path = os.path.join(WORK, "noise.h5")
+    write_run(path, noisy_bed(rng, 200))
+    out = os.path.join(WORK, "noise")
+    r = analyze("bands", path, "-o", out)
+    check("0 bands at the first, 0 at the last (min 0, max 0); 0 merge events" in r.stdout,
+          "noise of half the documented level makes bands: %r" % r.stdout)
+    check("not yet segregated" in r.stdout, "the mixed bed is not said to be unsegregated: %r" % r.stdout)
+    # the same noise with the old plain-majority rules: many "bands" and merges
+    r = analyze("bands", path, "--contrast", 0, "-o", out)
+    check(int(re.search(r"\(min (\d+), max", r.stdout).group(1)) >= 2, "plain majority runs on noise: %r" % r.stdout)
+
+    for lo, hi, found in ((20, 40, True), (28, 31, False)):
+        layouts = noisy_bed(rng, 5, band=(lo, hi, 0.1))
+        sig = min(contrast_sigma(v, lo, hi, 0) for v in layouts)
+        check((sig > 4.0) == found, "built b stretch %d..%d: %.1f sigma" % (lo, hi, sig))
+        write_run(path, layouts)
+        analyze("bands", path, "-o", out)
+        rows = read_csv(out + ".csv")[2]
+        b = [(float(x[4]), float(x[5])) for x in rows if x[3] == "b"]
+        if found:
+            check(len(b) == 5 and all(abs(a - lo) <= 2 and abs(z - hi) <= 2 for a, z in b),
+                  "b +0.1 over %d..%d (%.1f sigma): bands %s" % (lo, hi, sig, b))
+        else:
+            sig = max(contrast_sigma(v, lo, hi, 0) for v in layouts)
+            check(b == [], "b +0.1 over %d..%d (%.1f sigma, under 3.5): bands %s" % (lo, hi, sig, b))
 
 
 def merge_layout(t):
-    if t < 5:
-        return [(0, 6, "s"), (6, 16, "b"), (16, 22 + t, "m"), (22 + t, 32 - t, "s"), (32 - t, 38, "m"),
+    k = max(0, t - 10)
+    if k < 5:
+        return [(0, 6, "s"), (6, 16, "b"), (16, 22 + k, "m"), (22 + k, 32 - k, "s"), (32 - k, 38, "m"),
                 (38, 48, "b"), (48, 60, "s")]
     return [(0, 6, "s"), (6, 16, "b"), (16, 38, "m"), (38, 48, "b"), (48, 60, "s")]
 
@@ -133,7 +204,7 @@ def merge_frames():
 def test_merge():
     path = os.path.join(WORK, "merging.h5")
     species, frames = merge_frames()
-    write_run(path, [merge_layout(t) for t in range(10)], frames, species, [1, 10])
+    write_run(path, [merge_layout(t) for t in range(30)], frames, species, [10, 30])
     out = os.path.join(WORK, "merging")
     r = analyze("bands", path, "-o", out)
     check("7 bands at the first, 5 at the last" in r.stdout and "1 merge events" in r.stdout,
@@ -143,16 +214,16 @@ def test_merge():
                        "z_lo [d]", "z_hi [d]", "species"] and head[-1] == "vanished", "events header %s" % head)
     check(len(ev) == 1, "one merge event expected: %s" % ev)
     e = ev[0]
-    check(e[0] == "1" and float(e[1]) == 6 and float(e[2]) == 5 and float(e[4]) == 27 and e[7] == "m",
-          "event: %s; want revolution 6 (after 5), z 27, m bands" % e)
+    check(e[0] == "1" and float(e[1]) == 15 and float(e[2]) == 14 and float(e[4]) == 27 and e[7] == "m",
+          "event: %s; want revolution 15 (after 14), z 27, m bands" % e)
     check(float(e[5]) == 16 and float(e[6]) == 38, "event extent %s..%s, want 16..38" % (e[5], e[6]))
-    check(e[11].startswith("s#") and e[11].endswith("[26:28]") and ";" not in e[11], "vanished %s" % e[11])
+    check(e[11].startswith("s#") and e[11].endswith("[25:29]") and ";" not in e[11], "vanished %s" % e[11])
     check(e[8] != e[9] and e[10] in (e[8], e[9]), "merged band keeps one of the ids: %s" % e)
-    check(any(l.startswith("merge 1 at rev 6") and "z 27" in l for l in r.stdout.splitlines()),
+    check(any(l.startswith("merge 1 at rev 15") and "z 27" in l for l in r.stdout.splitlines()),
           "merge event line on stdout: %r" % r.stdout)
 
     want = {"m": ("merging", 20, (0.7, 0.2, 0.1, 0.0)), "s": ("vanishing", 40, (0.5, 0.15, 0.15, 0.2))}
-    for args, tag in ((["--event", 1], "event"), (["--from", 1, "--to", 10, "--z", "16,38"], "explicit")):
+    for args, tag in ((["--event", 1], "event"), (["--from", 10, "--to", 30, "--z", "16,38"], "explicit")):
         out = os.path.join(WORK, "m-" + tag)
         r = analyze("merge", path, *args, "-o", out)
         comments, head, rows = read_csv(out + ".csv")
@@ -187,10 +258,10 @@ def test_merge():
     # bad input
     r = analyze("merge", path, "--event", 2, "-o", out, status=2)
     check("has 1 merge event" in r.stderr, "--event beyond the count: %r" % r.stderr)
-    r = analyze("merge", path, "--from", 1, "--to", 10, "--z", "0,12", "-o", out, status=2)
+    r = analyze("merge", path, "--from", 10, "--to", 30, "--z", "0,12", "-o", out, status=2)
     check("must be two of one species" in r.stderr, "--z spanning no merge: %r" % r.stderr)
     noframes = os.path.join(WORK, "noframes.h5")
-    write_run(noframes, [merge_layout(t) for t in range(10)])
+    write_run(noframes, [merge_layout(t) for t in range(30)])
     r = analyze("merge", noframes, "--event", 1, "-o", out, status=2)
     check("needs frames" in r.stderr, "merge without frames: %r" % r.stderr)
     for cmd in ("bands", "merge"):
@@ -202,28 +273,34 @@ def test_merge():
     analyze("merge", path, "--event", 0, "-o", out, status=1)
 
 
-def test_confirm():
+def test_flicker():
     whole = [(0, 10, "s"), (10, 40, "b"), (40, 60, "s")]
     split = [(0, 10, "s"), (10, 20, "b"), (20, 30, "s"), (30, 40, "b"), (40, 60, "s")]
-    layouts = [split] * 6 + [whole] * 2 + [split] * 4 + [whole] * 8
+    layouts = [split] * 6 + [whole] * 2 + [split] * 4 + [whole] * 18
     path = os.path.join(WORK, "confirm.h5")
     write_run(path, layouts)
     out = os.path.join(WORK, "confirm")
     r = analyze("bands", path, "-o", out)
-    check("2 merge events" in r.stdout and "merge 1 at rev 7" in r.stdout and "merge 2 at rev 13" in r.stdout,
-          "without --min-after, the dip and the merge: %r" % r.stdout)
-    r = analyze("bands", path, "--min-after", 3, "-o", out)
     check("1 merge events" in r.stdout and "merge 1 at rev 13" in r.stdout and "rev 7 (after" not in r.stdout,
-          "--min-after 3 keeps the lasting merge only, renumbered: %r" % r.stdout)
+          "the flicker's merge counted once, at its last vanishing: %r" % r.stdout)
     comments, head, ev = read_csv(out + "-events.csv")
     check(len(ev) == 1 and ev[0][0] == "1" and float(ev[0][1]) == 13 and float(ev[0][4]) == 25,
-          "confirmed event row: %s" % ev)
-    check(any("min after 3" in c for c in read_csv(out + ".csv")[0]), "the CSV records --min-after")
-    r = analyze("bands", path, "--min-after", 10, "-o", out)
+          "final event row: %s" % ev)
+    rows = read_csv(out + ".csv")[2]
+    mid = {int(float(x[0])): x[2] for x in rows if x[3] == "s" and float(x[4]) == 20}
+    check(sorted(mid) == [1, 2, 3, 4, 5, 6, 9, 10, 11, 12] and len(set(mid.values())) == 1,
+          "the flickering s band keeps one id through its gap: %s" % mid)
+    check(ev[0][11] == "s#%s[20:30]" % mid[1], "vanished: %s" % ev[0][11])
+    check(any("min after 10 rev, gap 10 rev" in c for c in read_csv(out + ".csv")[0]), "the CSV records the options")
+    r = analyze("bands", path, "--gap", 0, "--min-after", 0, "--min-life", 0, "-o", out)
+    check("2 merge events" in r.stdout and "merge 1 at rev 7" in r.stdout and "merge 2 at rev 13" in r.stdout,
+          "without following the gap, both vanishings: %r" % r.stdout)
+    r = analyze("bands", path, "--min-after", 20, "-o", out)
     check("0 merge events" in r.stdout and "1 more merges" in r.stdout and "not yet confirmed" in r.stdout,
-          "--min-after 10: the merge too close to the end: %r" % r.stdout)
+          "--min-after 20: the merge too close to the end: %r" % r.stdout)
     analyze("bands", path, "--min-after", -1, "-o", out, status=1)
-    analyze("bands", path, "--min-after", 1.5, "-o", out, status=1)
+    analyze("bands", path, "--gap", "x", "-o", out, status=1)
+    analyze("bands", path, "--contrast", -1, "-o", out, status=1)
 
 
 def test_bad_input():
@@ -255,7 +332,8 @@ def test_bad_input():
 def main():
     test_banded()
     test_merge()
-    test_confirm()
+    test_noise()
+    test_flicker()
     test_bad_input()
     print("test_analyze_bands: all checks passed")
 

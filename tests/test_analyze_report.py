@@ -125,28 +125,31 @@ def check_images(page, d):
 
 
 def write_merging_run(rd):
-    """A synthetic run folder whose profiles (60 slices) have two m bands
-    drifting together over an s band that vanishes at revolution 6, and two
-    frames (revolutions 1 and 10): bands finds one merge event there."""
+    """A synthetic run folder whose profiles (60 slices, 135 d^3 of solid
+    each, as the D = 30 validation drum) have two m bands drifting together
+    over an s band that vanishes at revolution 15, 30 revolutions in all, and
+    two frames (revolutions 10 and 30): bands finds one merge event there."""
     sp = {"b": 0, "m": 1, "s": 2}
 
     def layout(t):
-        if t < 5:
-            return [(0, 6, "s"), (6, 16, "b"), (16, 22 + t, "m"), (22 + t, 32 - t, "s"), (32 - t, 38, "m"),
+        k = max(0, t - 10)
+        if k < 5:
+            return [(0, 6, "s"), (6, 16, "b"), (16, 22 + k, "m"), (22 + k, 32 - k, "s"), (32 - k, 38, "m"),
                     (38, 48, "b"), (48, 60, "s")]
         return [(0, 6, "s"), (6, 16, "b"), (16, 38, "m"), (38, 48, "b"), (48, 60, "s")]
 
-    vol = np.zeros((10, 3, 60))
-    for t in range(10):
+    T = 30
+    vol = np.zeros((T, 3, 60))
+    for t in range(T):
         for lo, hi, c in layout(t):
-            vol[t, :, lo:hi] = 0.5
-            vol[t, sp[c], lo:hi] = 3.0
+            vol[t, :, lo:hi] = 0.5 * 30
+            vol[t, sp[c], lo:hi] = 3.0 * 30
     # one particle per slice and species on a line, the same z before and after
     z = np.repeat(np.arange(60) + 0.5, 3)
     species = np.tile(np.arange(3, dtype=np.int32), 60)
     frame = np.stack([np.zeros_like(z), np.full_like(z, -3.0), z], axis=1)
     os.makedirs(os.path.join(rd, "output"))
-    open(os.path.join(rd, "scene.ini"), "w").write("; synthetic\n[run]\nrevolutions = 10\n")
+    open(os.path.join(rd, "scene.ini"), "w").write("; synthetic\n[run]\nrevolutions = 30\n")
     with h5py.File(os.path.join(rd, "output", "run.h5"), "w") as f:
         f.attrs["dt"] = 0.01
         f.attrs["omega"] = 2 * np.pi
@@ -156,15 +159,15 @@ def write_merging_run(rd):
         g.attrs["slice_width"] = 1.0
         g.attrs["species_names"] = names
         g["value"] = vol
-        g["step"] = np.arange(1, 11, dtype=np.int64) * 100
-        g["time"] = np.arange(1, 11, dtype=np.float64)
+        g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
+        g["time"] = np.arange(1, T + 1, dtype=np.float64)
         a = f["particles/all"]
         a["species"] = species
         a["species"].attrs["species_names"] = names
         a["diameter"] = np.ones(len(z))
         a["position/value"] = np.array([frame, frame], dtype=np.float32)
-        a["position/step"] = np.array([100, 1000], dtype=np.int64)
-        a["position/time"] = np.array([1.0, 10.0])
+        a["position/step"] = np.array([1000, 3000], dtype=np.int64)
+        a["position/time"] = np.array([10.0, 30.0])
 
 
 def test_merge_section():
@@ -185,9 +188,39 @@ def test_merge_section():
     check(status_of(page, "bands") == "ok", "bands on the merging run: %r" % page.sections["bands"][:400])
     num = page.sections["numbers"]
     check(re.search(r"merge events\s*1\b", num), "merge events in the numbers: %r" % num)
+    check(re.search(r"segregation along the axis\s*segregation at rev 30: the largest species contrast", num)
+          and "not yet segregated" not in num, "the banded run is said to be segregated: %r" % num)
     check(status_of(page, "merge") == "ok", "merge after an event: %r" % page.sections["merge"][:400])
     check("--event 1" in page.cmds.get("merge", ""), "merge's command: %r" % page.cmds.get("merge"))
     check_images(page, d)
+
+
+def test_mixed_section():
+    """A mixed bed (fractions 1/3 each with Gaussian noise of 0.5/sqrt(V),
+    half the documented sampling noise): the numbers say it is not yet
+    segregated, in place of bands, and no merge event."""
+    rd = os.path.join(WORK, "mixed")
+    os.makedirs(os.path.join(rd, "output"))
+    open(os.path.join(rd, "scene.ini"), "w").write("; synthetic mixed bed\n[run]\nrevolutions = 40\n")
+    rng = np.random.default_rng(3)
+    V, T = 135.0, 40
+    phi = np.clip(1 / 3 + rng.normal(0, 0.5 / np.sqrt(V), (T, 3, 60)), 0.01, None)
+    with h5py.File(os.path.join(rd, "output", "run.h5"), "w") as f:
+        f.attrs["dt"] = 0.01
+        f.attrs["omega"] = 2 * np.pi
+        f.create_dataset("particles/all/box/edges", data=np.array([10.0, 10.0, 60.0]))
+        g = f.create_group("observables/axial_volume")
+        g.attrs["slice_width"] = 1.0
+        g.attrs["species_names"] = np.array([b"b", b"m", b"s"], dtype="S1")
+        g["value"] = phi / phi.sum(1, keepdims=True) * V
+        g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
+        g["time"] = np.arange(1, T + 1, dtype=np.float64)
+    d = os.path.join(WORK, "rep-mixed")
+    analyze("report", rd, "-o", d)
+    num = read_page(d).sections["numbers"]
+    check(re.search(r"segregation along the axis\s*not yet segregated at rev 40", num)
+          and "majority colours are fluctuations" in num and re.search(r"merge events\s*0\b", num),
+          "the mixed bed's numbers: %r" % num)
 
 
 def main():
@@ -268,6 +301,7 @@ def main():
     check(re.search(r"failed \(.*spacetime", r.stdout), "summary: %r" % r.stdout)
 
     test_merge_section()
+    test_mixed_section()
 
     # the page cannot be written; not a run folder
     analyze("report", rd, "-o", os.path.join(rd, "scene.ini", "rep"), status=3)

@@ -19,6 +19,7 @@ then:
   are missing.
 """
 import glob
+import math
 import os
 import re
 import shutil
@@ -105,7 +106,7 @@ def main():
 
     # bands, exactly the majority runs without the minimum width
     out = os.path.join(WORK, "bands0")
-    analyze("bands", rd, "--min-width", 0, "-o", out)
+    analyze("bands", rd, "--contrast", 0, "--min-width", 0, "-o", out)
     comments, head, rows = read_csv(out + ".csv")
     got = {}
     for row in rows:
@@ -120,21 +121,36 @@ def main():
         want = [(c, round(a, 9), round(b, 9)) for c, a, b in want]
         check(have == want, "sample %d: bands %s, majority runs %s" % (t, have, want))
 
+    # with the defaults: bands apart, none under 3 d, each with the documented
+    # contrast (its species over the band against the bed's mix or its
+    # surroundings, half a drum diameter each side) of at least 3.5 sigma
     out = os.path.join(WORK, "bands")
     r = analyze("bands", rd, "-o", out)
+    check("segregat" in r.stdout, "bands says how segregated the bed is: %r" % r.stdout)
     comments, head, rows = read_csv(out + ".csv")
     got = {}
     for row in rows:
-        got.setdefault(row[1], []).append((row[3], float(row[4]), float(row[5])))
+        got.setdefault(int(row[1]), []).append((row[3], float(row[4]), float(row[5])))
+    with h5py.File(os.path.join(rd, "output", "run.h5"), "r") as f:
+        diameter = float(f["particles/all/box/edges"][0])
+    half = int(0.5 * diameter / width)
     for step, bands in got.items():
-        check(bands[0][1] == 0 and abs(bands[-1][2] - length) < 1e-9, "step %s: bands do not span 0..L: %s" % (step, bands))
+        t = int(np.nonzero(steps == step)[0][0])
+        v = vol[t]
         for a, b in zip(bands, bands[1:]):
-            check(a[2] == b[1] and a[0] != b[0], "step %s: bands %s, %s not adjacent or same species" % (step, a, b))
-        check(len(bands) == 1 or all(b[2] - b[1] >= 2 - 1e-9 for b in bands), "step %s: a band under 2 d: %s"
-              % (step, bands))
+            check(a[2] <= b[1] + 1e-9, "step %s: bands %s, %s overlap" % (step, a, b))
+        for c, lo, hi in bands:
+            check(hi - lo >= 3 - 1e-9, "step %s: a band under 3 d: %s" % (step, (c, lo, hi)))
+            k0, k1 = int(round(lo / width)), int(round(hi / width))
+            ci = names.index(c)
+            vb = v[:, k0:k1].sum()
+            around = np.r_[max(0, k0 - half):k0, k1:min(S, k1 + half)]
+            ref = min(v[ci].sum() / v.sum(), v[ci, around].sum() / v[:, around].sum() if len(around) else 1)
+            sig = (v[ci, k0:k1].sum() / vb - ref) * math.sqrt(vb)
+            check(sig >= 3.5 - 1e-6, "step %s: band %s has %.2f sigma, under 3.5" % (step, (c, lo, hi), sig))
     # merge: the fluctuations of so short a run give events only with the
     # least filtering; the same options for bands and merge
-    loose = ("--min-width", 0, "--min-life", 1)
+    loose = ("--contrast", 0, "--min-width", 0, "--min-life", 0.3, "--min-after", 0, "--gap", 0)
     r = analyze("bands", rd, *loose, "-o", os.path.join(WORK, "bands1"))
     nev = int(re.search(r"; (\d+) merge events", r.stdout).group(1))
     out = os.path.join(WORK, "merge")
