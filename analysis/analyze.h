@@ -92,6 +92,15 @@ void an_plot_end(void);
 void an_plot_species_colours(const an_run *r);
 void an_plot_legend(const an_run *r, int boxes);
 
+/* A slice whose solid volume, summed over the averaging window, is under
+ * this many d^3 has a sampling noise 1/sqrt(V) above 0.1 in its fractions
+ * (the noise measured for bands, docs/analysis.md): profiles and radial mark
+ * it `sparse` in the CSV and leave it out of the plot. */
+#define AN_MIN_SLICE_VOLUME 100.0
+/* Draws y(x) as lines through the points with keep[i] set only, broken
+ * where a point is left out. */
+void an_plot_kept_line(int n, const double *x, const double *y, const char *keep);
+
 /* Output files: OUT.png and OUT.csv from a prefix. */
 int an_out_paths(const char *prefix, char *png, char *csv, size_t n);
 

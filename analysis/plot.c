@@ -89,3 +89,15 @@ const char *__lsan_default_suppressions(void)
            "leak:libglib-2.0.so\n"
            "leak:libltdl.so\n";
 }
+
+void an_plot_kept_line(int n, const double *x, const double *y, const char *keep)
+{
+    for (int i = 0; i < n;) {
+        if (!keep[i]) { i++; continue; }
+        int j = i;
+        while (j + 1 < n && keep[j + 1]) j++;
+        if (j > i) plline(j - i + 1, x + i, y + i);
+        else plpoin(1, x + i, y + i, 1);   /* a lone point */
+        i = j + 1;
+    }
+}

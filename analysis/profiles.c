@@ -34,8 +34,9 @@ int an_profiles_main(int argc, char **argv)
     double *acc = calloc((size_t)K * (size_t)S, sizeof *acc);
     double *phi = malloc(sizeof *phi * (size_t)K * (size_t)S);
     double *z = malloc(sizeof *z * (size_t)S);
+    char *keep = malloc((size_t)S);
     FILE *f = NULL;
-    if (!vol || !acc || !phi || !z) { rc = AN_IO; goto out; }
+    if (!vol || !acc || !phi || !z || !keep) { rc = AN_IO; goto out; }
     int used = 0;
     for (long long t = first; t <= last; t++) {
         int got = an_run_profile(&r, t, vol);
@@ -61,9 +62,12 @@ int an_profiles_main(int argc, char **argv)
     fprintf(f, "# tumbler-analyze profiles: %s\n", r.path);
     fprintf(f, "# %d samples, revolutions %g..%g (steps %lld..%lld); phi_X = sum_t V_X / sum_t sum_species V\n",
             used, r0, r1, r.profile_step[first], r.profile_step[last]);
+    fprintf(f, "# sparse: 1 where the slice's solid volume summed over the samples is under %g d^3 (sampling noise "
+               "1/sqrt(V) over 0.1): left out of the plot\n", AN_MIN_SLICE_VOLUME);
     fprintf(f, "z_lo [d],z_hi [d],z_mid [d]");
     for (int c = 0; c < K; c++) fprintf(f, ",phi_%s [1]", r.species[c]);
-    fprintf(f, ",volume [d^3]\n");
+    fprintf(f, ",volume [d^3],sparse [1]\n");
+    int nsparse = 0;
     double L = r.box[2] > 0 ? r.box[2] : S * r.slice_width;
     for (int k = 0; k < S; k++) {
         double lo = k * r.slice_width, hi = k == S - 1 ? L : (k + 1) * r.slice_width;
@@ -77,7 +81,9 @@ int an_profiles_main(int argc, char **argv)
             if (sum > 0) fprintf(f, ",%.6f", phi[c * S + k]);
             else fprintf(f, ",");
         }
-        fprintf(f, ",%.6g\n", sum / used);
+        keep[k] = sum >= AN_MIN_SLICE_VOLUME;
+        nsparse += !keep[k];
+        fprintf(f, ",%.6g,%d\n", sum / used, !keep[k]);
     }
     if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
     f = NULL;
@@ -95,12 +101,15 @@ int an_profiles_main(int argc, char **argv)
     plwidth(2);
     for (int c = 0; c < K; c++) {
         plcol0(2 + c);
-        plline(S, z, phi + (size_t)c * S);
+        an_plot_kept_line(S, z, phi + (size_t)c * S, keep);
     }
     plwidth(1);
     an_plot_legend(&r, 0);
     an_plot_end();
     printf("profiles: %d samples, %s %g..%g: %s, %s\n", used, an_run_rev_unit(&r), r0, r1, png, csv);
+    if (nsparse)
+        printf("profiles: %d slices with under %g d^3 of solid over the samples: marked sparse, not plotted\n",
+               nsparse, AN_MIN_SLICE_VOLUME);
     printf("wrote %s\nwrote %s\n", png, csv);
 
 out:
@@ -109,6 +118,7 @@ out:
     free(acc);
     free(phi);
     free(z);
+    free(keep);
 out_run:
     an_run_close(&r);
     return rc;

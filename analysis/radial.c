@@ -93,6 +93,7 @@ int an_radial_main(int argc, char **argv)
     float *pos = malloc(sizeof *pos * 3 * (size_t)N);
     double w = o.slice_width;
     double *acc = NULL, *phi = NULL, *u = NULL;
+    char *keep = NULL;
     int kmin = 0, nk = 0;
     FILE *f = NULL;
     if (!pos) { rc = AN_IO; goto out; }
@@ -176,7 +177,8 @@ int an_radial_main(int argc, char **argv)
     int ns = i1 - i0 + 1;
     phi = malloc(sizeof *phi * (size_t)K * (size_t)(ns > 0 ? ns : 1));
     u = malloc(sizeof *u * (size_t)(ns > 0 ? ns : 1));
-    if (!phi || !u) { rc = AN_IO; goto out; }
+    keep = malloc((size_t)(ns > 0 ? ns : 1));
+    if (!phi || !u || !keep) { rc = AN_IO; goto out; }
     if (!(f = fopen(csv, "w"))) { perror(csv); rc = AN_IO; goto out; }
     fprintf(f, "# tumbler-analyze radial: %s\n", r.path);
     fprintf(f, "# %d frames, %s %g..%g (steps %lld..%lld); slices parallel to the free surface, u = distance from the axis along its normal\n",
@@ -185,9 +187,12 @@ int an_radial_main(int argc, char **argv)
     for (int i = 0; i < nang; i++)
         fprintf(f, "# frame at step %lld (%s %.4f): angle [deg] %.4f\n", angles[i].step, an_run_rev_unit(&r),
                 angles[i].rev, angles[i].deg);
+    fprintf(f, "# sparse: 1 where the slice's solid volume summed over the frames is under %g d^3 (sampling noise "
+               "1/sqrt(V) over 0.1): left out of the plot\n", AN_MIN_SLICE_VOLUME);
     fprintf(f, "u_lo [d],u_hi [d],u_mid [d]");
     for (int c = 0; c < K; c++) fprintf(f, ",phi_%s [1]", r.species[c]);
-    fprintf(f, ",volume [d^3]\n");
+    fprintf(f, ",volume [d^3],sparse [1]\n");
+    int nsparse = 0;
     for (int j = 0; j < ns; j++) {
         int i = i0 + j;
         double lo = (i + kmin) * w, hi = lo + w, s = 0;
@@ -199,7 +204,9 @@ int an_radial_main(int argc, char **argv)
             if (s > 0) fprintf(f, ",%.6f", phi[(size_t)c * ns + j]);
             else fprintf(f, ",");
         }
-        fprintf(f, ",%.6g\n", s / used);
+        keep[j] = s >= AN_MIN_SLICE_VOLUME;
+        nsparse += !keep[j];
+        fprintf(f, ",%.6g,%d\n", s / used, !keep[j]);
     }
     if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
     f = NULL;
@@ -218,7 +225,7 @@ int an_radial_main(int argc, char **argv)
         plwidth(2);
         for (int c = 0; c < K; c++) {
             plcol0(2 + c);
-            plline(ns, u, phi + (size_t)c * ns);
+            an_plot_kept_line(ns, u, phi + (size_t)c * ns, keep);
         }
         plwidth(1);
         an_plot_legend(&r, 0);
@@ -226,6 +233,9 @@ int an_radial_main(int argc, char **argv)
     }
     printf("radial: %d frames, %s %g..%g: dynamic angle of repose %.3f deg (sd %.3f): %s, %s\n",
            used, an_run_rev_unit(&r), r0, r1, mean, sd, png, csv);
+    if (nsparse)
+        printf("radial: %d slices with under %g d^3 of solid over the frames: marked sparse, not plotted\n", nsparse,
+               AN_MIN_SLICE_VOLUME);
     if (ns > 1) printf("wrote %s\n", png);
     printf("wrote %s\n", csv);
 
@@ -235,6 +245,7 @@ out:
     free(acc);
     free(phi);
     free(u);
+    free(keep);
 out_run:
     an_run_close(&r);
     return rc;

@@ -79,8 +79,8 @@ def test_spacetime_profiles():
     r = analyze("profiles", path, "--at", 8, "--average", 4, "-o", out)
     check("3 samples" in r.stdout, "profiles should average 3 samples: %r" % r.stdout)
     comments, head, rows = read_csv(out + ".csv")
-    check(head == ["z_lo [d]", "z_hi [d]", "z_mid [d]", "phi_b [1]", "phi_m [1]", "phi_s [1]", "volume [d^3]"],
-          "profiles CSV header: %s" % head)
+    check(head == ["z_lo [d]", "z_hi [d]", "z_mid [d]", "phi_b [1]", "phi_m [1]", "phi_s [1]", "volume [d^3]",
+                   "sparse [1]"], "profiles CSV header: %s" % head)
     acc = vol[[4, 6, 7]].sum(axis=0)
     want = acc / acc.sum(axis=0)
     check(len(rows) == S, "profiles CSV rows %d" % len(rows))
@@ -90,6 +90,8 @@ def test_spacetime_profiles():
         check(max(abs(phi[c] - want[c, k]) for c in range(3)) < 2e-6,
               "profile slice %d: %s, want %s" % (k, phi, want[:, k]))
         check(abs(float(row[6]) - acc[:, k].sum() / 3) < 1e-4 * acc[:, k].sum(), "profile volume %s" % row[6])
+        check(row[7] == ("1" if acc[:, k].sum() < 100 else "0"), "profile slice %d: sparse %s, volume %g over the "
+              "samples" % (k, row[7], acc[:, k].sum()))
     check(os.path.getsize(out + ".png") > 1000, "profiles PNG missing")
     # --at between samples: the last one at or before it; fewer than asked
     r = analyze("profiles", path, "--at", 3.5, "-o", out)
@@ -129,7 +131,7 @@ def test_radial():
     ang = float(m[0].split("angle of repose")[1].split()[0])
     check(abs(ang - 30.0) < 0.5, "fitted angle %.3f, built 30 (frames at %s)" % (ang, angles))
     comments, head, rows = read_csv(out + ".csv")
-    check(head[:3] == ["u_lo [d]", "u_hi [d]", "u_mid [d]"] and head[-1] == "volume [d^3]",
+    check(head[:3] == ["u_lo [d]", "u_hi [d]", "u_mid [d]"] and head[-2:] == ["volume [d^3]", "sparse [1]"],
           "radial CSV header %s" % head)
     for row in rows:
         if row[3]:
@@ -166,6 +168,32 @@ def test_radial():
         check(max(abs(phi[c] - w[c]) for c in range(3)) < 1e-6,
               "layered bed slice [%d, %d]: %s, built %s" % (-(j + 1), -j, phi, w))
     check(all(float(r_[0]) < 0 for r_ in rows), "layered bed: a slice above the surface: %s" % rows[-1])
+    for row in rows:   # one frame: a slice's volume is its sum over the window
+        check(row[7] == ("1" if float(row[6]) < 100 else "0"), "layered bed: sparse %s at volume %s" % (row[7], row[6]))
+
+
+def test_sparse_slices():
+    """Five slices of 60 d^3 (b 20%) and an end slice of 0.01 d^3 of b alone,
+    four samples: the end slice (0.04 d^3 over the window, under 100) is marked
+    sparse and not drawn: b's line stays at 0.2, no red pixel in the upper half
+    of the plot box (phi_b = 1 would be there)."""
+    S = 6
+    vol = np.zeros((4, 3, S))
+    vol[:, 0, :5], vol[:, 1, :5], vol[:, 2, :5] = 12.0, 24.0, 24.0
+    vol[:, 0, 5] = 0.01
+    path = os.path.join(WORK, "sparse.h5")
+    write_profiles(path, vol, 1.0, 6.0)
+    out = os.path.join(WORK, "sparse")
+    r = analyze("profiles", path, "--at", 4, "--average", 4, "-o", out)
+    check("1 slices with under 100 d^3" in r.stdout, "profiles does not say a slice is sparse: %r" % r.stdout)
+    rows = read_csv(out + ".csv")[2]
+    check([row[7] for row in rows] == ["0"] * 5 + ["1"] and float(rows[5][3]) == 1.0,
+          "sparse column: %s" % [row[3:] for row in rows])
+    w, h, px = read_png(out + ".png")
+    top, bottom = int((1 - 0.90) * h), int((1 - 0.14) * h)
+    left, right = int(0.10 * w) + 2, int(0.82 * w) - 2
+    red = [(x, y) for y in range(top + 2, (top + bottom) // 2) for x in range(left, right) if px[y][x] == (255, 0, 0)]
+    check(red == [], "the sparse slice is drawn: red pixels at %s" % red[:5])
 
 
 def test_bad_input():
@@ -219,6 +247,7 @@ def test_bad_input():
 def main():
     test_spacetime_profiles()
     test_radial()
+    test_sparse_slices()
     test_bad_input()
     print("test_analyze: %d checks passed" % analyze_common.checks)
 
