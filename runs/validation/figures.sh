@@ -88,12 +88,12 @@ for name in axial-3species axial-2species; do
 done
 # 3.-5. banding NAME (an axial run from revolution 60 on): bands (and what
 # they are made of, over the profile window above), their count and width
-# over time, and merge events (bands narrower than 4 d absorbed, a vanished
-# band must have lived 10 revolutions, the merged band must stay whole for
-# 10 more); where the particles of the latest
-# merge went; the s and b band widths seen from above (the free surface)
-# against from below (through the wall), over the last five frames (5
-# revolutions apart)
+# over time, and merge events, all with the defaults of docs/analysis.md
+# ("bands": the contrast a band needs, its width and life, a merge final);
+# the run folder is read whole (its records.h5, then output/run.h5); where
+# the particles of the latest merge with frames went; the s and b band widths
+# seen from above (the free surface) against from below (through the wall),
+# over the last five frames (5 revolutions apart)
 banding() {
     name=$1 run="$work/$1"
     r=$(revs "$run" || true)
@@ -101,32 +101,24 @@ banding() {
         say "$name: at revolution ${r:-none}, not yet 60: no bands, merges or surface views"
         return 0
     fi
-    bopt="--min-width 4 --min-life 10 --min-after 10"
-    "$analyze" bands "$(records "$run")" $bopt -o "$out/$name-bands" | grep -v '^wrote' | tee -a "$summary"
+    "$analyze" bands "$run" -o "$out/$name-bands" 2>/dev/null | grep -v '^wrote' | tee -a "$summary"
     python3 "$here/band_composition.py" "$out/$name-profiles.csv" "$out/$name-bands.csv" | tee -a "$summary"
     python3 "$here/band_count.py" --window 20 "$out/$name-bands.csv" | tee -a "$summary"
     rm -f "$out/$name-bands.csv"   # one row per band and revolution: the PNG and the events are the figure
     # the latest event with frames before and after it (frames come every 5
-    # revolutions); with no confirmed event, the latest unconfirmed one (a band
-    # dipping below the majority and coming back, --min-after 0), labelled so:
-    # what `merge` shows of a dip
+    # revolutions; a saved state carries none from before its unpack)
     merged=
-    for opts in "$bopt" "--min-width 4 --min-life 10"; do
-        "$analyze" bands "$(records "$run")" $opts -o "$out/tmp-bands" > /dev/null 2>&1 || continue
-        for ev in $(grep -v '^#' "$out/tmp-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
-            if "$analyze" merge "$run" --event "$ev" $opts -o "$out/$name-merge" > "$out/tmp-merge.txt" 2>&1; then
-                [ "$opts" = "$bopt" ] || say "$name: no confirmed merge; merge on unconfirmed event $ev (bands $opts):"
-                grep -v '^wrote' "$out/tmp-merge.txt" | tee -a "$summary"
-                # the tracked sets before and after (as the paper's Fig. 11); the whole
-                # drum's images (0.5 MB each) are left out: NAME-top.png shows it
-                rm -f "$out/$name-merge-before-all.png" "$out/$name-merge-after-all.png"
-                merged=1
-                break
-            fi
-        done
-        if [ -n "$merged" ]; then break; fi
+    for ev in $(grep -v '^#' "$out/$name-bands-events.csv" | tail -n +2 | cut -d, -f1 | sort -rn); do
+        if "$analyze" merge "$run" --event "$ev" -o "$out/$name-merge" > "$out/tmp-merge.txt" 2>&1; then
+            grep -v '^wrote' "$out/tmp-merge.txt" | tee -a "$summary"
+            # the tracked sets before and after (as the paper's Fig. 11); the whole
+            # drum's images (0.5 MB each) are left out: NAME-top.png shows it
+            rm -f "$out/$name-merge-before-all.png" "$out/$name-merge-after-all.png"
+            merged=1
+            break
+        fi
     done
-    rm -f "$out"/tmp-bands.* "$out"/tmp-bands-events.csv
+    [ -n "$merged" ] || say "$name: no merge event with frames before and after it: no merge figure"
     rm -f "$out/tmp-merge.txt"
     tops="" bottoms="" seen=""
     for k in 0 1 2 3 4; do
