@@ -86,6 +86,7 @@ static void print_event(FILE *out, const an_run *r, const an_band_series *s, con
         const an_band *b = &s->vanished[e->vanished_first + v];
         fprintf(out, " %s #%d (z %.4g..%.4g)", r->species[b->species], b->id, b->z_lo, b->z_hi);
     }
+    if (e->nvanished == 0) fprintf(out, " none (the gap was mixed bed)");
     fprintf(out, "\n");
 }
 
@@ -152,7 +153,7 @@ static int draw(const char *png, const an_run *r, const an_band_series *s)
     plcol0(1);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     pllab(r->omega > 0 ? "revolutions" : "time [MD units] (no omega in the file)", "axial position z [d]",
-          "axial bands; merge events numbered (circles)");
+          "axial bands (white: mixed bed, no band); merge events numbered (circles)");
     for (int i = 0; i < s->nevents; i++) {
         const an_band_event *e = &s->events[i];
         PLFLT ex = s->samples[e->after].rev, ez = e->z;

@@ -273,6 +273,39 @@ def test_merge():
     analyze("merge", path, "--event", 0, "-o", out, status=1)
 
 
+def test_two_merges():
+    """Three b bands, the s bands between them narrowing one after the other
+    (under 3 d at revolutions 14 and 29), with the noise of test_noise on
+    every fraction: both merges, each at its revolution and place."""
+    rng = np.random.default_rng(11)
+
+    def lay(t):
+        k1, k2 = min(5, max(0, t - 9)), min(5, max(0, t - 24))
+        out = [(0, 5, "s"), (5, 15 + k1, "b")]
+        if k1 < 4:
+            out.append((15 + k1, 25 - k1, "s"))
+        out.append((25 - k1 if k1 < 4 else 15 + k1, 35 + k2, "b"))
+        if k2 < 4:
+            out.append((35 + k2, 45 - k2, "s"))
+        out += [(45 - k2 if k2 < 4 else 35 + k2, 55, "b"), (55, 60, "s")]
+        return out
+    vols = []
+    for t in range(45):
+        v = profile(lay(t))
+        phi = v / v.sum(0) + rng.normal(0, 0.5 / math.sqrt(135), v.shape)
+        phi = np.clip(phi, 0.001, None)
+        vols.append(phi / phi.sum(0) * 135)
+    path = os.path.join(WORK, "two.h5")
+    write_run(path, vols)
+    out = os.path.join(WORK, "two")
+    r = analyze("bands", path, "-o", out)
+    ev = read_csv(out + "-events.csv")[2]
+    got = [(float(e[1]), float(e[4]), e[7], e[11].split("#")[0], e[11].split("[")[1]) for e in ev]
+    check(got == [(14.0, 20.0, "b", "s", "18:22]"), (29.0, 40.0, "b", "s", "38:42]")],
+          "two merges (rev 14 at z 20, rev 29 at z 40, the s bands [18, 22] and [38, 42] vanished): %s\n%s"
+          % (got, r.stdout))
+
+
 def test_flicker():
     whole = [(0, 10, "s"), (10, 40, "b"), (40, 60, "s")]
     split = [(0, 10, "s"), (10, 20, "b"), (20, 30, "s"), (30, 40, "b"), (40, 60, "s")]
@@ -333,6 +366,7 @@ def main():
     test_banded()
     test_merge()
     test_noise()
+    test_two_merges()
     test_flicker()
     test_bad_input()
     print("test_analyze_bands: all checks passed")
