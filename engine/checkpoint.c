@@ -311,6 +311,31 @@ done:
     return rc;
 }
 
+/* Reads the closed image back through the reader (every check it makes)
+ * and compares its state hash with s's: what goes to disk is a checkpoint
+ * the next run will accept, and the state it holds is s. */
+static int read_back(const tb_sim *s, const tb_h5image *img, const char *path, tb_error *err)
+{
+    size_t size;
+    const void *bytes = tb_h5image_bytes(img, &size);
+    tb_sim back;
+    tb_error rerr = {{0}};
+    int rc = tb_checkpoint_read_image(&back, bytes, size, path, &s->scene, &rerr);
+    if (rc) {
+        tb_sim_free(&back);
+        return tb_fail(err, TB_EIO, "cannot write checkpoint %s: it does not read back: %s", path,
+                       rerr.msg);
+    }
+    char want[33], got[33];
+    tb_state_hash(s, want);
+    tb_state_hash(&back, got);
+    tb_sim_free(&back);
+    if (strcmp(want, got) != 0)
+        return tb_fail(err, TB_EIO, "cannot write checkpoint %s: it reads back as state hash %s, "
+                       "the state's is %s", path, got, want);
+    return TB_OK;
+}
+
 static int write_file(const tb_sim *s, const char *path, tb_error *err)
 {
     wctx w = {path, err};
@@ -360,8 +385,11 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
     if ((rc = write_root_attrs(&w, fid, s))) goto done;
 
     tb_fault_point("checkpoint-write");
-    rc = tb_h5image_write(fid, &img, path, "checkpoint", err);   /* closes fid */
+    rc = tb_h5image_close(fid, &img, path, "checkpoint", err);
     fid = -1;
+    if (!rc) rc = read_back(s, &img, path, err);
+    tb_fault_point("checkpoint-readback");
+    if (!rc) rc = tb_h5image_store(&img, path, "checkpoint", err);
 done:
     h5_close(&g, H5Gclose);
     tb_h5image_discard(fid, &img);
@@ -456,7 +484,9 @@ typedef struct rctx {
     hid_t fid;
     char *why;
     size_t whylen;
-    tb_scene scene;   /* the scene as the run has it (dt = auto resolved) */
+    tb_scene scene;       /* the scene as the run has it (dt = auto resolved) */
+    long long name_step;  /* the step its file name gives; -1: no name to match */
+    uint64_t file_size;   /* bytes: every count read from the file is bounded by it */
 } rctx;
 
 static int refuse(rctx *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -553,6 +583,29 @@ typedef struct table {
     H5T_class_t cls;    /* H5T_FLOAT: float64; H5T_INTEGER: int32 */
 } table;
 
+/* A chunk is decompressed whole: its dims (from the file) may not exceed
+ * the dataset's (an empty table has chunks of one row), so that reading
+ * never allocates more than the dataset's own size. */
+static int check_chunks(rctx *r, hid_t d, const char *name, int rank, const hsize_t *dims)
+{
+    hid_t dcpl = H5Dget_create_plist(d);
+    if (dcpl < 0) return refuse_h5(r, name);
+    int rc = TB_OK;
+    if (H5Pget_layout(dcpl) == H5D_CHUNKED) {
+        hsize_t chunk[2] = {0, 0};
+        if (H5Pget_chunk(dcpl, 2, chunk) != rank) {
+            rc = refuse(r, "dataset %s has chunks of the wrong rank", name);
+        } else {
+            for (int k = 0; k < rank && !rc; k++)
+                if (chunk[k] == 0 || chunk[k] > (dims[k] ? dims[k] : 1))
+                    rc = refuse(r, "dataset %s has chunks of %llu in a dimension of %llu", name,
+                                (unsigned long long)chunk[k], (unsigned long long)dims[k]);
+        }
+    }
+    H5Pclose(dcpl);
+    return rc;
+}
+
 /* Checks that `t` exists with dims (rows[, cols]) and an element type that
  * converts to ours without loss; sets *rows_out (when rows < 0: any count,
  * reported). */
@@ -602,6 +655,12 @@ static int check_table(rctx *r, const table *t, int64_t rows, int64_t *rows_out)
                     t->cls == H5T_FLOAT ? "float64" : "int32");
         goto done;
     }
+    if (dims[0] > r->file_size) {
+        rc = refuse(r, "dataset %s claims %llu rows, more than a %llu-byte file can hold", t->name,
+                    (unsigned long long)dims[0], (unsigned long long)r->file_size);
+        goto done;
+    }
+    if ((rc = check_chunks(r, d, t->name, rank, dims))) goto done;
     if (rows_out) *rows_out = (int64_t)dims[0];
 done:
     h5_close(&ty, H5Tclose);
@@ -727,21 +786,43 @@ done:
     return rc;
 }
 
-/* Reads and validates one checkpoint into s. On success s holds the state
- * and build[] the build string stored in the file; on failure s is freed
- * and r->why says why. */
-static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t buildlen)
+/* The output records' table is read by ckpt_output.c: bound its length by
+ * the file's size before that allocates it. */
+static int check_segments_size(rctx *r)
+{
+    if (H5Lexists(r->fid, "/output", H5P_DEFAULT) <= 0 ||
+        H5Lexists(r->fid, "/output/segments", H5P_DEFAULT) <= 0)
+        return TB_OK;   /* absent or damaged: ckpt_output.c says which */
+    hid_t d = H5Dopen2(r->fid, "/output/segments", H5P_DEFAULT);
+    if (d < 0) return TB_OK;
+    hid_t sp = H5Dget_space(d);
+    hsize_t dims[1] = {0};
+    int rc = TB_OK;
+    if (sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 && H5Sget_simple_extent_dims(sp, dims, NULL) == 1) {
+        if (dims[0] > r->file_size)
+            rc = refuse(r, "dataset /output/segments claims %llu records, more than a %llu-byte "
+                           "file can hold", (unsigned long long)dims[0],
+                        (unsigned long long)r->file_size);
+        else
+            rc = check_chunks(r, d, "/output/segments", 1, dims);
+    }
+    h5_close(&sp, H5Sclose);
+    H5Dclose(d);
+    return rc;
+}
+
+/* Reads and validates the checkpoint open as r->fid into s (zeroed first).
+ * On success s holds the state and build[] the build string stored in the
+ * file; on failure s is freed (zeroed) and r->why says why. The file stays
+ * open: the caller closes it. */
+static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t buildlen)
 {
     int rc = TB_OK, created = 0;
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     int32_t *index_of = NULL;
-    r->fid = -1;
-    if (fapl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0) {
-        rc = refuse_h5(r, "property lists");
-        goto done;
-    }
-    r->fid = H5Fopen(r->path, H5F_ACC_RDONLY, fapl);
-    if (r->fid < 0) { rc = refuse_h5(r, "does not open as HDF5"); goto done; }
+    memset(s, 0, sizeof *s);
+    hsize_t fsize = 0;
+    if (H5Fget_filesize(r->fid, &fsize) < 0) { rc = refuse_h5(r, "file size"); goto done; }
+    r->file_size = (uint64_t)fsize;
 
     int64_t version, n, m = 0;
     if ((rc = read_attr_i64(r, "format_version", &version))) goto done;
@@ -769,8 +850,10 @@ static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
         goto done;
     }
     if ((rc = read_attr_i64(r, "n_particles", &n))) goto done;
-    if (n < 0 || n > INT32_MAX) {
-        rc = refuse(r, "n_particles = %lld is out of range", (long long)n);
+    if (n < 0 || n > INT32_MAX || (uint64_t)n > r->file_size) {
+        rc = refuse(r, "n_particles = %lld is out of range (0..%lld for a %llu-byte file)",
+                    (long long)n, (long long)(r->file_size < INT32_MAX ? r->file_size : INT32_MAX),
+                    (unsigned long long)r->file_size);
         goto done;
     }
 
@@ -856,6 +939,11 @@ static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
                     (long long)grow_steps, grow_scale0);
         goto done;
     }
+    if (r->name_step >= 0 && step != r->name_step) {
+        rc = refuse(r, "it records step %lld, but its file name says step %lld (renamed or copied?)",
+                    (long long)step, r->name_step);
+        goto done;
+    }
     if (memcmp(&dt, &sc->dt, sizeof dt) != 0) {
         rc = refuse(r, "dt = %.17g, but the scene's is %.17g", dt, sc->dt);
         goto done;
@@ -876,20 +964,74 @@ static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
         goto done;
     }
     if ((rc = read_attr_str(r, "build", build, buildlen))) goto done;
+    if ((rc = check_segments_size(r))) goto done;
     if ((rc = tb_ckpt_output_read(r->fid, s, r->why, r->whylen))) goto done;
 
 done:
     free(index_of);
-    h5_close(&r->fid, H5Fclose);
-    h5_close(&fapl, H5Pclose);
     if (rc && created) tb_sim_free(s);
     return rc;
+}
+
+/* Opens with fapl (a copy is made), reads, closes. Every object the
+ * reader opened is closed by now; H5F_CLOSE_STRONG closes whatever a
+ * failed HDF5 call may have left open in the file. */
+static int read_open(tb_sim *s, rctx *r, const char *name, hid_t fapl, const tb_scene *sc,
+                     char *build, size_t buildlen)
+{
+    memset(s, 0, sizeof *s);
+    r->fid = -1;
+    if (fapl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0)
+        return refuse_h5(r, "property lists");
+    r->fid = H5Fopen(name, H5F_ACC_RDONLY, fapl);
+    if (r->fid < 0) return refuse_h5(r, "does not open as HDF5");
+    int rc = read_fid(s, r, sc, build, buildlen);
+    h5_close(&r->fid, H5Fclose);
+    return rc;
+}
+
+static int read_one(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t buildlen)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    int rc = read_open(s, r, r->path, fapl, sc, build, buildlen);
+    h5_close(&fapl, H5Pclose);
+    return rc;
+}
+
+int tb_checkpoint_read_image(tb_sim *s, const void *image, size_t size, const char *label,
+                             const tb_scene *sc, tb_error *err)
+{
+    memset(s, 0, sizeof *s);
+    if (!label) label = "(image)";
+    if (!image || size == 0) return tb_fail(err, TB_EINVAL, "checkpoint %s: empty file image", label);
+    if (tb_h5zstd_register() < 0)
+        return tb_fail(err, TB_EIO, "cannot read checkpoint %s: the zstd HDF5 filter did not register",
+                       label);
+    char why[TB_CKPT_WHY] = "", name[96], build[4096];
+    rctx r = {.path = label, .fid = -1, .why = why, .whylen = sizeof why, .name_step = -1};
+    tb_h5_quiet q;
+    tb_h5_quiet_begin(&q);
+    /* the core driver, opened on a copy of the image under a name no file
+     * on disk can have (h5image.h) */
+    hid_t fapl = tb_h5image_fapl();
+    int rc;
+    if (fapl < 0 || H5Pset_file_image(fapl, (void *)image, size) < 0) {
+        rc = refuse_h5(&r, "property lists");
+    } else {
+        tb_h5image_name(name, sizeof name);
+        rc = read_open(s, &r, name, fapl, sc, build, sizeof build);
+    }
+    h5_close(&fapl, H5Pclose);
+    tb_h5_quiet_end(&q);
+    if (rc) return tb_fail(err, TB_EINVAL, "checkpoint %s refused: %s", label, why);
+    return TB_OK;
 }
 
 int tb_checkpoint_read_latest(tb_sim *s, const char *rundir, const tb_scene *sc, char *path_out,
                               size_t path_len, tb_error *err)
 {
     char dir[TB_PATH_MAX];
+    memset(s, 0, sizeof *s);   /* tb_sim_free(s) is safe whatever happens */
     int wd = snprintf(dir, sizeof dir, "%s/checkpoints", rundir);
     if (wd < 0 || (size_t)wd >= sizeof dir)
         return tb_fail(err, TB_EINVAL, "run folder path too long: %s", rundir);
@@ -926,7 +1068,8 @@ int tb_checkpoint_read_latest(tb_sim *s, const char *rundir, const tb_scene *sc,
     char build[4096] = "";
     for (long k = 0; k < count && good < 0; k++) {
         ckpt_path(paths[k], sizeof paths[k], dir, steps[k]);
-        rctx r = {.path = paths[k], .fid = -1, .why = why[k], .whylen = sizeof why[k]};
+        rctx r = {.path = paths[k], .fid = -1, .why = why[k], .whylen = sizeof why[k],
+                  .name_step = steps[k]};
         if (read_one(s, &r, sc, build, sizeof build) == TB_OK) good = k;
     }
     tb_h5_quiet_end(&q);

@@ -169,6 +169,12 @@ int tb_h5w_dataset(tb_h5w *w, hid_t loc, const char *name, hid_t ftype, hid_t mt
     return w->rc;
 }
 
+int tb_create_exclusive(const char *path)
+{
+    if (unlink(path) != 0 && errno != ENOENT) return -1;
+    return open(path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+}
+
 int tb_fsync_path(const char *path, int flags)
 {
     int fd = open(path, flags);

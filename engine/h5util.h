@@ -73,6 +73,11 @@ int tb_h5w_attr_strs(tb_h5w *w, hid_t loc, const char *name, const char *data, s
 int tb_h5w_dataset(tb_h5w *w, hid_t loc, const char *name, hid_t ftype, hid_t mtype, int rank,
                    const hsize_t *dims, const hsize_t *chunk, const void *data);
 
+/* Creates `path` for writing exclusively: a stale file or symlink of that
+ * name is unlinked first (unlink never follows a symlink), then opened with
+ * O_CREAT | O_EXCL | O_NOFOLLOW, mode 0644. The fd, or -1 with errno. */
+int tb_create_exclusive(const char *path);
+
 /* fsync of a file or a folder (flags O_RDONLY or O_RDONLY|O_DIRECTORY);
  * -1 with errno set on failure. */
 int tb_fsync_path(const char *path, int flags);

@@ -1,5 +1,6 @@
 /* tumbler: the command line. init builds a run from a scene, advance moves
  * it on from its newest checkpoint, info and export read it. */
+#define _XOPEN_SOURCE 700   /* nftw */
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
@@ -15,12 +16,17 @@
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <dirent.h>
+#include <ftw.h>
 #include <unistd.h>
+
+#include <hdf5.h>
 
 #include "advance.h"
 #include "checkpoint.h"
 #include "energy.h"
+#include "fault.h"
 #include "fill.h"
+#include "h5util.h"
 #include "output.h"
 #include "scene.h"
 #include "stability.h"
@@ -124,14 +130,18 @@ static int parse_int64(const char *text, int64_t *out)
     return 1;
 }
 
+/* `to` is created exclusively (h5util.h): never through a planted symlink */
 static int copy_file(const char *from, const char *to, tb_error *err)
 {
     FILE *in = fopen(from, "rb");
     if (!in) return tb_fail(err, TB_EIO, "%s: cannot read: %s", from, strerror(errno));
-    FILE *out = fopen(to, "wb");
+    int fd = tb_create_exclusive(to);
+    FILE *out = fd >= 0 ? fdopen(fd, "wb") : NULL;
     if (!out) {
+        int e = errno;
+        if (fd >= 0) close(fd);
         fclose(in);
-        return tb_fail(err, TB_EIO, "%s: cannot write: %s", to, strerror(errno));
+        return tb_fail(err, TB_EIO, "%s: cannot write: %s", to, strerror(e));
     }
     char buf[65536];
     size_t got;
@@ -144,6 +154,32 @@ static int copy_file(const char *from, const char *to, tb_error *err)
     if (fclose(out)) ok = 0;
     if (!ok) return tb_fail(err, TB_EIO, "%s: write failed: %s", to, strerror(errno));
     return TB_OK;
+}
+
+/* Removes a tree without following symlinks (nftw FTW_PHYS). */
+static int remove_entry(const char *path, const struct stat *st, int type, struct FTW *ftw)
+{
+    (void)st; (void)ftw;
+    return type == FTW_DP ? rmdir(path) : unlink(path);
+}
+
+static int remove_tree(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0) return errno == ENOENT ? 0 : -1;
+    return nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* The folder a path lives in ("." for a bare name), into out. */
+static void parent_dir(const char *path, char *out, size_t len)
+{
+    snprintf(out, len, "%s", path);
+    size_t n = strlen(out);
+    while (n > 1 && out[n - 1] == '/') out[--n] = '\0';
+    char *slash = strrchr(out, '/');
+    if (!slash) snprintf(out, len, ".");
+    else if (slash == out) out[1] = '\0';
+    else *slash = '\0';
 }
 
 /* RUNDIR may not exist, or be an empty folder. */
@@ -237,6 +273,51 @@ static void particle_limits(const tb_sim *s, tb_stability *st)
     tb_stability_compute(&s->scene, dmin, s->n >= 2, st);
 }
 
+/* The run folder is built aside, in RUNDIR.init-tmp (a stale one, left by
+ * a killed init, is removed first), and renamed into place: RUNDIR either
+ * does not exist (or is the empty folder it was) or is complete, so a
+ * killed init re-issued succeeds. ck gets the checkpoint's final path. */
+static int build_rundir(const tb_sim *s, const char *scene_path, const char *rundir, char *ck,
+                        size_t cklen, tb_error *err)
+{
+    char tmp[TB_PATH_MAX + 16], dst[TB_PATH_MAX + 48], parent[TB_PATH_MAX + 16];
+    size_t rl = strlen(rundir);
+    while (rl > 1 && rundir[rl - 1] == '/') rl--;   /* "run/" is the folder "run" */
+    int w = snprintf(tmp, sizeof tmp, "%.*s.init-tmp", (int)rl, rundir);
+    if (w < 0 || (size_t)w >= sizeof tmp)
+        return tb_fail(err, TB_EINVAL, "%s: run folder path too long", rundir);
+    if (remove_tree(tmp) != 0)
+        return tb_fail(err, TB_EIO, "%s: cannot remove the leftover of an interrupted init: %s", tmp,
+                       strerror(errno));
+    if (mkdir(tmp, 0777) != 0)
+        return tb_fail(err, TB_EIO, "%s: cannot create: %s", tmp, strerror(errno));
+    snprintf(dst, sizeof dst, "%s/scene.ini", tmp);
+    int rc = copy_file(scene_path, dst, err);
+    if (!rc) tb_fault_point("init-scene");
+    char built[TB_PATH_MAX + 64];
+    if (!rc) rc = tb_checkpoint_write(s, tmp, built, sizeof built, err);
+    if (!rc && tb_fsync_path(tmp, O_RDONLY | O_DIRECTORY) != 0)
+        rc = tb_fail(err, TB_EIO, "%s: cannot sync: %s", tmp, strerror(errno));
+    if (!rc) tb_fault_point("init-rename");
+    /* rename replaces RUNDIR only if it is an empty folder (or absent) */
+    if (!rc && rename(tmp, rundir) != 0)
+        rc = tb_fail(err, errno == ENOTEMPTY || errno == EEXIST ? TB_EINVAL : TB_EIO,
+                     "%s: cannot move the new run into place (from %s): %s", rundir, tmp,
+                     strerror(errno));
+    if (rc) {
+        remove_tree(tmp);
+        return rc;
+    }
+    parent_dir(rundir, parent, sizeof parent);
+    if (tb_fsync_path(parent, O_RDONLY | O_DIRECTORY) != 0)
+        return tb_fail(err, TB_EIO, "%s: created, but its folder %s not synced: %s", rundir, parent,
+                       strerror(errno));
+    const char *base = strrchr(built, '/');
+    int wc = snprintf(ck, cklen, "%.*s/checkpoints/%s", (int)rl, rundir, base ? base + 1 : built);
+    if (wc < 0 || (size_t)wc >= cklen) ck[0] = '\0';   /* only printed */
+    return TB_OK;
+}
+
 static int cmd_init(int argc, char **argv)
 {
     if (wants_help(argc, argv)) { fputs(usage_init, stdout); return 0; }
@@ -258,13 +339,8 @@ static int cmd_init(int argc, char **argv)
     if (rc) { tb_sim_free(&s); return report(rc, &err); }
     rc = tb_verlet_prepare(&s, &err);
     if (!rc) tb_verlet_initial_forces(&s);
-    if (!rc && mkdir(rundir, 0777) && errno != EEXIST)
-        rc = tb_fail(&err, TB_EIO, "%s: cannot create: %s", rundir, strerror(errno));
-    char dst[TB_PATH_MAX + 32];
-    snprintf(dst, sizeof dst, "%s/scene.ini", rundir);
-    if (!rc) rc = copy_file(scene_path, dst, &err);
     char ck[TB_PATH_MAX + 64];
-    if (!rc) rc = tb_checkpoint_write(&s, rundir, ck, sizeof ck, &err);
+    if (!rc) rc = build_rundir(&s, scene_path, rundir, ck, sizeof ck, &err);
     if (!rc) {
         print_species_counts(&s, stdout);
         print_limits(&st, s.dt, sc.dt_auto, stdout);
@@ -287,6 +363,7 @@ static int open_run(const char *rundir, tb_scene *sc, tb_sim *s, char *ck, size_
                     tb_error *err)
 {
     char path[TB_PATH_MAX + 32];
+    memset(s, 0, sizeof *s);   /* tb_sim_free(s) is safe on every path */
     snprintf(path, sizeof path, "%s/scene.ini", rundir);
     int rc = tb_scene_load(path, sc, err);
     if (rc) return rc;
@@ -316,21 +393,54 @@ static int check_free_space(const char *rundir, const char *newest, tb_error *er
     return TB_OK;
 }
 
-static int lock_run(const char *rundir, int *fd_out, tb_error *err)
+/* Two locks, both released by the kernel when this process ends:
+ * - flock on RUNDIR/lock, the lock other tools (tumbler-chain, flock(1))
+ *   know; after locking, the file must still be the one at RUNDIR/lock
+ *   (same st_dev, st_ino), else it was removed or replaced meanwhile and we
+ *   try again;
+ * - flock on the run folder itself, which nobody can delete while the run
+ *   is there: removing RUNDIR/lock never lets a second advance in. */
+static int lock_run(const char *rundir, int *fd_out, int *dirfd_out, tb_error *err)
 {
     char path[TB_PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/lock", rundir);
-    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) return tb_fail(err, TB_EIO, "%s: cannot open the lock file: %s", path, strerror(errno));
-    if (flock(fd, LOCK_EX | LOCK_NB)) {
+    int dfd = open(rundir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd < 0)
+        return tb_fail(err, errno == ENOENT || errno == ENOTDIR ? TB_EINVAL : TB_EIO,
+                       "%s: not a run folder: %s", rundir, strerror(errno));
+    if (flock(dfd, LOCK_EX | LOCK_NB)) {
         int e = errno;
-        close(fd);
+        close(dfd);
         if (e == EWOULDBLOCK)
             return tb_fail(err, TB_EBUSY, "%s: busy: another invocation is advancing this run", rundir);
-        return tb_fail(err, TB_EIO, "%s: cannot lock: %s", path, strerror(e));
+        return tb_fail(err, TB_EIO, "%s: cannot lock: %s", rundir, strerror(e));
     }
-    *fd_out = fd;   /* released by the kernel when this process ends */
-    return TB_OK;
+    for (int attempt = 0; attempt < 100; attempt++) {
+        int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (fd < 0) {
+            int e = errno;
+            close(dfd);
+            return tb_fail(err, TB_EIO, "%s: cannot open the lock file: %s", path, strerror(e));
+        }
+        if (flock(fd, LOCK_EX | LOCK_NB)) {
+            int e = errno;
+            close(fd);
+            close(dfd);
+            if (e == EWOULDBLOCK)
+                return tb_fail(err, TB_EBUSY, "%s: busy: another invocation holds %s", rundir, path);
+            return tb_fail(err, TB_EIO, "%s: cannot lock: %s", path, strerror(e));
+        }
+        struct stat held, now;
+        if (fstat(fd, &held) == 0 && lstat(path, &now) == 0 && held.st_dev == now.st_dev &&
+            held.st_ino == now.st_ino) {
+            *fd_out = fd;
+            *dirfd_out = dfd;
+            return TB_OK;
+        }
+        close(fd);   /* removed or replaced after we opened it: again */
+    }
+    close(dfd);
+    return tb_fail(err, TB_EIO, "%s: the lock file keeps being replaced", path);
 }
 
 static volatile sig_atomic_t stop_requested = 0;
@@ -479,8 +589,8 @@ static int cmd_advance(int argc, char **argv)
 
     double t_start = monotonic_seconds();
     tb_error err = {{0}};
-    int lockfd = -1;
-    int rc = lock_run(rundir, &lockfd, &err);
+    int lockfd = -1, dirlockfd = -1;
+    int rc = lock_run(rundir, &lockfd, &dirlockfd, &err);
     if (rc) return report(rc, &err);
     tb_scene sc;
     tb_sim s;
@@ -488,7 +598,12 @@ static int cmd_advance(int argc, char **argv)
     rc = open_run(rundir, &sc, &s, ck, sizeof ck, &err);
     double read_seconds = monotonic_seconds() - t_start;
     if (!rc) rc = check_free_space(rundir, ck, &err);
-    if (rc) { tb_sim_free(&s); close(lockfd); return report(rc, &err); }
+    if (rc) {
+        tb_sim_free(&s);
+        close(lockfd);
+        close(dirlockfd);
+        return report(rc, &err);
+    }
 
     int64_t target = s.step;
     if ((mode == TO_REV || mode == REVS) && !(sc.omega > 0.0)) {
@@ -549,12 +664,14 @@ static int cmd_advance(int argc, char **argv)
             tb_output_free(out);
             tb_sim_free(&s);
             close(lockfd);
+            close(dirlockfd);
             return EXIT_STOPPED;
         }
     }
     tb_output_free(out);
     tb_sim_free(&s);
     close(lockfd);
+    close(dirlockfd);
     return report(rc, &err);
 }
 
@@ -618,6 +735,12 @@ static int cmd_export(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    /* HDF5 1.10 leaks internal blocks when a metadata checksum fails (a
+     * refused checkpoint; every id of ours is closed), and its shutdown at
+     * exit then loops and prints "infinite loop closing library". Nothing
+     * is left open to flush at exit (files are closed, or built in memory
+     * and written by us), so skip that shutdown. */
+    H5dont_atexit();
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         fputs(usage_main, argc < 2 ? stderr : stdout);
         return argc < 2 ? EXIT_USAGE : 0;
