@@ -939,11 +939,6 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
                     (long long)grow_steps, grow_scale0);
         goto done;
     }
-    if (r->name_step >= 0 && step != r->name_step) {
-        rc = refuse(r, "it records step %lld, but its file name says step %lld (renamed or copied?)",
-                    (long long)step, r->name_step);
-        goto done;
-    }
     if (memcmp(&dt, &sc->dt, sizeof dt) != 0) {
         rc = refuse(r, "dt = %.17g, but the scene's is %.17g", dt, sc->dt);
         goto done;
@@ -961,6 +956,13 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
     if (strcmp(stored, recomputed) != 0) {
         rc = refuse(r, "its contents do not match its state hash (stored %s, recomputed %s)", stored,
                     recomputed);
+        goto done;
+    }
+    /* after the state hash: a consistent file under another step's name
+     * (a copy, a rename) would otherwise be taken as that step */
+    if (r->name_step >= 0 && step != r->name_step) {
+        rc = refuse(r, "it records step %lld, but its file name says step %lld (renamed or copied?)",
+                    (long long)step, r->name_step);
         goto done;
     }
     if ((rc = read_attr_str(r, "build", build, buildlen))) goto done;

@@ -155,6 +155,8 @@ int tb_h5image_close(hid_t fid, tb_h5image *img, const char *path, const char *w
     }
     size_t len = size < (hsize_t)c->buf_size ? (size_t)size : c->buf_size;
     c->len = image_length(c->buf, len);
+    if (tb_fault_corrupt("image-corrupt") && c->len > 1024)
+        memset((char *)c->buf + c->len / 2, 0xff, 256);   /* for the read-back test */
     return TB_OK;
 }
 

@@ -406,8 +406,7 @@ static int lock_run(const char *rundir, int *fd_out, int *dirfd_out, tb_error *e
     snprintf(path, sizeof path, "%s/lock", rundir);
     int dfd = open(rundir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd < 0)
-        return tb_fail(err, errno == ENOENT || errno == ENOTDIR ? TB_EINVAL : TB_EIO,
-                       "%s: not a run folder: %s", rundir, strerror(errno));
+        return tb_fail(err, TB_EIO, "%s: cannot open the run folder: %s", rundir, strerror(errno));
     if (flock(dfd, LOCK_EX | LOCK_NB)) {
         int e = errno;
         close(dfd);

@@ -222,6 +222,7 @@ int tb_run_index_write(const tb_sim *s, const char *outdir, int force, tb_error 
         unlink(tmp);
         return rc;
     }
+    tb_fault_point("index-dirsync");
     if (tb_fsync_path(outdir, O_RDONLY | O_DIRECTORY) != 0)
         return tb_fail(err, TB_EIO, "run index %s written but folder %s not synced: %s", path, outdir,
                        strerror(errno));

@@ -27,3 +27,21 @@ finish() {
     echo "$((checks - failures)) passed, $failures failed"
     [ "$failures" = 0 ]
 }
+
+# expect_err TEXT...: each TEXT appears in the last expect_status's stderr
+expect_err() {
+    for _t in "$@"; do
+        ok
+        grep -qF -- "$_t" "$WORK/err" || fail "stderr lacks '$_t': $(cat "$WORK/err")"
+    done
+}
+
+# wait_stopped PID: waits until PID is stopped (TUMBLER_FAULT=NAME:K:stop)
+# or gone; returns 1 if it ended instead
+wait_stopped() {
+    while kill -0 "$1" 2> /dev/null; do
+        [ "$(sed 's/.*) //' "/proc/$1/stat" | cut -c1)" = T ] && return 0
+        sleep 0.05
+    done
+    return 1
+}
