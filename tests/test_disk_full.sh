@@ -25,16 +25,24 @@ expect_status 3 "$TUMBLER" advance "$run" --steps 100
 grep -q "free space" "$WORK/err" || fail "no free-space message: $(cat "$WORK/err")"
 grep -q "$run" "$WORK/err" || fail "the message does not name the run"
 
-# room for the check but not for the write: make the check pass by freeing
-# just enough, then fill again while it runs (the write itself hits ENOSPC)
+# room for the check but not for the write: the advance is held (stopped)
+# at its checkpoint write, the disk filled, then it goes on and the write
+# itself hits ENOSPC -- its message, not the pre-check's
 rm -f "$mnt/filler"
-"$TUMBLER" advance "$run" --steps 4000 > "$WORK/out2" 2> "$WORK/err2" &
+TUMBLER_FAULT=checkpoint-write:1:stop "$TUMBLER" advance "$run" --steps 400 --checkpoint-every 0 \
+    > "$WORK/out2" 2> "$WORK/err2" &
 pid=$!
-sleep 0.3
-dd if=/dev/zero of="$mnt/filler" bs=4096 2> /dev/null || true
+if wait_stopped $pid; then
+    dd if=/dev/zero of="$mnt/filler" bs=4096 2> /dev/null || true
+    kill -CONT $pid
+else
+    fail "the advance did not stop at its checkpoint write: $(cat "$WORK/err2")"
+fi
 set +e; wait $pid; status=$?; set -e
 ok; [ "$status" = 3 ] || fail "advance on a full disk exited $status, expected 3: $(cat "$WORK/err2")"
-grep -qi "space\|write" "$WORK/err2" || fail "no clear message: $(cat "$WORK/err2")"
+ok; grep -q "cannot write checkpoint .*No space left on device" "$WORK/err2" \
+    || fail "no mid-write ENOSPC message: $(cat "$WORK/err2")"
+ok; ! grep -q "free space" "$WORK/err2" || fail "the pre-check refused it, the write path went untested"
 
 # the previous checkpoint is intact and still the one a reader takes
 rm -f "$mnt/filler"
