@@ -726,7 +726,11 @@ static int cmd_export(int argc, char **argv)
                     sc.species[s.species[p]].name, s.diameter[p], s.pos[p].x, s.pos[p].y,
                     s.pos[p].z, s.vel[p].x, s.vel[p].y, s.vel[p].z, s.omega[p].x, s.omega[p].y,
                     s.omega[p].z);
-        if (fclose(out)) rc = tb_fail(&err, TB_EIO, "%s: write failed: %s", argv[2], strerror(errno));
+        int bad = ferror(out);
+        if (fclose(out) || bad) {
+            rc = tb_fail(&err, TB_EIO, "%s: write failed: %s", argv[2], strerror(errno));
+            unlink(argv[2]);   /* no partial CSV that looks whole */
+        }
     }
     tb_sim_free(&s);
     return report(rc, &err);
