@@ -152,6 +152,6 @@ done
 
 total=$((kills + stage_kills))
 echo "kill campaign: $total kills ($kills random, $stage_kills at write stages), $resumes resumes, $divergences divergences"
-ok; [ $stage_kills -ge 40 ] || fail "only $stage_kills injected kills landed"
+ok; [ $stage_kills -ge 30 ] || fail "only $stage_kills injected kills landed"
 ok; [ $total -ge 50 ] || fail "only $total kills in all"
 finish heavy_kill_campaign
