@@ -113,16 +113,31 @@ grep -q "^step: 300$" "$WORK/out" || fail "info did not fall back to step 300: $
 rm "$run/checkpoints/ckpt-000000099999.h5"
 
 # a checkpoint that does not read back is an I/O error; nothing replaced
-expect_status 3 env TUMBLER_FAULT=image-corrupt:1:corrupt "$TUMBLER" advance "$run" --to-step 400 --checkpoint-every 0
+cp -r "$run" "$WORK/run-rb"
+expect_status 3 env TUMBLER_FAULT=image-corrupt:1:corrupt "$TUMBLER" advance "$WORK/run-rb" --to-step 400 --checkpoint-every 0
 expect_err "cannot write checkpoint" "ckpt-000000000400.h5" "does not read back"
-ok; [ ! -e "$run/checkpoints/ckpt-000000000400.h5" ] || fail "a checkpoint that did not read back was kept"
-ok; diff -r "$run/checkpoints" "$WORK/ckpt.keep" > /dev/null || fail "the old checkpoints changed"
-ok; [ "$(state_hash "$run")" = "$good" ] || fail "the last good state changed"
+ok; [ ! -e "$WORK/run-rb/checkpoints/ckpt-000000000400.h5" ] || fail "a checkpoint that did not read back was kept"
+ok; diff -r "$WORK/run-rb/checkpoints" "$WORK/ckpt.keep" > /dev/null || fail "the old checkpoints changed"
+ok; [ "$(state_hash "$WORK/run-rb")" = "$good" ] || fail "the last good state changed"
 
 # the reference: 300 -> 400 uninterrupted
 cp -r "$run" "$WORK/ref400"
 "$TUMBLER" advance "$WORK/ref400" --to-step 400 --checkpoint-every 0 > /dev/null
 h400=$(state_hash "$WORK/ref400")
+
+# a checkpoint with a damaged object header (the shape the stale-file bug
+# wrote: its first half twice) is refused, the older one used, and HDF5
+# prints nothing at exit
+ck400="$WORK/ref400/checkpoints/ckpt-000000000400.h5"
+size=$(wc -c < "$ck400")
+cp -r "$run" "$WORK/run-bad"
+{ head -c $((size / 2)) "$ck400"; head -c $((size - size / 2)) "$ck400"; } \
+    > "$WORK/run-bad/checkpoints/ckpt-000000000400.h5"
+expect_status 0 "$TUMBLER" info "$WORK/run-bad"
+expect_err "ckpt-000000000400.h5 refused"
+expect_err "checksum"
+ok; ! grep -q "infinite loop" "$WORK/err" || fail "HDF5 printed at exit: $(cat "$WORK/err")"
+grep -q "^step: 300$" "$WORK/out" || fail "info did not fall back to step 300"
 
 # planted symlinks where temporary files go are replaced, never followed
 echo keep > "$WORK/victim"
@@ -155,7 +170,9 @@ for sub in ref rb; do
 done
 expect_status 0 "$TUMBLER" advance "$WORK/ref-one" --to-step 400 --checkpoint-every 0 --rebuild-output
 hrb=$(state_hash "$WORK/ref-one")
-expect_status 137 env TUMBLER_FAULT=image-write:1 "$TUMBLER" advance "$WORK/rb-one" --to-step 400 --checkpoint-every 0 --rebuild-output
+# (the 1st image is the rebuilt run index, the 2nd the checkpoint)
+expect_status 137 env TUMBLER_FAULT=image-write:2 "$TUMBLER" advance "$WORK/rb-one" --to-step 400 --checkpoint-every 0 --rebuild-output
+ok; [ -e "$WORK/rb-one/checkpoints/.ckpt-000000000400.h5.tmp" ] || fail "the kill did not land in the checkpoint's write"
 expect_status 0 "$TUMBLER" advance "$WORK/rb-one" --to-step 400 --checkpoint-every 0 --rebuild-output
 expect_status 0 "$TUMBLER" info "$WORK/rb-one"
 ok; ! grep -q refused "$WORK/err" || fail "--rebuild-output re-issued: checkpoint refused: $(cat "$WORK/err")"
