@@ -133,7 +133,8 @@ size=$(wc -c < "$ck400")
 cp -r "$run" "$WORK/run-bad"
 { head -c $((size / 2)) "$ck400"; head -c $((size - size / 2)) "$ck400"; } \
     > "$WORK/run-bad/checkpoints/ckpt-000000000400.h5"
-expect_status 0 "$TUMBLER" info "$WORK/run-bad"
+# (under the sanitizers: HDF5's own leak on that path, tests/lsan_hdf5.supp)
+expect_status 0 env LSAN_OPTIONS="suppressions=$SRC/tests/lsan_hdf5.supp" "$TUMBLER" info "$WORK/run-bad"
 expect_err "ckpt-000000000400.h5 refused"
 expect_err "checksum"
 ok; ! grep -q "infinite loop" "$WORK/err" || fail "HDF5 printed at exit: $(cat "$WORK/err")"
