@@ -412,19 +412,21 @@ static int lock_run(const char *rundir, int *fd_out, int *dirfd_out, tb_error *e
         close(dfd);
         if (e == EWOULDBLOCK)
             return tb_fail(err, TB_EBUSY, "%s: busy: another invocation is advancing this run", rundir);
-        return tb_fail(err, TB_EIO, "%s: cannot lock: %s", rundir, strerror(e));
+        /* NFS emulates flock with fcntl locks, which a folder opened
+         * read-only cannot take (EBADF): there, the lock file alone */
+        dfd = -1;
     }
     for (int attempt = 0; attempt < 100; attempt++) {
         int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (fd < 0) {
             int e = errno;
-            close(dfd);
+            if (dfd >= 0) close(dfd);
             return tb_fail(err, TB_EIO, "%s: cannot open the lock file: %s", path, strerror(e));
         }
         if (flock(fd, LOCK_EX | LOCK_NB)) {
             int e = errno;
             close(fd);
-            close(dfd);
+            if (dfd >= 0) close(dfd);
             if (e == EWOULDBLOCK)
                 return tb_fail(err, TB_EBUSY, "%s: busy: another invocation holds %s", rundir, path);
             return tb_fail(err, TB_EIO, "%s: cannot lock: %s", path, strerror(e));
@@ -438,7 +440,7 @@ static int lock_run(const char *rundir, int *fd_out, int *dirfd_out, tb_error *e
         }
         close(fd);   /* removed or replaced after we opened it: again */
     }
-    close(dfd);
+    if (dfd >= 0) close(dfd);
     return tb_fail(err, TB_EIO, "%s: the lock file keeps being replaced", path);
 }
 
@@ -600,7 +602,7 @@ static int cmd_advance(int argc, char **argv)
     if (rc) {
         tb_sim_free(&s);
         close(lockfd);
-        close(dirlockfd);
+        if (dirlockfd >= 0) close(dirlockfd);
         return report(rc, &err);
     }
 
@@ -663,14 +665,14 @@ static int cmd_advance(int argc, char **argv)
             tb_output_free(out);
             tb_sim_free(&s);
             close(lockfd);
-            close(dirlockfd);
+            if (dirlockfd >= 0) close(dirlockfd);
             return EXIT_STOPPED;
         }
     }
     tb_output_free(out);
     tb_sim_free(&s);
     close(lockfd);
-    close(dirlockfd);
+    if (dirlockfd >= 0) close(dirlockfd);
     return report(rc, &err);
 }
 
