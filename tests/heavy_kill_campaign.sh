@@ -27,7 +27,9 @@ same_output() {  # the same whole-run series (the segment split follows the chec
 delays=$(awk 'BEGIN { srand(20261214); for (i = 0; i < 400; i++) printf "%.2f ", 0.05 + 1.2 * rand() }')
 kills=0
 done_ok=0
+random_resumes=-1   # every advance after the first re-issues the request
 for d in $delays; do
+    random_resumes=$((random_resumes + 1))
     "$TUMBLER" advance "$WORK/random" --to-step $target --checkpoint-every 0.3 > "$WORK/last.out" 2>&1 &
     pid=$!
     sleep "$d"
@@ -56,8 +58,9 @@ want_short=$(state_hash "$WORK/short-ref")
 same_short() { /usr/bin/python3 "$SRC/tests/compare_output.py" "$WORK/short-ref" "$1" > /dev/null; }
 
 stage_kills=0
-resumes=0
+resumes=$random_resumes
 divergences=0
+ok; [ "$(state_hash "$WORK/random")" = "$want" ] || divergences=1
 # kill_then_reissue NAME RUN FAULT CMD...: CMD with TUMBLER_FAULT=FAULT must
 # die by the kill (137) when MUST is set, then CMD re-issued must succeed
 must=1
