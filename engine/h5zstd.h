@@ -1,5 +1,8 @@
-/* The zstd HDF5 filter under its registered id 32015 (cd_values[0] = level),
- * registered in-process, so that h5py with hdf5plugin reads our files. */
+/* The zstd HDF5 filter under its registered id 32015, registered
+ * in-process, so that h5py with hdf5plugin reads our files. cd_values:
+ * [0] the level; from dataset creation (set_local) also [1] 0x54425a31
+ * ("TBZ1") and [2] the chunk's byte size at the filter's stage, which a
+ * decompressed frame must match (docs/output.md). */
 #ifndef TB_H5ZSTD_H
 #define TB_H5ZSTD_H
 
