@@ -412,8 +412,11 @@ static int64_t find_record(const tb_sim *s, const char *name)
     return -1;
 }
 
-/* What is wrong with recorded segment k: 0 (nothing), or a description. */
-static int check_record(const tb_output *o, const tb_segment *g, char *what, size_t len)
+/* What is wrong with recorded segment k: 0 (nothing), or a description.
+ * A record of the v1 checksum (written before it covered attributes) that
+ * still matches is brought to v2, so that from the next checkpoint on its
+ * attributes are covered too (docs/output.md). */
+static int check_record(const tb_output *o, tb_segment *g, char *what, size_t len)
 {
     char path[TB_PATH_MAX + 128], hex[33], why[TB_SEG_WHY];
     snprintf(path, sizeof path, "%s/%s", o->outdir, g->name);
@@ -423,12 +426,15 @@ static int check_record(const tb_output *o, const tb_segment *g, char *what, siz
                  (long long)g->first_step, (long long)g->last_step);
         return 1;
     }
-    if (tb_segment_inspect(path, g->first_step, g->last_step, hex, NULL, why, sizeof why)) {
+    int match;
+    if (tb_segment_verify(path, g->first_step, g->last_step, g->checksum, hex, &match, NULL, why,
+                          sizeof why)) {
         snprintf(what, len, "output segment %s (steps %lld..%lld) has changed: it is unreadable (%s)",
                  path, (long long)g->first_step, (long long)g->last_step, why);
         return 1;
     }
-    if (strcmp(hex, g->checksum) != 0) {
+    if (match == 1) memcpy(g->checksum, hex, sizeof g->checksum);
+    if (!match) {
         snprintf(what, len, "output segment %s (steps %lld..%lld) has changed: content checksum %s, "
                  "recorded %s", path, (long long)g->first_step, (long long)g->last_step, hex,
                  g->checksum);
@@ -474,14 +480,16 @@ static int rebuild_records(const tb_output *o, tb_sim *s, found *files, int64_t 
             *changed = 1;
             continue;
         }
-        if (tb_segment_inspect(path, g->first_step, g->last_step, rec.checksum, &probe, why, sizeof why)) {
+        int match;
+        if (tb_segment_verify(path, g->first_step, g->last_step, g->checksum, rec.checksum, &match,
+                              &probe, why, sizeof why)) {
             fprintf(stderr, "tumbler: warning: --rebuild-output: the output has a gap at steps "
                     "%lld..%lld: segment %s is not a valid segment (%s); it is no longer recorded\n",
                     (long long)g->first_step, (long long)g->last_step, path, why);
             *changed = 1;
             continue;
         }
-        if (strcmp(rec.checksum, g->checksum) != 0) {
+        if (!match) {
             fprintf(stderr, "tumbler: warning: --rebuild-output: segment %s changed since it was "
                     "recorded (checksum %s, recorded %s); recorded again as it is now\n", path,
                     rec.checksum, g->checksum);

@@ -109,13 +109,35 @@ int tb_segment_append(tb_sim *s, const tb_segment *rec, tb_error *err)
 
 /* ---------------------------------------------------------------- inspect */
 
+/* Two checksums in one pass (docs/output.md, "Segment checksum"): v2, the
+ * current one, over every object's attributes and every dataset; v1, the
+ * one segments written before attributes were covered carry in their
+ * records, over the datasets only. The dataset part is the same bytes in
+ * both. */
 typedef struct visit {
-    XXH3_state_t *h;
+    XXH3_state_t *h1, *h2;  /* h1 NULL: v2 only */
     char *why;
     size_t whylen;
     int rc;
     const char *path;
+    const char *obj;        /* the object whose attributes are hashed */
 } visit;
+
+static void both(visit *v, const void *p, size_t n)
+{
+    if (v->h1) XXH3_128bits_update(v->h1, p, n);
+    XXH3_128bits_update(v->h2, p, n);
+}
+
+static void v2only(visit *v, const void *p, size_t n)
+{
+    XXH3_128bits_update(v->h2, p, n);
+}
+
+static void v2_u64(visit *v, uint64_t x)
+{
+    v2only(v, &x, sizeof x);
+}
 
 static int visit_fail(visit *v, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static int visit_fail(visit *v, const char *fmt, ...)
@@ -179,12 +201,12 @@ static int hash_dataset(visit *v, hid_t d, const char *name)
         goto done;
     }
 
-    XXH3_128bits_update(v->h, name, strlen(name) + 1);
+    both(v, name, strlen(name) + 1);
     unsigned char head[3] = {cls == H5T_FLOAT ? 'f' : 'i', (unsigned char)size, (unsigned char)rank};
-    XXH3_128bits_update(v->h, head, sizeof head);
+    both(v, head, sizeof head);
     for (int k = 0; k < rank; k++) {
         int64_t dk = (int64_t)dims[k];
-        XXH3_128bits_update(v->h, &dk, sizeof dk);
+        both(v, &dk, sizeof dk);
     }
     if (total == 0) goto done;
     hsize_t rows_per = row ? (hsize_t)(TB_SEG_BLOCK_BYTES / row) : dims[0];
@@ -203,7 +225,7 @@ static int hash_dataset(visit *v, hid_t d, const char *name)
             rc = visit_h5fail(v, name, "does not read back (damaged?)");
             goto done;
         }
-        XXH3_128bits_update(v->h, buf, (size_t)(count[0] * row));
+        both(v, buf, (size_t)(count[0] * row));
         H5Sclose(fsel);
         H5Sclose(msp);
         fsel = msp = -1;
@@ -218,15 +240,171 @@ done:
     return rc;
 }
 
+/* The native type an integer or float attribute is read as (its values
+ * then hashed as little-endian bytes), or -1. */
+static hid_t attr_native(H5T_class_t cls, size_t size, H5T_sign_t sign)
+{
+    if (cls == H5T_FLOAT) return size == 4 ? H5T_NATIVE_FLOAT : size == 8 ? H5T_NATIVE_DOUBLE : -1;
+    if (cls != H5T_INTEGER || sign < 0) return -1;
+    int u = sign == H5T_SGN_NONE;
+    switch (size) {
+    case 1: return u ? H5T_NATIVE_UINT8 : H5T_NATIVE_INT8;
+    case 2: return u ? H5T_NATIVE_UINT16 : H5T_NATIVE_INT16;
+    case 4: return u ? H5T_NATIVE_UINT32 : H5T_NATIVE_INT32;
+    case 8: return u ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64;
+    default: return -1;
+    }
+}
+
+/* One attribute into the v2 hash: name and NUL; its type (i/u/f and size,
+ * s: fixed string with size, padding and character set, v: variable string
+ * with character set); its dataspace (scalar, null, or rank and dims); its
+ * values (numbers little-endian, fixed strings as stored, variable strings
+ * each as int64 length then bytes, -1 for a null one). Other types, and
+ * more than TB_SEG_MAX_ATTR bytes, are refused. */
+#define TB_SEG_MAX_ATTR (((uint64_t)1) << 24)
+static herr_t hash_attr(hid_t loc, const char *name, const H5A_info_t *info, void *data)
+{
+    (void)info;
+    visit *v = data;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    hid_t ty = a >= 0 ? H5Aget_type(a) : -1, sp = a >= 0 ? H5Aget_space(a) : -1, mt = -1;
+    void *buf = NULL;
+    int rc = 0;
+    if (a < 0 || ty < 0 || sp < 0) {
+        char h5[400];
+        tb_h5_error(h5, sizeof h5);
+        rc = visit_fail(v, "attribute %s of %s does not open: %s", name, v->obj, h5);
+        goto done;
+    }
+    H5T_class_t cls = H5Tget_class(ty);
+    size_t size = H5Tget_size(ty);
+    int vstr = cls == H5T_STRING && H5Tis_variable_str(ty) > 0;
+    unsigned char tdesc[4] = {0};
+    if (cls == H5T_STRING) {
+        tdesc[0] = vstr ? 'v' : 's';
+        tdesc[1] = (unsigned char)H5Tget_strpad(ty);
+        tdesc[2] = (unsigned char)H5Tget_cset(ty);
+        if (vstr) {
+            mt = H5Tcopy(H5T_C_S1);
+            if (mt < 0 || H5Tset_size(mt, H5T_VARIABLE) < 0 || H5Tset_cset(mt, H5Tget_cset(ty)) < 0) {
+                rc = visit_fail(v, "attribute %s of %s: cannot read its strings", name, v->obj);
+                goto done;
+            }
+            tdesc[1] = 0;   /* the padding of a variable string is not its value */
+        } else {
+            mt = H5Tcopy(ty);
+        }
+    } else {
+        hid_t nt = attr_native(cls, size, cls == H5T_INTEGER ? H5Tget_sign(ty) : H5T_SGN_NONE);
+        if (nt < 0) {
+            rc = visit_fail(v, "attribute %s of %s has a type other than integer, float or string "
+                            "(of 1 to 8 bytes)", name, v->obj);
+            goto done;
+        }
+        tdesc[0] = cls == H5T_FLOAT ? 'f' : H5Tget_sign(ty) == H5T_SGN_NONE ? 'u' : 'i';
+        mt = H5Tcopy(nt);
+    }
+    if (mt < 0) { rc = visit_fail(v, "attribute %s of %s: out of memory", name, v->obj); goto done; }
+    v2only(v, name, strlen(name) + 1);
+    v2only(v, tdesc, sizeof tdesc);
+    v2_u64(v, size);
+
+    H5S_class_t sc = H5Sget_simple_extent_type(sp);
+    hssize_t np = H5Sget_simple_extent_npoints(sp);
+    int rank = H5Sget_simple_extent_ndims(sp);
+    hsize_t dims[H5S_MAX_RANK];
+    if (np < 0 || rank < 0 || rank > H5S_MAX_RANK || H5Sget_simple_extent_dims(sp, dims, NULL) != rank ||
+        (sc != H5S_SCALAR && sc != H5S_SIMPLE && sc != H5S_NULL)) {
+        rc = visit_fail(v, "attribute %s of %s has an unreadable dataspace", name, v->obj);
+        goto done;
+    }
+    unsigned char sdesc = sc == H5S_SCALAR ? 'S' : sc == H5S_NULL ? 'N' : 'A';
+    v2only(v, &sdesc, 1);
+    if (sc == H5S_SIMPLE) {
+        v2_u64(v, (uint64_t)rank);
+        for (int k = 0; k < rank; k++) v2_u64(v, dims[k]);
+    }
+    if (sc == H5S_NULL || np == 0) goto done;
+    size_t esize = vstr ? sizeof(char *) : size;
+    if ((uint64_t)np > TB_SEG_MAX_ATTR / esize) {
+        rc = visit_fail(v, "attribute %s of %s is implausibly large", name, v->obj);
+        goto done;
+    }
+    buf = calloc((size_t)np, esize);
+    if (!buf) { rc = visit_fail(v, "attribute %s of %s: out of memory", name, v->obj); goto done; }
+    if (H5Aread(a, mt, buf) < 0) {
+        char h5[400];
+        tb_h5_error(h5, sizeof h5);
+        rc = visit_fail(v, "attribute %s of %s does not read: %s", name, v->obj, h5);
+        free(buf);
+        buf = NULL;
+        goto done;
+    }
+    if (vstr) {
+        char **str = buf;
+        uint64_t total = 0;
+        for (hssize_t k = 0; k < np; k++) {
+            uint64_t n = str[k] ? strlen(str[k]) : UINT64_MAX;
+            v2_u64(v, n);
+            if (str[k]) v2only(v, str[k], (size_t)n);
+            total += str[k] ? n : 0;
+        }
+        H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, buf);
+        if (total > TB_SEG_MAX_ATTR)
+            rc = visit_fail(v, "attribute %s of %s is implausibly large", name, v->obj);
+    } else {
+        v2only(v, buf, (size_t)np * size);
+    }
+done:
+    free(buf);
+    if (mt >= 0) H5Tclose(mt);
+    if (sp >= 0) H5Sclose(sp);
+    if (ty >= 0) H5Tclose(ty);
+    if (a >= 0) H5Aclose(a);
+    return rc;
+}
+
+/* An object's attributes into the v2 hash: their count, then each in name
+ * order. */
+static int hash_attrs(visit *v, hid_t obj, const char *name)
+{
+    H5O_info_t oi;
+    if (H5Oget_info2(obj, &oi, H5O_INFO_NUM_ATTRS) < 0) {
+        char h5[400];
+        tb_h5_error(h5, sizeof h5);
+        return visit_fail(v, "object %s: its attributes cannot be listed: %s", name, h5);
+    }
+    v2_u64(v, (uint64_t)oi.num_attrs);
+    v->obj = name;
+    hsize_t idx = 0;
+    herr_t e = H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, hash_attr, v);
+    if (v->rc) return -1;
+    if (e < 0 || idx != oi.num_attrs) {
+        char h5[400];
+        tb_h5_error(h5, sizeof h5);
+        return visit_fail(v, "object %s: its attributes cannot be listed: %s", name, h5);
+    }
+    return 0;
+}
+
 static herr_t visit_object(hid_t obj, const char *name, const H5O_info_t *info, void *data)
 {
     visit *v = data;
-    if (info->type == H5O_TYPE_GROUP) return 0;
-    if (info->type != H5O_TYPE_DATASET) return visit_fail(v, "object %s is not a group or dataset", name);
-    hid_t d = H5Dopen2(obj, name, H5P_DEFAULT);
-    if (d < 0) return visit_h5fail(v, name, "does not open");
-    int rc = hash_dataset(v, d, name);
-    H5Dclose(d);
+    if (info->type != H5O_TYPE_GROUP && info->type != H5O_TYPE_DATASET)
+        return visit_fail(v, "object %s is not a group or dataset", name);
+    hid_t o = H5Oopen(obj, name, H5P_DEFAULT);
+    if (o < 0) return visit_h5fail(v, name, "does not open");
+    int rc = 0;
+    if (info->type == H5O_TYPE_GROUP) {
+        v2only(v, "g", 1);
+        v2only(v, name, strlen(name) + 1);
+    } else {
+        v2only(v, "d", 1);
+        rc = hash_dataset(v, o, name);
+    }
+    if (!rc) rc = hash_attrs(v, o, name);
+    H5Oclose(o);
     return rc;
 }
 
@@ -333,15 +511,28 @@ static int probe_segment(hid_t fid, int64_t first, int64_t last, tb_segment_prob
     return TB_OK;
 }
 
-/* The content checksum of an open segment. */
-static int hash_file(hid_t fid, const char *path, char hex[33], char *why, size_t whylen)
+static void to_hex(XXH3_state_t *h, char hex[33])
 {
-    XXH3_state_t state;
-    XXH3_INITSTATE(&state);
-    XXH3_128bits_reset(&state);
-    static const char tag[] = "tumbler segment content v1";
-    XXH3_128bits_update(&state, tag, sizeof tag);
-    visit v = {&state, why, whylen, TB_OK, path};
+    XXH128_canonical_t c;
+    XXH128_canonicalFromHash(&c, XXH3_128bits_digest(h));
+    for (int b = 0; b < 16; b++) snprintf(hex + 2 * b, 3, "%02x", c.digest[b]);
+    hex[32] = '\0';
+}
+
+/* The content checksums of an open segment: v2 into hex2, and with hex1
+ * also v1. */
+static int hash_file(hid_t fid, const char *path, char hex2[33], char *hex1, char *why,
+                     size_t whylen)
+{
+    XXH3_state_t s1, s2;
+    XXH3_INITSTATE(&s1);
+    XXH3_INITSTATE(&s2);
+    XXH3_128bits_reset(&s1);
+    XXH3_128bits_reset(&s2);
+    static const char tag1[] = "tumbler segment content v1", tag2[] = "tumbler segment content v2";
+    XXH3_128bits_update(&s1, tag1, sizeof tag1);
+    XXH3_128bits_update(&s2, tag2, sizeof tag2);
+    visit v = {hex1 ? &s1 : NULL, &s2, why, whylen, TB_OK, path, "/"};
     herr_t it = H5Ovisit2(fid, H5_INDEX_NAME, H5_ITER_INC, visit_object, &v, H5O_INFO_BASIC);
     if (v.rc) return v.rc;
     if (it < 0) {
@@ -349,11 +540,58 @@ static int hash_file(hid_t fid, const char *path, char hex[33], char *why, size_
         tb_h5_error(h5, sizeof h5);
         return why_fail(why, whylen, "its objects cannot be listed (damaged?): %s", h5);
     }
-    XXH128_canonical_t c;
-    XXH128_canonicalFromHash(&c, XXH3_128bits_digest(&state));
-    for (int b = 0; b < 16; b++) snprintf(hex + 2 * b, 3, "%02x", c.digest[b]);
-    hex[32] = '\0';
+    to_hex(&s2, hex2);
+    if (hex1) to_hex(&s1, hex1);
     return TB_OK;
+}
+
+static int open_segment(const char *path, hid_t *fapl, hid_t *fid, char *why, size_t whylen)
+{
+    *fid = -1;
+    *fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (*fapl < 0 || H5Pset_fclose_degree(*fapl, H5F_CLOSE_STRONG) < 0 ||
+        (*fid = H5Fopen(path, H5F_ACC_RDONLY, *fapl)) < 0) {
+        char h5[400];
+        tb_h5_error(h5, sizeof h5);
+        return why_fail(why, whylen, "does not open as HDF5: %s", h5);
+    }
+    return TB_OK;
+}
+
+static void close_segment(hid_t fapl, hid_t fid)
+{
+    if (fid >= 0) H5Fclose(fid);
+    if (fapl >= 0) H5Pclose(fapl);
+}
+
+int tb_segment_verify(const char *path, int64_t first, int64_t last, const char *recorded,
+                      char hex[33], int *match, tb_segment_probe *probe, char *why, size_t whylen)
+{
+    *match = 0;
+    if (tb_h5zstd_register() < 0) return why_fail(why, whylen, "the zstd HDF5 filter did not register");
+    tb_h5_quiet q;
+    tb_h5_quiet_begin(&q);
+    hid_t fapl, fid;
+    char hex1[33];
+    tb_segment_probe own;
+    int rc = open_segment(path, &fapl, &fid, why, whylen);
+    if (!rc) rc = hash_file(fid, path, hex, hex1, why, whylen);
+    if (!rc) *match = !strcmp(hex, recorded) ? 2 : !strcmp(hex1, recorded) ? 1 : 0;
+    /* a v1 record does not cover the attributes: those that run.h5 and
+     * the analysis rely on are checked instead */
+    if (!rc && (probe || *match == 1)) {
+        rc = probe_segment(fid, first, last, probe ? probe : &own, why, whylen);
+        if (rc && *match == 1) {
+            char inner[400];
+            snprintf(inner, sizeof inner, "%s", why);
+            rc = why_fail(why, whylen, "%s (a segment whose recorded checksum predates attribute "
+                          "coverage: its attributes are checked instead)", inner);
+        }
+    }
+    if (rc) *match = 0;
+    close_segment(fapl, fid);
+    tb_h5_quiet_end(&q);
+    return rc;
 }
 
 int tb_segment_inspect(const char *path, int64_t first, int64_t last, char hex[33],
@@ -362,18 +600,11 @@ int tb_segment_inspect(const char *path, int64_t first, int64_t last, char hex[3
     if (tb_h5zstd_register() < 0) return why_fail(why, whylen, "the zstd HDF5 filter did not register");
     tb_h5_quiet q;
     tb_h5_quiet_begin(&q);
-    int rc = TB_OK;
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fid = -1;
-    if (fapl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 ||
-        (fid = H5Fopen(path, H5F_ACC_RDONLY, fapl)) < 0) {
-        char h5[400];
-        tb_h5_error(h5, sizeof h5);
-        rc = why_fail(why, whylen, "does not open as HDF5: %s", h5);
-    }
-    if (!rc && hex) rc = hash_file(fid, path, hex, why, whylen);
+    hid_t fapl, fid;
+    int rc = open_segment(path, &fapl, &fid, why, whylen);
+    if (!rc && hex) rc = hash_file(fid, path, hex, NULL, why, whylen);
     if (!rc && probe) rc = probe_segment(fid, first, last, probe, why, whylen);
-    if (fid >= 0) H5Fclose(fid);
-    if (fapl >= 0) H5Pclose(fapl);
+    close_segment(fapl, fid);
     tb_h5_quiet_end(&q);
     return rc;
 }

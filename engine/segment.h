@@ -49,12 +49,25 @@ typedef struct tb_segment_probe {
  * with probe != NULL also checks that it is a well-formed segment for steps
  * first..last (root attributes, every series' step, time and value of one
  * length, steps strictly increasing inside first..last, the value types
- * h5md.h gives) and describes it. The checksum is XXH3-128 (32 lowercase
- * hex) over every dataset in name order (H5Ovisit): its path, element class
- * and size, rank, dims and data as little-endian bytes. Virtual or external
- * datasets are refused. hex == NULL: no checksum (only the probe). 0, or
- * TB_EINVAL with the reason in why. */
+ * h5md.h gives) and describes it. The checksum (docs/output.md, "Segment
+ * checksum", v2) is XXH3-128 (32 lowercase hex) over every group and
+ * dataset in name order (H5Ovisit): for a dataset its path, element class
+ * and size, rank, dims and data as little-endian bytes; for every object
+ * its attributes in name order (name, type, dataspace, values). Virtual or
+ * external datasets, and attributes other than integer, float or string,
+ * are refused. hex == NULL: no checksum (only the probe). 0, or TB_EINVAL
+ * with the reason in why. */
 int tb_segment_inspect(const char *path, int64_t first, int64_t last, char hex[33],
                        tb_segment_probe *probe, char *why, size_t whylen);
+
+/* The continuity check of one recorded segment: hex = its checksum as
+ * above, *match = 2 if it equals `recorded`; 1 if `recorded` is instead
+ * its v1 checksum (datasets only: what segments written before attributes
+ * were covered carry in their records), in which case the probe's checks
+ * must pass too; 0 if neither (the segment changed). probe as for
+ * tb_segment_inspect, or NULL. 0, or TB_EINVAL (unreadable, or a v1 match
+ * whose attributes fail the probe) with the reason in why. */
+int tb_segment_verify(const char *path, int64_t first, int64_t last, const char *recorded,
+                      char hex[33], int *match, tb_segment_probe *probe, char *why, size_t whylen);
 
 #endif
