@@ -31,6 +31,17 @@ static int exists(hid_t loc, const char *path)
     return H5Lexists(loc, buf, H5P_DEFAULT) > 0;
 }
 
+/* Bounds on what the file claims, checked before anything is allocated
+ * (docs/analysis.md, "What the reader refuses"). Counts the file cannot
+ * bound itself are capped: particles at the engine's own limit
+ * (engine/fill.c, INT32_MAX), samples so that the step and time index (16
+ * bytes a sample) stays under 1 GiB, slices so that one profile of 16
+ * species stays under 128 MiB. */
+#define AN_MAX_PARTICLES 2147483647LL
+#define AN_MAX_SAMPLES (1LL << 26)
+#define AN_MAX_SLICES (1LL << 20)
+#define AN_MAX_ELEMENTS (1ULL << 60)
+
 /* A dataset's extent: rank and dims; -1 if absent or unreadable. */
 static int extent(hid_t f, const char *path, hsize_t dims[3])
 {
@@ -45,11 +56,84 @@ static int extent(hid_t f, const char *path, hsize_t dims[3])
     return rank;
 }
 
-/* Reads a whole 1-D dataset of n elements as mtype into buf. */
-static int read_all(const an_run *r, const char *path, hid_t mtype, void *buf, hsize_t n)
+/* a * b, saturated at AN_MAX_ELEMENTS + 1 (beyond any bound below) */
+static unsigned long long mul_sat(unsigned long long a, unsigned long long b)
+{
+    if (a && b > (AN_MAX_ELEMENTS + 1) / a) return AN_MAX_ELEMENTS + 1;
+    unsigned long long p = a * b;
+    return p > AN_MAX_ELEMENTS ? AN_MAX_ELEMENTS + 1 : p;
+}
+
+/* How many elements a dataset really holds: the stored bytes of a
+ * contiguous or compact one, the allocated chunks of a chunked one (each
+ * decompresses to a whole chunk or fails: engine/h5zstd.c), the elements
+ * some mapping covers in a virtual one (run.h5; a mapped file that is gone
+ * reads as the fill value, a missing sample). 0 if unknown (external
+ * storage, or an error). */
+static unsigned long long stored_elements(hid_t d)
+{
+    hid_t dcpl = H5Dget_create_plist(d), ty = H5Dget_type(d);
+    size_t esize = ty >= 0 ? H5Tget_size(ty) : 0;
+    unsigned long long n = 0;
+    if (dcpl < 0 || esize == 0 || H5Pget_external_count(dcpl) != 0) goto done;
+    H5D_layout_t lay = H5Pget_layout(dcpl);
+    if (lay == H5D_CONTIGUOUS || lay == H5D_COMPACT) {
+        n = (unsigned long long)H5Dget_storage_size(d) / esize;
+    } else if (lay == H5D_CHUNKED) {
+        hsize_t cdims[H5S_MAX_RANK], nchunks = 0;
+        int cr = H5Pget_chunk(dcpl, H5S_MAX_RANK, cdims);
+        if (cr < 1 || H5Dget_num_chunks(d, H5S_ALL, &nchunks) < 0) goto done;
+        n = nchunks;
+        for (int k = 0; k < cr; k++) n = mul_sat(n, cdims[k]);
+    } else if (lay == H5D_VIRTUAL) {
+        size_t count = 0;
+        if (H5Pget_virtual_count(dcpl, &count) < 0) goto done;
+        for (size_t k = 0; k < count; k++) {
+            hid_t vs = H5Pget_virtual_vspace(dcpl, k);
+            hssize_t np = vs >= 0 ? H5Sget_select_npoints(vs) : -1;
+            if (vs >= 0) H5Sclose(vs);
+            if (np < 0) { n = 0; goto done; }
+            n = n + (unsigned long long)np > AN_MAX_ELEMENTS ? AN_MAX_ELEMENTS + 1 : n + (unsigned long long)np;
+        }
+    }
+done:
+    if (ty >= 0) H5Tclose(ty);
+    if (dcpl >= 0) H5Pclose(dcpl);
+    return n;
+}
+
+/* extent(), and refused (a message, -2) when the dims multiply past what
+ * the dataset holds: a forged or truncated file must not make us allocate
+ * or read what it does not have. */
+static int held_extent(const an_run *r, const char *path, hsize_t dims[3])
+{
+    int rank = extent((hid_t)r->file, path, dims);
+    if (rank < 0) return rank;
+    unsigned long long claimed = 1;
+    for (int k = 0; k < rank; k++) claimed = mul_sat(claimed, dims[k]);
+    if (claimed == 0) return rank;
+    hid_t d = H5Dopen2((hid_t)r->file, path, H5P_DEFAULT);
+    unsigned long long held = d >= 0 ? stored_elements(d) : 0;
+    if (d >= 0) H5Dclose(d);
+    if (claimed > held) {
+        char shape[100] = "", why[200];
+        for (int k = 0; k < rank; k++)
+            snprintf(shape + strlen(shape), sizeof shape - strlen(shape), "%s%llu", k ? " x " : "",
+                     (unsigned long long)dims[k]);
+        snprintf(why, sizeof why, "claims %s elements but holds at most %llu (a forged or truncated "
+                 "file)", shape, held);
+        bad(r, path, why);
+        return -2;
+    }
+    return rank;
+}
+
+/* A 1-D dataset of exactly n elements, all held: AN_OK or a message. */
+static int need_1d(const an_run *r, const char *path, hsize_t n)
 {
     hsize_t dims[3];
-    int rank = extent((hid_t)r->file, path, dims);
+    int rank = held_extent(r, path, dims);
+    if (rank == -2) return AN_BAD_INPUT;
     if (rank != 1) return bad(r, path, rank < 0 ? "missing or unreadable" : "is not one-dimensional");
     if (dims[0] != n) {
         char why[96];
@@ -57,7 +141,14 @@ static int read_all(const an_run *r, const char *path, hid_t mtype, void *buf, h
                  (unsigned long long)dims[0], (unsigned long long)n);
         return bad(r, path, why);
     }
-    if (n == 0) return AN_OK;
+    return AN_OK;
+}
+
+/* Reads a whole 1-D dataset of n elements as mtype into buf. */
+static int read_all(const an_run *r, const char *path, hid_t mtype, void *buf, hsize_t n)
+{
+    int rc = need_1d(r, path, n);
+    if (rc || n == 0) return rc;
     hid_t d = H5Dopen2((hid_t)r->file, path, H5P_DEFAULT);
     herr_t e = H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
     H5Dclose(d);
@@ -117,22 +208,52 @@ static int species_names(an_run *r, const char *obj)
     return got;
 }
 
-/* step and time of a series group: both of length n. */
+/* step and time of a series group: both of length n, checked before
+ * they are allocated; steps and times strictly increasing over the samples
+ * present (a sample whose segment file is gone reads as step -1, time NaN:
+ * docs/output.md). */
 static int series_index(an_run *r, const char *grp, long long n, long long **step, double **time)
 {
-    char p[128];
+    char p[128], pt[128];
+    snprintf(p, sizeof p, "%s/step", grp);
+    snprintf(pt, sizeof pt, "%s/time", grp);
+    int has_time = exists((hid_t)r->file, pt);   /* H5MD allows step without time */
+    int rc = need_1d(r, p, (hsize_t)n);
+    if (!rc && has_time) rc = need_1d(r, pt, (hsize_t)n);
+    if (rc) return rc;
     *step = malloc(sizeof **step * (size_t)(n ? n : 1));
     *time = malloc(sizeof **time * (size_t)(n ? n : 1));
     if (!*step || !*time) return bad(r, grp, "out of memory");
-    snprintf(p, sizeof p, "%s/step", grp);
-    int rc = read_all(r, p, H5T_NATIVE_LLONG, *step, (hsize_t)n);
-    if (rc) return rc;
-    snprintf(p, sizeof p, "%s/time", grp);
-    if (!exists((hid_t)r->file, p)) {     /* H5MD allows step without time */
-        for (long long i = 0; i < n; i++) (*time)[i] = (double)(*step)[i] * r->dt;
-        return AN_OK;
+    if ((rc = read_all(r, p, H5T_NATIVE_LLONG, *step, (hsize_t)n))) return rc;
+    if (has_time) {
+        if ((rc = read_all(r, pt, H5T_NATIVE_DOUBLE, *time, (hsize_t)n))) return rc;
+    } else {
+        for (long long i = 0; i < n; i++)
+            (*time)[i] = (*step)[i] == -1 ? NAN : (double)(*step)[i] * r->dt;
     }
-    return read_all(r, p, H5T_NATIVE_DOUBLE, *time, (hsize_t)n);
+    long long prev = -1;
+    for (long long i = 0; i < n; i++) {
+        long long st = (*step)[i];
+        double t = (*time)[i];
+        if (st == -1 && isnan(t)) continue;   /* missing */
+        char why[200];
+        if (!isfinite(t)) {
+            snprintf(why, sizeof why, "sample %lld (step %lld) has time %g", i, st, t);
+            return bad(r, has_time ? pt : p, why);
+        }
+        if (prev >= 0 && st <= (*step)[prev]) {
+            snprintf(why, sizeof why, "is not strictly increasing: sample %lld has step %lld after "
+                     "step %lld (duplicated or reordered samples)", i, st, (*step)[prev]);
+            return bad(r, p, why);
+        }
+        if (prev >= 0 && !(t > (*time)[prev])) {
+            snprintf(why, sizeof why, "is not strictly increasing: sample %lld has time %.17g after "
+                     "%.17g (time running backwards)", i, t, (*time)[prev]);
+            return bad(r, has_time ? pt : p, why);
+        }
+        prev = i;
+    }
+    return AN_OK;
 }
 
 /* A run folder whose output/ holds more segment files than its run.h5 maps:
@@ -194,13 +315,26 @@ int an_run_open(an_run *r, const char *path)
         hsize_t dims[3];
         int has_pos = exists(f, "particles/all/position/value");
         if (has_pos) {
-            int rank = extent(f, "particles/all/position/value", dims);
+            const char *v = "particles/all/position/value";
+            int rank = held_extent(r, v, dims);
+            if (rank == -2) { rc = AN_BAD_INPUT; goto out; }
             if (rank != 3 || dims[2] != 3) {
-                rc = bad(r, "particles/all/position/value", "is not T x N x 3");
+                rc = bad(r, v, "is not T x N x 3");
+                goto out;
+            }
+            if (dims[1] > (hsize_t)AN_MAX_PARTICLES || dims[0] > (hsize_t)AN_MAX_SAMPLES) {
+                char why[160];
+                snprintf(why, sizeof why, "claims %llu frames of %llu particles (at most %lld and %lld)",
+                         (unsigned long long)dims[0], (unsigned long long)dims[1], AN_MAX_SAMPLES,
+                         AN_MAX_PARTICLES);
+                rc = bad(r, v, why);
                 goto out;
             }
             r->nframes = (long long)dims[0];
             r->nparticles = (long long)dims[1];
+            if ((rc = need_1d(r, "particles/all/species", dims[1])) ||
+                (rc = need_1d(r, "particles/all/diameter", dims[1])))
+                goto out;
             size_t n = (size_t)(r->nparticles ? r->nparticles : 1);
             r->species_of = malloc(sizeof *r->species_of * n);
             r->diameter = malloc(sizeof *r->diameter * n);
@@ -216,7 +350,7 @@ int an_run_open(an_run *r, const char *path)
                     goto out;
                 }
                 if (r->species_of[p] > maxs) maxs = r->species_of[p];
-                if (!(r->diameter[p] > 0)) { rc = bad(r, "particles/all/diameter", "has a diameter <= 0 or NaN"); goto out; }
+                if (!(r->diameter[p] > 0) || !isfinite(r->diameter[p])) { rc = bad(r, "particles/all/diameter", "has a diameter <= 0, infinite or NaN"); goto out; }
             }
             if (maxs + 1 > r->nspecies) {
                 for (int c = r->nspecies; c <= maxs; c++) snprintf(r->species[c], sizeof r->species[c], "species%d", c);
@@ -227,8 +361,19 @@ int an_run_open(an_run *r, const char *path)
         }
         if (exists(f, "observables/axial_volume/value")) {
             const char *v = "observables/axial_volume/value";
-            int rank = extent(f, v, dims);
+            int rank = held_extent(r, v, dims);
+            if (rank == -2) { rc = AN_BAD_INPUT; goto out; }
             if (rank != 3) { rc = bad(r, v, "is not T x K x S"); goto out; }
+            if (dims[1] < 1 || dims[1] > AN_MAX_SPECIES || dims[2] < 1 ||
+                dims[2] > (hsize_t)AN_MAX_SLICES || dims[0] > (hsize_t)AN_MAX_SAMPLES) {
+                char why[200];
+                snprintf(why, sizeof why, "claims %llu profiles of %llu species and %llu slices "
+                         "(1 to %d species, 1 to %lld slices, at most %lld profiles)",
+                         (unsigned long long)dims[0], (unsigned long long)dims[1],
+                         (unsigned long long)dims[2], AN_MAX_SPECIES, AN_MAX_SLICES, AN_MAX_SAMPLES);
+                rc = bad(r, v, why);
+                goto out;
+            }
             if (r->nspecies == 0) {
                 for (hsize_t c = 0; c < dims[1] && c < AN_MAX_SPECIES; c++)
                     snprintf(r->species[c], sizeof r->species[c], "species%d", (int)c);
@@ -241,7 +386,7 @@ int an_run_open(an_run *r, const char *path)
             r->nprofiles = (long long)dims[0];
             r->nslices = (int)dims[2];
             r->slice_width = attr_f64(f, "observables/axial_volume", "slice_width", NAN);
-            if (!(r->slice_width > 0)) { rc = bad(r, "observables/axial_volume", "has no slice_width attribute > 0"); goto out; }
+            if (!(r->slice_width > 0) || !isfinite(r->slice_width)) { rc = bad(r, "observables/axial_volume", "has no slice_width attribute > 0"); goto out; }
             if ((rc = series_index(r, "observables/axial_volume", r->nprofiles, &r->profile_step, &r->profile_time)))
                 goto out;
         }
@@ -325,8 +470,18 @@ int an_run_profile(const an_run *r, long long t, double *vol)
     int rc = read_sample(r, "observables/axial_volume/value", t, (hsize_t)r->nspecies,
                          (hsize_t)r->nslices, H5T_NATIVE_DOUBLE, vol);
     if (rc) return rc;
-    for (long long i = 0; i < (long long)r->nspecies * r->nslices; i++)
+    long long n = (long long)r->nspecies * r->nslices;
+    for (long long i = 0; i < n; i++)
         if (isnan(vol[i])) return 1;
+    /* a sliver cut at a sphere's edge can round to about -1e-16 d^3; less
+     * than -1e-12 is not rounding */
+    for (long long i = 0; i < n; i++)
+        if (!isfinite(vol[i]) || vol[i] < -1e-12) {
+            char why[200];
+            snprintf(why, sizeof why, "sample %lld has volume %g for species %lld in slice %lld "
+                     "(finite and >= 0 expected)", t, vol[i], i / r->nslices, i % r->nslices);
+            return bad(r, "observables/axial_volume/value", why);
+        }
     return AN_OK;
 }
 
