@@ -67,7 +67,8 @@ install(PROGRAMS $<TARGET_FILE:tumbler> workflow/tumbler-chain DESTINATION bin) 
 add_library(h5zstd_tumbler MODULE ${CMAKE_SOURCE_DIR}/engine/h5zstd.c
             ${CMAKE_SOURCE_DIR}/engine/h5zstd_plugin.c)
 target_include_directories(h5zstd_tumbler PRIVATE ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
-target_link_libraries(h5zstd_tumbler PRIVATE PkgConfig::ZSTD)
+# set_local calls HDF5: link the same libhdf5 the host (h5py) has loaded
+target_link_libraries(h5zstd_tumbler PRIVATE PkgConfig::ZSTD ${HDF5_C_LIBRARIES})
 set_target_properties(h5zstd_tumbler PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/hdf5-plugins)
 # it is loaded into other programs (python), which have no sanitizer runtime
 target_compile_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)

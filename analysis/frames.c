@@ -82,7 +82,10 @@ static unsigned long long stored_elements(hid_t d)
     } else if (lay == H5D_CHUNKED) {
         hsize_t cdims[H5S_MAX_RANK], nchunks = 0;
         int cr = H5Pget_chunk(dcpl, H5S_MAX_RANK, cdims);
-        if (cr < 1 || H5Dget_num_chunks(d, H5S_ALL, &nchunks) < 0) goto done;
+        hid_t sp = H5Dget_space(d);   /* 1.10.8 refuses H5S_ALL here */
+        herr_t e = sp >= 0 ? H5Dget_num_chunks(d, sp, &nchunks) : -1;
+        if (sp >= 0) H5Sclose(sp);
+        if (cr < 1 || e < 0) goto done;
         n = nchunks;
         for (int k = 0; k < cr; k++) n = mul_sat(n, cdims[k]);
     } else if (lay == H5D_VIRTUAL) {

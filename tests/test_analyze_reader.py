@@ -131,11 +131,30 @@ def frames_file(name, n=None, stored=True):
     return path
 
 
+def rechunk(path, paths):
+    """The datasets at paths rewritten chunked and zstd-compressed (filter
+    32015), as the engine stores them: one chunk per sample."""
+    with h5py.File(path, "r+") as f:
+        for p in paths:
+            v = f[p][...]
+            attrs = dict(f[p].attrs)
+            del f[p]
+            chunks = (1,) + v.shape[1:] if v.ndim > 1 else (max(1, min(len(v), 3)),)
+            f.create_dataset(p, data=v, chunks=chunks, compression=32015, compression_opts=(3,))
+            f[p].attrs.update(attrs)
+
+
 def test_frames():
     ok = frames_file("frames.h5")
+    rechunk(ok, ["particles/all/species", "particles/all/diameter", "particles/all/position/value",
+                 "particles/all/position/step", "particles/all/position/time"])
     r = cli("radial", ok, "--at", "1", "-o", os.path.join(WORK, "frames"))
     check(r.returncode in (0, 2) and "particles/all" not in r.stderr,
-          "the clean frame file was refused by the reader: %s" % r.stderr)
+          "the clean chunked frame file was refused by the reader: %s" % r.stderr)
+    ok = profiles_file("chunked.h5")
+    rechunk(ok, ["observables/axial_volume/" + k for k in ("value", "step", "time")])
+    r = cli("spacetime", ok, "-o", os.path.join(WORK, "chunked"))
+    check(r.returncode == 0, "the clean chunked profile file was refused: %s" % r.stderr)
     big = frames_file("n2p62p1.h5", n=2 ** 62 + 1)
     check(os.path.getsize(big) < 64 * 1024, "crafted file is %d bytes" % os.path.getsize(big))
     refused(big, "particles/all/position/value", ["holds at most"], ["radial", "--at", "1"])
