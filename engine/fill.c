@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "pairlist.h"
 #include "rng.h"
@@ -44,9 +45,13 @@ static void species_counts(const tb_scene *sc, int64_t n, int64_t count[TB_MAX_S
     int64_t given = 0;
     for (int c = 0; c < sc->nspecies; c++) {
         double q = (double)n * w[c] / wsum;
-        count[c] = (int64_t)floor(q);
-        if (count[c] > n) count[c] = n;
+        /* range-checked before the cast: a NaN or out-of-range share (the
+         * scene's bounds exclude it) must not make a count of 2^63, which
+         * the loop below would then walk */
+        double whole = floor(q);
+        count[c] = whole >= 0.0 && whole <= (double)(n - given) ? (int64_t)whole : 0;
         frac[c] = q - (double)count[c];
+        if (!(frac[c] >= 0.0)) frac[c] = 0.0;
         given += count[c];
     }
     for (; given < n; given++) {
@@ -97,7 +102,7 @@ static int fill_lattice(tb_sim *s, const tb_scene *sc, tb_error *err)
                        "site (R - d_b = %.6g, L = %.6g)", sc->path, a, rmax, sc->length);
     /* refuse before looping over a hopeless lattice; ids are int32 */
     double m = ceil(rmax / a) + 1.0;
-    if ((2.0 * m) * (2.0 * m) * layers > (double)INT32_MAX)
+    if (!((2.0 * m) * (2.0 * m) * layers <= (double)INT32_MAX))   /* also NaN */
         return tb_fail(err, TB_EINVAL, "%s: [fill] lattice_density: the lattice would hold more "
                        "than %d particles", sc->path, INT32_MAX);
 
@@ -153,10 +158,17 @@ static int fill_lattice(tb_sim *s, const tb_scene *sc, tb_error *err)
      * size that fits the spacing (5% clear) and grow them over grow_time. */
     s->grow_scale0 = fmin(1.0, 0.95 * a / dmax);
     s->grow_steps = 0;
-    if (s->grow_scale0 < 1.0 && sc->grow_time > 0.0)
-        s->grow_steps = (int64_t)ceil(sc->grow_time / sc->dt);
-    else
+    double grow_steps = ceil(sc->grow_time / sc->dt);
+    if (s->grow_scale0 < 1.0 && sc->grow_time > 0.0) {
+        if (!(grow_steps <= (double)TB_STEP_MAX)) {   /* the scene's bounds refuse it first */
+            tb_sim_free(s);
+            return tb_fail(err, TB_EINVAL, "%s: [fill] grow_time: %.6g steps of settling, more "
+                           "than the largest step %lld", sc->path, grow_steps, (long long)TB_STEP_MAX);
+        }
+        s->grow_steps = (int64_t)grow_steps;
+    } else {
         s->grow_scale0 = 1.0;
+    }
     for (int64_t p = 0; p < n; p++) s->dcontact[p] = s->diameter[p] * s->grow_scale0;
     tb_sim_set_masses(s);
     return TB_OK;
@@ -272,6 +284,17 @@ static int64_t cell_first(const cell_key *key, int64_t n, const int64_t c[3])
     return lo;
 }
 
+/* floor(x) as a cell index, range-checked before the cast. The centres are
+ * inside the drum and the cells at least 1e-9 of its size, so indices stay
+ * below ~2e9; the clamp only keeps the conversion defined. */
+static int64_t cell_index(double x)
+{
+    double c = floor(x);
+    if (!(c > -0x1p62)) return INT64_MIN / 2;   /* also NaN */
+    if (!(c < 0x1p62)) return INT64_MAX / 2;
+    return (int64_t)c;
+}
+
 /* Coincident particles: centres closer than 5% of their mean diameter. The
  * particles are sorted into cells no smaller than the largest such distance,
  * so only the 27 cells around each need looking at: O(n log n). Reports the
@@ -287,9 +310,9 @@ static int csv_check_apart(const tb_scene *sc, const char *file, const csv_row *
     cell_key *key = malloc((size_t)(n ? n : 1) * sizeof *key);
     if (!key) return tb_fail(err, TB_ENOMEM, "%s: out of memory checking the particles", file);
     for (int64_t p = 0; p < n; p++) {
-        key[p].c[0] = (int64_t)floor((row[p].v[1] + R) / h);
-        key[p].c[1] = (int64_t)floor((row[p].v[2] + R) / h);
-        key[p].c[2] = (int64_t)floor(row[p].v[3] / h);
+        key[p].c[0] = cell_index((row[p].v[1] + R) / h);
+        key[p].c[1] = cell_index((row[p].v[2] + R) / h);
+        key[p].c[2] = cell_index(row[p].v[3] / h);
         key[p].p = p;
     }
     qsort(key, (size_t)n, sizeof *key, cmp_cell);
@@ -327,21 +350,64 @@ static int csv_check_apart(const tb_scene *sc, const char *file, const csv_row *
     return rc;
 }
 
+/* [choice] A line of the particles file: at most 4096 bytes. A row of 11
+ * numbers written exactly (%.17g, as `tumbler export` does) is under 300;
+ * the bound keeps one line from taking unbounded memory. */
+#define CSV_MAX_LINE 4096
+/* The shortest data row: 11 one-character fields and 10 commas. */
+#define CSV_MIN_ROW 21
+
+/* One line into buf (without its newline): 1, or 0 at the end of the file,
+ * or -1 when it is longer than CSV_MAX_LINE, -2 when it holds a NUL byte. */
+static int csv_read_line(FILE *f, char buf[CSV_MAX_LINE + 1])
+{
+    size_t n = 0;
+    int ch, nul = 0;
+    while ((ch = getc_unlocked(f)) != EOF && ch != '\n') {
+        if (ch == '\0') nul = 1;
+        if (n == CSV_MAX_LINE) return -1;
+        buf[n++] = (char)ch;
+    }
+    buf[n] = '\0';
+    if (nul) return -2;
+    return ch == EOF && n == 0 ? 0 : 1;
+}
+
 /* Reads every row first, so that a bad file changes nothing. A first data
  * line whose first field is "species" is a header. Blank lines and lines
- * starting with # are skipped. */
+ * starting with # are skipped. Only a regular file is read (a device or a
+ * pipe has no end to rely on), and no more rows than its size can hold or
+ * memory can take. */
 static int fill_csv(tb_sim *s, const tb_scene *sc, tb_error *err)
 {
     const char *file = sc->particles_csv;
     FILE *f = fopen(file, "r");
     if (!f) return tb_fail(err, TB_EIO, "%s: cannot open the particles file: %s", file, strerror(errno));
+    struct stat st;
+    if (fstat(fileno(f), &st)) {
+        int e = errno;
+        fclose(f);
+        return tb_fail(err, TB_EIO, "%s: cannot read the particles file: %s", file, strerror(e));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        fclose(f);
+        return tb_fail(err, TB_EINVAL, "%s: [fill] particles: not a regular file (a device, pipe "
+                       "or folder has no end to read to)", file);
+    }
+    /* as many rows as the file's bytes can hold, and memory can take */
+    int64_t most = (int64_t)(st.st_size / CSV_MIN_ROW) + 1, fit = tb_particles_memory_bound();
     csv_row *row = NULL;
     int64_t n = 0, cap = 0;
-    char *buf = NULL;
-    size_t bufcap = 0;
-    int line = 0, seen_data = 0, rc = TB_OK;
-    while (rc == TB_OK && getline(&buf, &bufcap, f) >= 0) {
+    char buf[CSV_MAX_LINE + 1];
+    int line = 0, seen_data = 0, rc = TB_OK, got;
+    while (rc == TB_OK && (got = csv_read_line(f, buf)) != 0) {
+        if (line == INT32_MAX) { rc = tb_fail(err, TB_EINVAL, "%s: more than %d lines", file, INT32_MAX); break; }
         line++;
+        if (got == -1) {
+            rc = tb_fail(err, TB_EINVAL, "%s:%d: line longer than %d bytes", file, line, CSV_MAX_LINE);
+            break;
+        }
+        if (got == -2) { rc = tb_fail(err, TB_EINVAL, "%s:%d: NUL byte in line", file, line); break; }
         char *text = trim(buf);
         if (!*text || *text == '#') continue;
         if (!seen_data++) {
@@ -350,11 +416,23 @@ static int fill_csv(tb_sim *s, const tb_scene *sc, tb_error *err)
             while (first > 0 && (text[first - 1] == ' ' || text[first - 1] == '\t')) first--;
             if (first == 7 && !strncmp(text, "species", 7)) continue;
         }
+        if (n >= most || n >= fit) {
+            rc = n >= most ? tb_fail(err, TB_EINVAL, "%s:%d: more rows than the file's %lld bytes "
+                                     "held when it was opened (it is growing?)", file, line,
+                                     (long long)st.st_size)
+                           : tb_fail(err, TB_EINVAL, "%s:%d: more than %lld particles (%s)", file,
+                                     line, (long long)fit, fit < INT32_MAX
+                                     ? "what this machine's memory holds at " TB_PARTICLE_BYTES_TEXT
+                                       " bytes a particle" : "the ids are 32-bit");
+            break;
+        }
         if (n == cap) {
-            cap = cap ? 2 * cap : 1024;
-            csv_row *nr = cap > INT32_MAX ? NULL : realloc(row, (size_t)cap * sizeof *row);
+            int64_t want = cap ? 2 * cap : 1024;
+            if (want > most) want = most;
+            csv_row *nr = realloc(row, (size_t)want * sizeof *row);
             if (!nr) { rc = tb_fail(err, TB_ENOMEM, "%s:%d: out of memory", file, line); break; }
             row = nr;
+            cap = want;
         }
         rc = csv_parse_row(sc, file, line, text, &row[n], err);
         if (rc == TB_OK) rc = csv_check_inside(sc, file, &row[n], err);
@@ -362,7 +440,6 @@ static int fill_csv(tb_sim *s, const tb_scene *sc, tb_error *err)
     }
     if (rc == TB_OK && ferror(f)) rc = tb_fail(err, TB_EIO, "%s: read error", file);
     fclose(f);
-    free(buf);
     if (rc == TB_OK && n == 0)
         rc = tb_fail(err, TB_EINVAL, "%s: empty drum: the particles file has no particles", file);
     if (rc == TB_OK) rc = csv_check_apart(sc, file, row, n, err);

@@ -494,14 +494,14 @@ static int cmd_advance(int argc, char **argv)
     if ((mode == TO_REV || mode == REVS) && !(sc.omega > 0.0)) {
         rc = tb_fail(&err, TB_EINVAL, "%s/scene.ini: [drum] omega is 0: revolutions are "
                      "undefined; use --to-step or --steps", rundir);
-    } else if (mode == TO_REV) {
-        target = tb_sim_rev_end_step(&s, value);
-    } else if (mode == REVS) {
-        target = tb_sim_rev_end_step(&s, tb_sim_revs_done(&s) + value);
-    } else if (mode == TO_STEP) {
-        target = value;
-    } else {
-        target = s.step + value;
+    } else if (tb_sim_target_step(&s, mode == TO_REV ? TB_TARGET_TO_REV : mode == REVS ? TB_TARGET_REVS
+                                  : mode == TO_STEP ? TB_TARGET_TO_STEP : TB_TARGET_STEPS,
+                                  value, &target, &err)) {
+        /* a request out of range is a usage error (1), not the run's fault */
+        fprintf(stderr, "tumbler advance: %s\n", err.msg);
+        tb_sim_free(&s);
+        close(lockfd);
+        return EXIT_USAGE;
     }
     if (!rc && target <= s.step) {
         printf("nothing to do: the run is at step %lld, the request ends at step %lld\n",

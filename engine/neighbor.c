@@ -20,11 +20,21 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
     s->cell_size = s->dmax + skin;
     double lo[3] = {-R - s->cell_size, -R - s->cell_size, -s->cell_size};
     double hi[3] = {R + s->cell_size, R + s->cell_size, sc->length + s->cell_size};
-    long total = 1;
+    /* counted in double and range-checked before any cast: a drum huge
+     * against its particles (or a NaN size) is refused, not wrapped */
+    double cells = 1.0, along[3];
+    for (int a = 0; a < 3; a++) {
+        along[a] = fmax(1.0, floor((hi[a] - lo[a]) / s->cell_size));
+        cells *= along[a];
+    }
+    if (!(cells <= (double)TB_MAX_CELLS))
+        return tb_fail(err, TB_EINVAL, "%s: [drum] diameter %.6g, length %.6g: with particles of at "
+                       "most %.6g the neighbour grid would have %.3g cells, more than %lld (2^28)",
+                       sc->path, sc->diameter, sc->length, s->dmax, cells, (long long)TB_MAX_CELLS);
+    int64_t total = 1;
     for (int a = 0; a < 3; a++) {
         s->cell_origin[a] = lo[a];
-        s->ncell[a] = (int)floor((hi[a] - lo[a]) / s->cell_size);
-        if (s->ncell[a] < 1) s->ncell[a] = 1;
+        s->ncell[a] = (int)along[a];
         total *= s->ncell[a];
     }
     free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
@@ -37,7 +47,7 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
     s->pair_count = calloc((size_t)s->n + 1, sizeof *s->pair_count);
     if (!s->cell_start || !s->cell_items || !s->cell_of || !s->pair_count || !s->nb_scratch ||
         !s->cell_xyzd)
-        return tb_fail(err, TB_ENOMEM, "out of memory for %ld cells", total);
+        return tb_fail(err, TB_ENOMEM, "out of memory for %lld cells", (long long)total);
     return TB_OK;
 }
 
@@ -46,10 +56,12 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
  * reports it. */
 static int cell_coord(const tb_sim *s, double x, int a)
 {
-    int c = (int)floor((x - s->cell_origin[a]) / s->cell_size);
-    if (!(c >= 0)) c = 0;  /* also NaN */
-    if (c >= s->ncell[a]) c = s->ncell[a] - 1;
-    return c;
+    /* clamped in double, before the cast: a particle far outside (or NaN)
+     * must not overflow the conversion */
+    double c = floor((x - s->cell_origin[a]) / s->cell_size);
+    if (!(c >= 0.0)) return 0;  /* also NaN */
+    if (c >= (double)s->ncell[a]) return s->ncell[a] - 1;
+    return (int)c;
 }
 
 static void bin_particles(tb_sim *s)

@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <ini.h>
 #include <xxhash.h>
@@ -499,12 +500,24 @@ static int build_species(ctx *c, tb_scene *sc)
         sp->gamma_s = s->num[SPECIES_GAMMA_S];
         sp->mu = s->num[SPECIES_MU];
         sp->volume_share = s->num[SPECIES_VOLUME_SHARE];
+        /* the mass d^3 and inertia d^5 / 10 of every size in [d - spread, d]
+         * must be normal doubles (TB_DIAMETER_MIN/MAX) */
+        if (!(sp->diameter >= TB_DIAMETER_MIN && sp->diameter <= TB_DIAMETER_MAX))
+            return fail_at(c, s->line_of[SPECIES_DIAMETER], s, "diameter",
+                           "must be within [%g, %g] (the mass d^3 and inertia d^5/10 must be "
+                           "finite), got %.10g", TB_DIAMETER_MIN, TB_DIAMETER_MAX, sp->diameter);
         if (!(sp->spread < sp->diameter)) {
             if (s->line_of[SPECIES_SPREAD])
                 return fail_at(c, s->line_of[SPECIES_SPREAD], s, "spread",
                                "must be < diameter (%.10g), got %.10g", sp->diameter, sp->spread);
             return fail_at(c, s->line_of[SPECIES_DIAMETER], s, "diameter",
                            "must be > spread (default %.10g), got %.10g", sp->spread, sp->diameter);
+        }
+        if (!(sp->diameter - sp->spread >= TB_DIAMETER_MIN)) {
+            int line = s->line_of[SPECIES_SPREAD] ? s->line_of[SPECIES_SPREAD] : s->line;
+            return fail_at(c, line, s, "spread", "leaves a smallest diameter d - spread = %.10g, "
+                           "below %g (the mass d^3 must be a normal number)",
+                           sp->diameter - sp->spread, TB_DIAMETER_MIN);
         }
         total_share += sp->volume_share;
     }
@@ -598,6 +611,104 @@ static int build_output(ctx *c, const section *o, const section *drum, tb_scene 
     return 1;
 }
 
+/* The line of key k in section s, or the section's own when it is absent. */
+static int key_line(const section *s, int k)
+{
+    return s->line_of[k] ? s->line_of[k] : s->line;
+}
+
+static const section *species_section(const ctx *c, int index)
+{
+    for (int k = 0, a = 0; k < c->nsec; k++)
+        if (c->sec[k].kind == SEC_SPECIES && a++ == index) return &c->sec[k];
+    return NULL;
+}
+
+int64_t tb_particles_memory_bound(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || size <= 0) return INT32_MAX;   /* cannot tell: the id bound only */
+    double n = (double)pages * (double)size / TB_PARTICLE_BYTES;
+    return n < (double)INT32_MAX ? (int64_t)n : INT32_MAX;
+}
+
+/* What makes a run impossible rather than merely odd, refused by the key
+ * that causes it: particles that do not fit the drum, a time step that is
+ * not a number, step counts beyond TB_STEP_MAX (a revolution, the target,
+ * the settling), a neighbour grid beyond TB_MAX_CELLS, a lattice of more
+ * particles than ids or memory allow. Every product is formed in double and
+ * compared before anything is converted to an integer. */
+static int check_run_bounds(ctx *c, const section *drum, const section *fill, const section *run,
+                            tb_scene *sc)
+{
+    double D = sc->diameter, L = sc->length, dbig = 0.0;
+    for (int a = 0; a < sc->nspecies; a++) {
+        const tb_species *sp = &sc->species[a];
+        dbig = fmax(dbig, sp->diameter);
+        /* (a drum too short, or too narrow for a lattice site, is the
+         * fill's "empty drum") */
+        if (sp->diameter > D) {
+            const section *s = species_section(c, a);
+            return fail_at(c, s ? key_line(s, SPECIES_DIAMETER) : 0, s, "diameter",
+                           "%.10g is wider than the drum ([drum] diameter %.10g)", sp->diameter, D);
+        }
+    }
+    double dt = sc->dt;
+    if (!(isfinite(dt) && dt > 0.0))
+        return fail_at(c, key_line(run, RUN_DT), run, "dt", "%s gives %g: a time step must be a "
+                       "finite number > 0", sc->dt_auto ? "auto" : "the value", dt);
+    if (sc->omega > 0.0) {
+        double period = 2.0 * M_PI / sc->omega, per_rev = period / dt;
+        if (!(per_rev <= (double)TB_STEP_MAX))
+            return fail_at(c, key_line(drum, DRUM_OMEGA), drum, "omega",
+                           "%.10g: a revolution (2 pi / omega = %.6g) is %.6g steps of dt = %.6g%s, "
+                           "more than the largest step %lld (2^53)", sc->omega, period, per_rev, dt,
+                           sc->dt_auto ? " (auto)" : "", (long long)TB_STEP_MAX);
+        /* several revolutions would end at one step: --revs and the
+         * per-revolution output could not tell them apart */
+        if (!(per_rev >= 1.0))
+            return fail_at(c, key_line(drum, DRUM_OMEGA), drum, "omega",
+                           "%.10g: a revolution (2 pi / omega = %.6g) is shorter than one step "
+                           "dt = %.6g", sc->omega, period, dt);
+        double end = ceil((double)sc->revolutions * period / dt);
+        if (!(end <= (double)TB_STEP_MAX))
+            return fail_at(c, key_line(run, RUN_REVOLUTIONS), run, "revolutions",
+                           "%lld: the run would end at step %.6g (%.6g steps a revolution), beyond "
+                           "the largest step %lld (2^53)", (long long)sc->revolutions, end, per_rev,
+                           (long long)TB_STEP_MAX);
+    }
+    if (sc->lattice_density > 0.0 && !(ceil(sc->grow_time / dt) <= (double)TB_STEP_MAX))
+        return fail_at(c, key_line(fill, FILL_GROW_TIME), fill, "grow_time",
+                       "%.10g: the settling would take %.6g steps of dt = %.6g, more than the "
+                       "largest step %lld (2^53)", sc->grow_time, ceil(sc->grow_time / dt), dt,
+                       (long long)TB_STEP_MAX);
+    /* the grid of engine/neighbor.c, with cells no larger than the biggest
+     * particle (the real cells also hold the skin: fewer of them) */
+    double across = (D + 2.0 * dbig) / dbig, along = (L + 2.0 * dbig) / dbig;
+    double cells = across * across * along;
+    if (!(cells <= (double)TB_MAX_CELLS)) {
+        int k = along > across ? DRUM_LENGTH : DRUM_DIAMETER;
+        return fail_at(c, key_line(drum, k), drum, drum_keys[k].name,
+                       "a drum %.6g long and %.6g across for particles of at most %.6g needs a "
+                       "neighbour grid of %.3g cells, more than %lld (2^28)", L, D, dbig, cells,
+                       (long long)TB_MAX_CELLS);
+    }
+    /* the lattice's count, from the area of the disc its sites fill (the
+     * exact count differs by the sites along its rim) */
+    if (sc->lattice_density > 0.0) {
+        double a = cbrt(1.0 / sc->lattice_density), rmax = 0.5 * D - dbig;
+        double n = rmax > 0.0 ? M_PI * (rmax / a) * (rmax / a) * floor(L / a) : 0.0;
+        int64_t fit = tb_particles_memory_bound();
+        if (!(n <= (double)fit))
+            return fail_at(c, key_line(fill, FILL_LATTICE_DENSITY), fill, "lattice_density",
+                           "%.10g fills the drum with about %.3g particles, more than %lld (%s)",
+                           sc->lattice_density, n, (long long)fit,
+                           fit < INT32_MAX ? "what this machine's memory holds at "
+                           TB_PARTICLE_BYTES_TEXT " bytes a particle" : "the ids are 32-bit");
+    }
+    return 1;
+}
+
 static int build_scene(ctx *c, tb_scene *sc)
 {
     section *drum, *contact, *fill, *run;
@@ -626,6 +737,7 @@ static int build_scene(ctx *c, tb_scene *sc)
     sc->integrator = (int)run->num[RUN_INTEGRATOR];
     sc->rtol = run->num[RUN_RTOL];
     sc->atol = run->num[RUN_ATOL];
+    if (!check_run_bounds(c, drum, fill, run, sc)) return 0;
     return build_output(c, find_section(c, SEC_OUTPUT), drum, sc);
 }
 

@@ -12,6 +12,34 @@
 #define TB_NAME_MAX 32
 #define TB_PATH_MAX 4096
 
+/* [choice] The largest step a run may reach or be asked for: 2^53. The
+ * clock is computed in double (the end of revolution k is ceil(k T / dt),
+ * the time is step dt): beyond 2^53 consecutive steps are no longer distinct
+ * doubles, so the clock could not name every step. It is no limit in
+ * practice: 2^53 steps take centuries at any rate this engine reaches. Step
+ * targets, step counts and what a scene implies (revolutions, settling) are
+ * checked against it in int64 before anything runs (docs/scene.md). */
+#define TB_STEP_MAX ((int64_t)1 << 53)
+
+/* [choice] Species diameters within [TB_DIAMETER_MIN, TB_DIAMETER_MAX]: the
+ * mass d^3 and the moment of inertia d^5 / 10 stay finite and normal doubles
+ * with 50 decades to spare for the forces and energies built from them. */
+#define TB_DIAMETER_MIN 1e-50
+#define TB_DIAMETER_MAX 1e50
+
+/* [choice] A lower estimate of the memory a particle needs: its state (~190
+ * bytes), the force pass's scratch and the neighbour grid's (~260), before
+ * any neighbour pair. A fill of more particles than the machine's memory
+ * holds at this rate is refused (tb_particles_memory_bound). */
+#define TB_PARTICLE_BYTES 450.0
+#define TB_PARTICLE_BYTES_TEXT "450"
+
+/* [choice] The neighbour grid's cells (cells of the largest particle's size
+ * over the drum's bounding box): at most 2^28. The grid's index (4 bytes a
+ * cell, 1 GiB at the bound) is cleared at every list build, every ~20 steps;
+ * a grid beyond it costs more than the particles it sorts. */
+#define TB_MAX_CELLS ((int64_t)1 << 28)
+
 typedef struct tb_species {
     char name[TB_NAME_MAX];
     double diameter;     /* nominal (largest) diameter d_c */
@@ -80,6 +108,10 @@ typedef struct tb_scene {
 /* Reads and validates `path`. On failure nothing is kept and err names the
  * file, the line and the key. */
 int tb_scene_load(const char *path, tb_scene *sc, tb_error *err);
+
+/* The most particles this machine's memory can hold (physical memory /
+ * TB_PARTICLE_BYTES), and never more than ids allow (INT32_MAX). */
+int64_t tb_particles_memory_bound(void);
 
 /* Index of species `name`, or -1. */
 int tb_scene_species_index(const tb_scene *sc, const char *name);

@@ -2,6 +2,7 @@
 #include "sim.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -95,21 +96,99 @@ void tb_sim_free(tb_sim *s)
 
 int64_t tb_sim_rev_end_step(const tb_sim *s, int64_t k)
 {
+    if (k <= 0) return 0;
     double period = 2.0 * M_PI / s->scene.omega;
-    return (int64_t)ceil((double)k * period / s->dt);
+    double end = ceil((double)k * period / s->dt);
+    /* range-checked before the cast: beyond int64 (or NaN) is never reached */
+    if (!(end < 0x1p63)) return INT64_MAX;
+    return (int64_t)end;
 }
 
 int64_t tb_sim_revs_done(const tb_sim *s)
 {
-    if (s->scene.omega <= 0.0) return 0;
-    /* the largest k whose end step has been reached; start from the estimate
-     * and correct it so that the answer agrees with tb_sim_rev_end_step */
-    double period = 2.0 * M_PI / s->scene.omega;
-    int64_t k = (int64_t)floor((double)s->step * s->dt / period);
-    if (k < 0) k = 0;
-    while (k > 0 && tb_sim_rev_end_step(s, k) > s->step) k--;
-    while (tb_sim_rev_end_step(s, k + 1) <= s->step) k++;
-    return k;
+    if (!(s->scene.omega > 0.0)) return 0;
+    /* the largest k with rev_end_step(k) <= step, by bisection: the end step
+     * is non-decreasing in k, so this is exact, and it takes at most 63
+     * probes whatever the clock holds (an estimate corrected one revolution
+     * at a time ran unboundedly when the end step overflowed) */
+    int64_t lo = 0, hi = INT64_MAX;   /* end(lo) <= step < end(hi), unless ... */
+    if (tb_sim_rev_end_step(s, hi) <= s->step) return hi;   /* ... no end is beyond it */
+    while (hi - lo > 1) {
+        int64_t mid = lo + (hi - lo) / 2;
+        if (tb_sim_rev_end_step(s, mid) <= s->step) lo = mid;
+        else hi = mid;
+    }
+    return lo;
+}
+
+int tb_sim_check_clock(const tb_sim *s, tb_error *err)
+{
+    const tb_scene *sc = &s->scene;
+    if (!(isfinite(s->dt) && s->dt > 0.0))
+        return tb_fail(err, TB_EINVAL, "%s: dt %g: not a finite number > 0", sc->path, s->dt);
+    if (s->step < 0 || s->step > TB_STEP_MAX || s->grow_steps < 0 || s->grow_steps > TB_STEP_MAX)
+        return tb_fail(err, TB_EINVAL, "%s: step %lld, settling to step %lld: beyond the largest "
+                       "step %lld (2^53)", sc->path, (long long)s->step, (long long)s->grow_steps,
+                       (long long)TB_STEP_MAX);
+    if (sc->omega > 0.0) {
+        double per_rev = 2.0 * M_PI / sc->omega / s->dt;
+        if (!(per_rev >= 1.0 && per_rev <= (double)TB_STEP_MAX))
+            return tb_fail(err, TB_EINVAL, "%s: [drum] omega %.10g with dt %.10g: a revolution of "
+                           "%.6g steps, outside 1 .. %lld (2^53)", sc->path, sc->omega, s->dt,
+                           per_rev, (long long)TB_STEP_MAX);
+    }
+    return TB_OK;
+}
+
+static const char *const target_option[] = {"--to-rev", "--revs", "--to-step", "--steps"};
+
+int tb_sim_target_step(const tb_sim *s, int mode, int64_t value, int64_t *target, tb_error *err)
+{
+    const char *opt = mode >= TB_TARGET_TO_REV && mode <= TB_TARGET_STEPS ? target_option[mode] : "?";
+    *target = s->step;
+    if (value < 0) return tb_fail(err, TB_EINVAL, "%s %lld: must be >= 0", opt, (long long)value);
+    int64_t end;
+    switch (mode) {
+    case TB_TARGET_TO_REV:
+    case TB_TARGET_REVS: {
+        if (!(s->scene.omega > 0.0))
+            return tb_fail(err, TB_EINVAL, "%s: [drum] omega is 0: revolutions are undefined; use "
+                           "--to-step or --steps", opt);
+        int64_t k = value;
+        if (mode == TB_TARGET_REVS) {
+            int64_t done = tb_sim_revs_done(s);
+            if (value > INT64_MAX - done)
+                return tb_fail(err, TB_EINVAL, "%s %lld: revolution %lld + %lld is beyond int64",
+                               opt, (long long)value, (long long)done, (long long)value);
+            k = done + value;
+        }
+        end = tb_sim_rev_end_step(s, k);
+        if (end > TB_STEP_MAX)
+            return tb_fail(err, TB_EINVAL, "%s %lld: revolution %lld ends at step %.6g (%.6g "
+                           "steps a revolution), beyond the largest step %lld (2^53)",
+                           opt, (long long)value, (long long)k,
+                           ceil((double)k * (2.0 * M_PI / s->scene.omega) / s->dt),
+                           2.0 * M_PI / s->scene.omega / s->dt, (long long)TB_STEP_MAX);
+        break;
+    }
+    case TB_TARGET_TO_STEP:
+        end = value;
+        if (end > TB_STEP_MAX)
+            return tb_fail(err, TB_EINVAL, "%s %lld: beyond the largest step %lld (2^53)", opt,
+                           (long long)value, (long long)TB_STEP_MAX);
+        break;
+    case TB_TARGET_STEPS:
+        if (s->step > TB_STEP_MAX || value > TB_STEP_MAX - s->step)
+            return tb_fail(err, TB_EINVAL, "%s %lld: from step %lld the run would end beyond the "
+                           "largest step %lld (2^53)", opt, (long long)value, (long long)s->step,
+                           (long long)TB_STEP_MAX);
+        end = s->step + value;
+        break;
+    default:
+        return tb_fail(err, TB_EINVAL, "unknown advance request %d", mode);
+    }
+    *target = end;
+    return TB_OK;
 }
 
 double tb_sim_time(const tb_sim *s)

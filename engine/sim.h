@@ -153,10 +153,28 @@ typedef struct tb_energy {
 int tb_sim_create(tb_sim *s, const tb_scene *sc, int64_t n, tb_error *err); /* allocates */
 void tb_sim_free(tb_sim *s);
 
-/* The step at which revolution k ends: ceil(k T / dt), a function of k alone. */
+/* The step at which revolution k ends: ceil(k T / dt), a function of k alone
+ * and non-decreasing in it. INT64_MAX (a step never reached) where that is
+ * beyond int64 or undefined (omega = 0, k > 0); 0 for k <= 0. */
 int64_t tb_sim_rev_end_step(const tb_sim *s, int64_t k);
-/* Completed revolutions at the current step. */
+/* Completed revolutions at the current step: the largest k whose end step
+ * has been reached (0 when the drum does not turn). */
 int64_t tb_sim_revs_done(const tb_sim *s);
+
+/* The clock of a loaded state against TB_STEP_MAX: its step, its settling
+ * steps, and (the drum turning) a revolution of at least one and at most
+ * TB_STEP_MAX steps of its own dt, which a checkpoint may hold rather than
+ * the scene's. TB_EINVAL naming what is out of range. */
+int tb_sim_check_clock(const tb_sim *s, tb_error *err);
+
+/* What `tumbler advance` is asked for: --to-rev K, --revs N, --to-step S,
+ * --steps N. */
+enum { TB_TARGET_TO_REV, TB_TARGET_REVS, TB_TARGET_TO_STEP, TB_TARGET_STEPS };
+/* The step request `mode` with `value` (>= 0) ends at, computed in int64.
+ * TB_EINVAL, with err naming the option and the bound, when it lies beyond
+ * TB_STEP_MAX (or revolutions are asked of a drum that does not turn); a
+ * target at or before the current step is returned as it is. */
+int tb_sim_target_step(const tb_sim *s, int mode, int64_t value, int64_t *target, tb_error *err);
 double tb_sim_time(const tb_sim *s);
 
 #endif

@@ -32,6 +32,10 @@ static void set_contact_diameters(tb_sim *s)
 
 int tb_verlet_prepare(tb_sim *s, tb_error *err)
 {
+    /* a clock beyond range would make the revolution arithmetic (here and in
+     * the output's schedule) overflow: refused before any of it runs */
+    int rc = tb_sim_check_clock(s, err);
+    if (rc) return rc;
     size_t n = (size_t)s->n + 1;
     free(s->p_diss); free(s->p_work); free(s->p_overlap);
     free(s->vel_damp); free(s->omega_damp);
@@ -48,7 +52,7 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     if (!s->p_diss || !s->p_work || !s->p_overlap)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     set_contact_diameters(s);
-    int rc = tb_neighbor_init(s, TB_SKIN, err);
+    rc = tb_neighbor_init(s, TB_SKIN, err);
     if (rc) return rc;
     return tb_neighbor_build(s, err);
 }
