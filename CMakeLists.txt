@@ -19,8 +19,11 @@ if(TUMBLER_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(TUMBLER_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow is not part of gcc's -fsanitize=undefined: a double
+  # converted to an integer it does not fit (a step, a cell index) must fail
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(OpenMP REQUIRED COMPONENTS C)
@@ -39,7 +42,7 @@ if(TUMBLER_NATIVE)
   string(APPEND TB_BUILD_FLAGS " -march=native")
 endif()
 if(TUMBLER_SANITIZE)
-  string(APPEND TB_BUILD_FLAGS " -fsanitize=address,undefined")
+  string(APPEND TB_BUILD_FLAGS " -fsanitize=address,undefined,float-cast-overflow")
 endif()
 
 file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.c)

@@ -99,6 +99,27 @@ TUMBLER_CHAIN_BACKOFF=60 fstep 3 "$f"
 ok; grep -q '^delay=3600$' "$f/chain.retry" || fail "no cap at 3600 s: $(cat "$f/chain.retry")"
 expect_status 0 "$chain" clear "$f"
 ok; [ ! -f "$f/chain.retry" ] || fail "clear left chain.retry"
+# the clock set back after a failure: next= lies a day ahead for a delay of
+# 5 s. The wait is cut to the delay counted from now, and kept (it waited
+# the whole day, and a clock set back a year waited the year)
+plan "$f" "exit 3"
+fstep 3 "$f"
+sed -i "s/^next=.*/next=$(($(date +%s) + 86400))/" "$f/chain.retry"
+fstep 0 "$f"
+contains "$WORK/err" "clock was set back" "a retry time beyond its delay"
+next=$(sed -n 's/^next=//p' "$f/chain.retry")
+ok; [ "$next" -le $(($(date +%s) + 5)) ] || fail "the wait is not capped at the delay: next=$next, now $(date +%s)"
+ok; [ "$(last_field "$f" outcome)" = backoff ] || fail "capped wait logged as $(last_field "$f" outcome)"
+# a retry time beyond the shell's integers (a corrupt file) is no wait, not
+# a shell error
+sed -i 's/^next=.*/next=99999999999999999999999/' "$f/chain.retry"
+plan "$f" ok
+fstep 0 "$f"
+ok; [ ! -f "$f/chain.retry" ] || fail "a corrupt retry time: not retried ($(cat "$WORK/err"))"
+# back-off settings beyond their bounds are usage errors (the doubling
+# overflowed the shell's integers into a negative delay: a retry spin)
+TUMBLER_CHAIN_BACKOFF_MAX=9223372036854775807 fstep 1 "$f"
+TUMBLER_CHAIN_BACKOFF=99999999999999999999 fstep 1 "$f"
 
 # --- a blow-up: marked failed, --on-failure once, refused until clear
 f="$WORK/fake-blowup"
@@ -133,6 +154,16 @@ fstep 4 "$f" --on-failure "$hook"
 contains "$f/chain.failed" "continuity" "chain.failed after status 2"
 ok; [ "$(lines "$WORK/hook.calls")" = 2 ] || fail "--on-failure after status 2: $(lines "$WORK/hook.calls") calls in all"
 fstep 4 "$f"
+
+# --- the engine refusing the chain's request (status 1: a target beyond its
+# range): refused again at every call, so marked failed, not retried forever
+f="$WORK/fake-usage"
+make_fake "$f"
+plan "$f" "exit 1"
+fstep 4 "$f"
+contains "$f/chain.failed" "refused the request" "chain.failed after status 1"
+ok; [ ! -f "$f/chain.retry" ] || fail "status 1 taken for a transient failure: $(cat "$f/chain.retry")"
+ok; [ "$(last_field "$f" outcome)" = failed ] || fail "status 1 logged as $(last_field "$f" outcome)"
 
 # --- the lease (TUMBLER_CHAIN_LOCK=lease)
 export TUMBLER_CHAIN_LOCK=lease
