@@ -396,6 +396,53 @@ static void check_csv_bad(void)
     rc = paper_scene(&sc, "nofile", 24, 16, "particles = missing.csv", &err);
     if (rc == TB_OK) rc = tb_fill(&s, &sc, &err);
     CHECK(rc == TB_EIO && strstr(err.msg, "missing.csv"), "missing CSV: %s", err.msg);
+
+    /* not a regular file: a device or a folder, refused before any reading
+     * (/dev/zero was read as one endless line until memory ran out: that one
+     * is in test_step_bounds.sh, under a memory cap) */
+    const char *special[] = {"/dev/null", "/"};
+    for (int k = 0; k < 2; k++) {
+        char fill[64];
+        snprintf(fill, sizeof fill, "particles = %s", special[k]);
+        rc = paper_scene(&sc, "special", 24, 16, fill, &err);
+        memset(&s, 0, sizeof s);
+        if (rc == TB_OK) rc = tb_fill(&s, &sc, &err);
+        CHECK(rc == TB_EINVAL && strstr(err.msg, special[k]) && strstr(err.msg, "not a regular file"),
+              "%s: rc %d, %s", special[k], rc, err.msg);
+        CHECK(s.n == 0 && s.pos == NULL, "%s: the state was written to", special[k]);
+    }
+
+    /* a line beyond 4096 bytes, named by its line; one of 4096 is read */
+    static char text[3 * 8192];
+    for (int len = 4096; len <= 4097; len++) {
+        char *t = text;
+        t += sprintf(t, "s,1,3,0,10,0,0,0,0,0,0\n#");
+        memset(t, 'x', (size_t)len - 1);
+        t += len - 1;
+        sprintf(t, "\ns,1,-3,0,10,0,0,0,0,0,0\n");
+        rc = csv_scene(&sc, "longline", text, &err);
+        memset(&s, 0, sizeof s);
+        if (rc == TB_OK) rc = tb_fill(&s, &sc, &err);
+        if (len == 4096) {
+            CHECK(rc == TB_OK && s.n == 2, "a 4096-byte line: rc %d, %s", rc, err.msg);
+        } else {
+            char where[TB_PATH_MAX + 32];
+            snprintf(where, sizeof where, "%s:2: line longer than 4096 bytes", sc.particles_csv);
+            CHECK(rc == TB_EINVAL && strstr(err.msg, where), "a 4097-byte line: rc %d, %s", rc, err.msg);
+        }
+        if (rc == TB_OK) tb_sim_free(&s);
+    }
+    /* a NUL byte inside a row (it used to cut the row short unseen) */
+    char path[512];
+    snprintf(path, sizeof path, "%s/nul.csv", tmpdir);
+    FILE *f = fopen(path, "wb");
+    static const char nul_row[] = "s,1,3,0,10,0,0,0,0,0,0\ns,1,-3,0,10\0,0,0,0,0,0,0\n";
+    fwrite(nul_row, 1, sizeof nul_row - 1, f);
+    fclose(f);
+    rc = paper_scene(&sc, "nul", 24, 16, "particles = nul.csv", &err);
+    if (rc == TB_OK) rc = tb_fill(&s, &sc, &err);
+    CHECK(rc == TB_EINVAL && strstr(err.msg, "nul.csv:2: NUL byte"), "NUL byte: rc %d, %s", rc, err.msg);
+    if (rc == TB_OK) tb_sim_free(&s);
 }
 
 /* The shipped scenes give the N that MODEL.md records. */

@@ -154,6 +154,18 @@ static const bad_case bad[] = {
     {"output dense reversed", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 40\nframe_dense_to = 30\nframe_dense_every = 1", 34, {"[output] frame_dense_to", "must be >= frame_dense_from"}},
     {"output dense every 0", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 30\nframe_dense_to = 40\nframe_dense_every = 0", 35, {"[output] frame_dense_every", "must be >= 1"}},
     {"output dense from 0", 31, 31, "revolutions = 3\n[output]\nframe_dense_from = 0\nframe_dense_to = 40\nframe_dense_every = 1", 33, {"[output] frame_dense_from", "must be >= 1"}},
+    /* runs that cannot be: step counts beyond 2^53, particles beyond the
+     * drum or without finite mass, a grid or a lattice beyond memory */
+    {"a revolution beyond 2^53 steps", 5, 5, "omega = 1e-300", 5, {"[drum] omega", "more than the largest step"}},
+    {"a revolution shorter than a step", 5, 5, "omega = 1e6", 5, {"[drum] omega", "shorter than one step"}},
+    {"dt = auto from a tiny species", 20, 20, "diameter = 1e-9\nspread = 0", 5, {"[drum] omega", "(auto)", "more than the largest step"}},
+    {"target beyond 2^53 steps", 31, 31, "revolutions = 10000000000000000", 31, {"[run] revolutions", "beyond the largest step"}},
+    {"settling beyond 2^53 steps", 28, 28, "seed = 7\ngrow_time = 1e300", 29, {"[fill] grow_time", "more than the largest step"}},
+    {"huge species diameter", 14, 14, "diameter = 1e103", 14, {"[species b] diameter", "must be within"}},
+    {"tiny species diameter", 20, 20, "diameter = 1e-60", 20, {"[species s] diameter", "must be within"}},
+    {"species wider than the drum", 14, 14, "diameter = 10.5", 14, {"[species b] diameter", "wider than the drum"}},
+    {"grid beyond 2^28 cells", 4, 4, "diameter = 1e5", 4, {"[drum] diameter", "neighbour grid", "2^28"}},
+    {"lattice beyond memory or ids", 27, 27, "lattice_density = 1e12", 27, {"[fill] lattice_density", "particles, more than"}},
     {"line too long", 3, 3, "length = 20.000000000000000000000000000000000000000000000000000000000000000000"
      "00000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
      "00000000000000000000000000000000000000000000000000000000000000000000", 3, {"longer than"}},
