@@ -52,17 +52,6 @@ struct tb_output {
 
 /* ------------------------------------------------------------- schedule */
 
-/* Revolutions completed at step st (tb_sim_revs_done for any step). */
-static int64_t revs_done_at(const tb_sim *s, int64_t st)
-{
-    double period = 2.0 * M_PI / s->scene.omega;
-    int64_t k = (int64_t)floor((double)st * s->dt / period);
-    if (k < 0) k = 0;
-    while (k > 0 && tb_sim_rev_end_step(s, k) > st) k--;
-    while (tb_sim_rev_end_step(s, k + 1) <= st) k++;
-    return k;
-}
-
 static int64_t next_multiple(int64_t every, int64_t st)
 {
     if (every <= 0) return INT64_MAX;
@@ -74,7 +63,7 @@ static int64_t next_multiple(int64_t every, int64_t st)
 static int64_t next_due(const tb_output *o, const tb_sim *s, int64_t st)
 {
     int64_t next = INT64_MAX;
-    if (o->turns) next = tb_sim_rev_end_step(s, revs_done_at(s, st) + 1);  /* scalars, every revolution */
+    if (o->turns) next = tb_sim_rev_end_step(s, tb_sim_revs_done_at(s, st) + 1);  /* scalars, every revolution */
     int64_t a = next_multiple(o->spec.profile_every_steps, st);
     int64_t b = next_multiple(o->spec.frame_every_steps, st);
     if (a < next) next = a;
@@ -204,7 +193,7 @@ int tb_output_sample(tb_sim *s, void *ctx, tb_error *err)
     int64_t st = s->step, k = 0;
     int rev = 0;
     if (o->turns) {
-        k = revs_done_at(s, st);
+        k = tb_sim_revs_done_at(s, st);
         rev = k >= 1 && tb_sim_rev_end_step(s, k) == st;
     }
     int profile = (rev && sp->profile_every > 0 && k % sp->profile_every == 0) ||

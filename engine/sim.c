@@ -104,7 +104,7 @@ int64_t tb_sim_rev_end_step(const tb_sim *s, int64_t k)
     return (int64_t)end;
 }
 
-int64_t tb_sim_revs_done(const tb_sim *s)
+int64_t tb_sim_revs_done_at(const tb_sim *s, int64_t step)
 {
     if (!(s->scene.omega > 0.0)) return 0;
     /* the largest k with rev_end_step(k) <= step, by bisection: the end step
@@ -112,14 +112,16 @@ int64_t tb_sim_revs_done(const tb_sim *s)
      * probes whatever the clock holds (an estimate corrected one revolution
      * at a time ran unboundedly when the end step overflowed) */
     int64_t lo = 0, hi = INT64_MAX;   /* end(lo) <= step < end(hi), unless ... */
-    if (tb_sim_rev_end_step(s, hi) <= s->step) return hi;   /* ... no end is beyond it */
+    if (tb_sim_rev_end_step(s, hi) <= step) return hi;   /* ... no end is beyond it */
     while (hi - lo > 1) {
         int64_t mid = lo + (hi - lo) / 2;
-        if (tb_sim_rev_end_step(s, mid) <= s->step) lo = mid;
+        if (tb_sim_rev_end_step(s, mid) <= step) lo = mid;
         else hi = mid;
     }
     return lo;
 }
+
+int64_t tb_sim_revs_done(const tb_sim *s) { return tb_sim_revs_done_at(s, s->step); }
 
 int tb_sim_check_clock(const tb_sim *s, tb_error *err)
 {

@@ -160,6 +160,8 @@ int64_t tb_sim_rev_end_step(const tb_sim *s, int64_t k);
 /* Completed revolutions at the current step: the largest k whose end step
  * has been reached (0 when the drum does not turn). */
 int64_t tb_sim_revs_done(const tb_sim *s);
+/* The same at any step (0 for step < 1). */
+int64_t tb_sim_revs_done_at(const tb_sim *s, int64_t step);
 
 /* The clock of a loaded state against TB_STEP_MAX: its step, its settling
  * steps, and (the drum turning) a revolution of at least one and at most
