@@ -238,51 +238,58 @@ static int vec_eq(const tb_vec3 *a, const tb_vec3 *b, int64_t n)
     return memcmp(a, b, (size_t)n * sizeof *a) == 0;
 }
 
-/* Compares every part of the state that the checkpoint carries. */
-static void check_same_state(const tb_sim *a, const tb_sim *b, const char *what)
+/* The first part of the state that the checkpoint carries in which b
+ * differs from a (bit for bit), or NULL when b is a's state exactly. */
+static const char *state_diff(const tb_sim *a, const tb_sim *b)
 {
     int64_t n = a->n;
-    CHECK(b->n == n, "%s: n %lld vs %lld", what, (long long)b->n, (long long)n);
-    if (b->n != n) return;
-    CHECK(!memcmp(a->id, b->id, (size_t)n * sizeof *a->id), "%s: id", what);
-    CHECK(!memcmp(a->species, b->species, (size_t)n * sizeof *a->species), "%s: species", what);
-    CHECK(!memcmp(a->diameter, b->diameter, (size_t)n * sizeof(double)), "%s: diameter", what);
-    CHECK(!memcmp(b->dcontact, b->diameter, (size_t)n * sizeof(double)), "%s: dcontact", what);
-    CHECK(!memcmp(a->mass, b->mass, (size_t)n * sizeof(double)), "%s: mass", what);
-    CHECK(!memcmp(a->inv_inertia, b->inv_inertia, (size_t)n * sizeof(double)), "%s: inertia", what);
-    CHECK(vec_eq(a->pos, b->pos, n), "%s: pos", what);
-    CHECK(vec_eq(a->vel, b->vel, n), "%s: vel", what);
-    CHECK(vec_eq(a->omega, b->omega, n), "%s: omega", what);
-    CHECK(vec_eq(a->force, b->force, n), "%s: force", what);
-    CHECK(vec_eq(a->torque, b->torque, n), "%s: torque", what);
-    CHECK(vec_eq(a->wall_u, b->wall_u, n), "%s: wall_u", what);
-    CHECK(vec_eq(a->plate_u[0], b->plate_u[0], n), "%s: plate0_u", what);
-    CHECK(vec_eq(a->plate_u[1], b->plate_u[1], n), "%s: plate1_u", what);
-    CHECK(a->step == b->step, "%s: step", what);
-    CHECK(!memcmp(&a->dt, &b->dt, sizeof a->dt), "%s: dt", what);
-    CHECK(!memcmp(&a->grow_scale0, &b->grow_scale0, sizeof(double)), "%s: grow_scale0", what);
-    CHECK(a->grow_steps == b->grow_steps, "%s: grow_steps", what);
-    CHECK(!memcmp(a->rng, b->rng, sizeof a->rng), "%s: rng", what);
-    CHECK(b->dmax == a->dmax, "%s: dmax", what);
+    if (b->n != n) return "n";
+    if (memcmp(a->id, b->id, (size_t)n * sizeof *a->id)) return "id";
+    if (memcmp(a->species, b->species, (size_t)n * sizeof *a->species)) return "species";
+    if (memcmp(a->diameter, b->diameter, (size_t)n * sizeof(double))) return "diameter";
+    if (memcmp(b->dcontact, b->diameter, (size_t)n * sizeof(double))) return "dcontact";
+    if (memcmp(a->mass, b->mass, (size_t)n * sizeof(double))) return "mass";
+    if (memcmp(a->inv_inertia, b->inv_inertia, (size_t)n * sizeof(double))) return "inertia";
+    if (!vec_eq(a->pos, b->pos, n)) return "pos";
+    if (!vec_eq(a->vel, b->vel, n)) return "vel";
+    if (!vec_eq(a->omega, b->omega, n)) return "omega";
+    if (!vec_eq(a->force, b->force, n)) return "force";
+    if (!vec_eq(a->torque, b->torque, n)) return "torque";
+    if (!vec_eq(a->wall_u, b->wall_u, n)) return "wall_u";
+    if (!vec_eq(a->plate_u[0], b->plate_u[0], n)) return "plate0_u";
+    if (!vec_eq(a->plate_u[1], b->plate_u[1], n)) return "plate1_u";
+    if (a->step != b->step) return "step";
+    if (memcmp(&a->dt, &b->dt, sizeof a->dt)) return "dt";
+    if (memcmp(&a->grow_scale0, &b->grow_scale0, sizeof(double))) return "grow_scale0";
+    if (a->grow_steps != b->grow_steps) return "grow_steps";
+    if (memcmp(a->rng, b->rng, sizeof a->rng)) return "rng";
+    if (memcmp(&a->dmax, &b->dmax, sizeof a->dmax)) return "dmax";
 
     /* the history table: exactly a's entries with non-zero u, in order */
     const tb_pairlist *pa = &a->pairs, *pb = &b->pairs;
-    int64_t k2 = 0, mismatches = 0;
+    int64_t k2 = 0;
     static const tb_vec3 zero = {0, 0, 0};
     for (int64_t k = 0; pa->u && k < pa->n; k++) {
         if (!memcmp(&pa->u[k], &zero, sizeof zero)) continue;
         if (k2 >= pb->n || pb->i[k2] != pa->i[k] || pb->j[k2] != pa->j[k] ||
             memcmp(&pb->u[k2], &pa->u[k], sizeof zero))
-            mismatches++;
+            return "history table";
         k2++;
     }
-    CHECK(mismatches == 0 && k2 == pb->n, "%s: history table (%lld mismatches, %lld kept, %lld read)",
-          what, (long long)mismatches, (long long)k2, (long long)pb->n);
+    if (k2 != pb->n) return "history table length";
 
     char ha[33], hb[33];
     tb_state_hash(a, ha);
     tb_state_hash(b, hb);
-    CHECK(!strcmp(ha, hb), "%s: state hash %s vs %s", what, hb, ha);
+    if (strcmp(ha, hb)) return "state hash";
+    return NULL;
+}
+
+/* Compares every part of the state that the checkpoint carries. */
+static void check_same_state(const tb_sim *a, const tb_sim *b, const char *what)
+{
+    const char *diff = state_diff(a, b);
+    CHECK(diff == NULL, "%s: the state read differs from the one written in %s", what, diff);
 }
 
 /* Reads the newest checkpoint of dir, expecting success at step `step`
@@ -293,6 +300,7 @@ static char *read_expect(const char *dir, const tb_scene *sc, int64_t step, tb_e
 {
     tb_sim r;
     char used[4096] = "";
+    if (out) memset(out, 0, sizeof *out);   /* a refused read leaves nothing to free */
     capture_begin();
     int rc = tb_checkpoint_read_latest(&r, dir, sc, used, sizeof used, err);
     char *log = capture_end();
@@ -869,58 +877,148 @@ static void test_edges(const tb_scene *sc)
     tb_sim_free(&s);
 }
 
-/* Fault injection: every byte of a small checkpoint flipped in turn. The
- * reader must never crash, and whatever it accepts must be the state that
- * was written. */
+/* Offsets [from, to) of the runs of set bytes in map, printed. */
+static void print_runs(const char *what, const unsigned char *map, const unsigned char *file, long len)
+{
+    printf("%s:", what);
+    for (long a = 0; a < len;) {
+        if (!map[a]) { a++; continue; }
+        long b = a, zeros = 0;
+        for (; b < len && map[b]; b++) zeros += file[b] == 0;
+        printf(" %ld..%ld (%ld zero)", a, b - 1, zeros);
+        a = b;
+    }
+    printf("\n");
+}
+
+/* Marks in map the stored bytes of every chunk of every dataset of the
+ * file, as HDF5 reports them (addresses and sizes of the filtered chunks). */
+static herr_t mark_chunks(hid_t obj, const char *name, const H5O_info_t *info, void *map)
+{
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    hid_t d = H5Dopen2(obj, name, H5P_DEFAULT);
+    hid_t fs = H5Dget_space(d);
+    hsize_t nchunks = 0;
+    if (H5Dget_num_chunks(d, fs, &nchunks) >= 0)
+        for (hsize_t k = 0; k < nchunks; k++) {
+            hsize_t off[3], size = 0;
+            unsigned mask;
+            haddr_t addr;
+            if (H5Dget_chunk_info(d, fs, k, off, &mask, &addr, &size) >= 0)
+                memset((unsigned char *)map + addr, 1, size);
+        }
+    H5Sclose(fs);
+    H5Dclose(d);
+    return 0;
+}
+
+/* Fault injection over a whole small checkpoint (docs/checkpoint.md): the
+ * clean file is read back as the state written, with its hash; every single
+ * byte, in turn, with one bit flipped, is refused or read back as exactly
+ * that state (bit for bit); and the file cut at every length is refused. A
+ * reader that refused everything fails the first check, one that missed a
+ * change the second. */
 static void test_flip_every_byte(const tb_scene *sc)
 {
     tb_sim s;
-    make_sim(&s, sc, 40, 30, 99);
+    make_sim(&s, sc, 12, 12, 99);   /* every table present, a few KB */
+    CHECK(s.has_history && s.pairs.n == 12, "the small state has a history table");
     char dir[512], path[4096];
-    rundir(dir, sizeof dir, "fuzz");
+    rundir(dir, sizeof dir, "flip");
     write_ok(&s, dir, path, sizeof path);
     char want[33];
     tb_state_hash(&s, want);
-    long len;
+    long len = 0;
     unsigned char *good = slurp(path, &len);
-    long accepted = 0, refused = 0, wrong = 0;
-    /* every 3rd byte by default (seconds; every 9th under the sanitizer);
-     * TB_FUZZ_STRIDE=1 for all */
-#ifdef __SANITIZE_ADDRESS__
-    long stride = 9;
-#else
-    long stride = 3;
-#endif
-    const char *stride_env = getenv("TB_FUZZ_STRIDE");
-    if (stride_env) stride = atol(stride_env);
-    if (stride < 1) stride = 1;
-    for (long off = 0; good && off < len; off += stride) {
-        unsigned char *b = malloc((size_t)len);
-        memcpy(b, good, (size_t)len);
-        b[off] ^= (unsigned char)(1u << ((off / stride) % 8));
-        spit(path, b, len);
-        free(b);
-        tb_sim r;
-        tb_error err;
+    CHECK(good && len > 1000, "checkpoint of %ld bytes", len);
+    if (!good) return;
+
+    tb_sim r;
+    tb_error err;
+    capture_begin();
+    int rc = tb_checkpoint_read_latest(&r, dir, sc, NULL, 0, &err);
+    free(capture_end());
+    CHECK(rc == TB_OK, "the clean checkpoint is refused: %s", err.msg);
+    if (rc == TB_OK) {
+        char got[33];
+        tb_state_hash(&r, got);
+        CHECK(!strcmp(got, want), "the clean checkpoint reads with state hash %s, written %s", got, want);
+        check_same_state(&s, &r, "clean checkpoint");
+        tb_sim_free(&r);
+    }
+
+    int fd = open(path, O_RDWR);
+    CHECK(fd >= 0, "open %s: %s", path, strerror(errno));
+    unsigned char *kept = calloc((size_t)len, 1);
+    long accepted = 0, refused = 0, wrong = 0, odd_code = 0;
+    capture_begin();
+    for (long off = 0; fd >= 0 && off < len; off++) {
+        unsigned char c = (unsigned char)(good[off] ^ (1u << (off % 8)));
+        if (pwrite(fd, &c, 1, off) != 1) { perror(path); exit(2); }
+        rc = tb_checkpoint_read_latest(&r, dir, sc, NULL, 0, &err);
+        if (rc == TB_OK) {
+            const char *diff = state_diff(&s, &r);
+            if (diff) {
+                if (wrong++ < 10) printf("flip at byte %ld accepted with a different %s\n", off, diff);
+            } else {
+                accepted++;
+                kept[off] = 1;
+            }
+            tb_sim_free(&r);
+        } else if (rc == TB_EINVAL) {
+            refused++;
+        } else if (odd_code++ < 10) {
+            printf("flip at byte %ld: rc %d (not \"bad input\"): %s\n", off, rc, err.msg);
+        }
+        if (pwrite(fd, &good[off], 1, off) != 1) { perror(path); exit(2); }
+    }
+    free(capture_end());
+    CHECK(wrong == 0, "%ld flipped checkpoints accepted with a different state", wrong);
+    CHECK(odd_code == 0, "%ld flipped checkpoints refused with a code other than TB_EINVAL", odd_code);
+    CHECK(refused + accepted + wrong + odd_code == len, "%ld of %ld bytes flipped",
+          refused + accepted + wrong + odd_code, len);
+    printf("one bit flipped in each of the %ld bytes: %ld refused, %ld read back as the same state\n",
+           len, refused, accepted);
+    print_runs("bytes whose flip left the state unchanged", kept, good, len);
+    /* Where those are: zero bytes of unused space (the ends of HDF5's
+     * metadata blocks, and the free space after them), or bits of a zstd
+     * frame that zstd does not read (the frame header's unused bit, bits of
+     * its entropy-coded streams that decode to the same bytes: Fletcher32
+     * and the state hash saw the same data). Anywhere else, metadata that
+     * HDF5 does not checksum would be changing unseen. */
+    unsigned char *chunk = calloc((size_t)len, 1);
+    hid_t fid = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    CHECK(fid >= 0 && H5Ovisit2(fid, H5_INDEX_NAME, H5_ITER_NATIVE, mark_chunks, chunk, H5O_INFO_BASIC) >= 0,
+          "list the chunks of %s", path);
+    if (fid >= 0) H5Fclose(fid);
+    long in_unused = 0, in_chunk = 0, elsewhere = 0;
+    for (long off = 0; off < len; off++) {
+        if (!kept[off]) continue;
+        if (chunk[off]) in_chunk++;
+        else if (good[off] == 0) in_unused++;
+        else if (elsewhere++ < 10) printf("flip of metadata byte %ld (0x%02x) went unseen\n", off, good[off]);
+    }
+    printf("unchanged: %ld in unused zero-filled space, %ld inside compressed chunks, %ld elsewhere\n",
+           in_unused, in_chunk, elsewhere);
+    CHECK(elsewhere == 0, "%ld flips of non-zero metadata bytes left the state as it was", elsewhere);
+    free(chunk);
+
+    /* cut at every length, longest first: every one refused */
+    long cut_accepted = 0;
+    for (long l = len - 1; fd >= 0 && l >= 0; l--) {
+        if (ftruncate(fd, l) != 0) { perror(path); exit(2); }
         capture_begin();
-        int rc = tb_checkpoint_read_latest(&r, dir, sc, NULL, 0, &err);
+        rc = tb_checkpoint_read_latest(&r, dir, sc, NULL, 0, &err);
         free(capture_end());
         if (rc == TB_OK) {
-            char got[33];
-            tb_state_hash(&r, got);
-            if (strcmp(got, want) != 0) {
-                wrong++;
-                fprintf(stderr, "flip at %ld accepted a different state\n", off);
-            }
-            accepted++;
+            if (cut_accepted++ < 10) printf("checkpoint cut to %ld of %ld bytes accepted\n", l, len);
             tb_sim_free(&r);
-        } else {
-            refused++;
         }
     }
-    CHECK(wrong == 0, "%ld corrupted checkpoints accepted with a different state", wrong);
-    printf("flipped one bit in %ld of %ld bytes: %ld refused, %ld accepted (state unchanged)\n",
-           refused + accepted, len, refused, accepted);
+    CHECK(cut_accepted == 0, "%ld truncated checkpoints accepted", cut_accepted);
+    printf("cut at each of the %ld lengths 0..%ld: %ld accepted\n", len, len - 1, cut_accepted);
+    if (fd >= 0) close(fd);
+    free(kept);
     free(good);
     tb_sim_free(&s);
 }
