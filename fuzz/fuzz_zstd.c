@@ -1,10 +1,14 @@
 /* The zstd HDF5 filter (engine/h5zstd.c), called as HDF5 calls it, on
- * arbitrary chunk bytes. Byte 0 picks the direction:
- *   even: decompress the rest as a stored chunk (what a damaged file gives):
- *         it may fail (0), never crash, and never return more than its
- *         buffer holds;
- *   odd:  compress the rest at level byte 1 and decompress it again: the
- *         round trip must give the bytes back. */
+ * arbitrary chunk bytes and arbitrary cd_values (a damaged file's filter
+ * message gives both). Input layout:
+ *   byte 0      bit 0: direction; bits 1-2: how many cd_values (0..3)
+ *   bytes 1-12  cd_values[0..2], little-endian (cd_values[0] is the level)
+ *   the rest    the chunk
+ * Decompress (bit 0 clear): the chunk as stored; the filter may fail (0),
+ *   must not crash, and must not claim more bytes than its buffer holds.
+ * Round trip (bit 0 set): compress the chunk at level cd_values[0] and
+ *   decompress it again with that level alone (what every writer records):
+ *   the bytes must come back. */
 #include <hdf5.h>
 #include <string.h>
 
@@ -25,33 +29,32 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     return 0;
 }
 
-/* A chunk buffer as HDF5 hands it over: allocated, owned by the filter. */
-static void *chunk_copy(const uint8_t *data, size_t n)
-{
-    void *b = malloc(n ? n : 1);
-    if (b && n) memcpy(b, data, n);
-    return b;
-}
+#define HEADER 13
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    if (size < 2) return 0;
-    int compress = data[0] & 1;
-    unsigned level = data[1];
-    const uint8_t *body = data + 2;
-    size_t n = size - 2;
-    if (n == 0) return 0;
-    void *buf = chunk_copy(body, n);
+    if (size <= HEADER) return 0;
+    int round_trip = data[0] & 1;
+    size_t ncd = (data[0] >> 1) & 3;
+    unsigned cd[3];
+    for (int k = 0; k < 3; k++)
+        cd[k] = (unsigned)data[1 + 4 * k] | (unsigned)data[2 + 4 * k] << 8 |
+                (unsigned)data[3 + 4 * k] << 16 | (unsigned)data[4 + 4 * k] << 24;
+    const uint8_t *body = data + HEADER;
+    size_t n = size - HEADER;
+
+    /* a chunk buffer as HDF5 hands it over: allocated, owned by the filter */
+    void *buf = malloc(n);
     if (!buf) return 0;
+    memcpy(buf, body, n);
     size_t buf_size = n;
-    if (!compress) {
-        size_t got = filter(H5Z_FLAG_REVERSE, 0, NULL, n, &buf_size, &buf);
+    if (!round_trip) {
+        size_t got = filter(H5Z_FLAG_REVERSE, ncd, cd, n, &buf_size, &buf);
         if (got > buf_size) abort();
         if (got) memset(buf, 0, got);   /* ASan: every byte it claims is ours */
         free(buf);
         return 0;
     }
-    unsigned cd[1] = {level};
     size_t len = filter(0, 1, cd, n, &buf_size, &buf);
     if (len == 0) {   /* optional filter: HDF5 stores the chunk as it was */
         if (memcmp(buf, body, n) != 0) abort();
