@@ -37,6 +37,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (tb_checkpoint_read_image(&s, data, size, "fuzz-input", &scene, &err) == TB_OK) {
         char hex[33];
         tb_state_hash(&s, hex);   /* touches every array the state has */
+    } else {
+        fuzz_say("fuzz_checkpoint", err.msg);
     }
     tb_sim_free(&s);
     fuzz_h5_check_closed("fuzz_checkpoint");

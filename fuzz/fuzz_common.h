@@ -65,12 +65,19 @@ static inline int fuzz_tmpfile_write(const uint8_t *data, size_t size, const cha
     return 0;
 }
 
-/* C stdio's stderr pointed at /dev/null (glibc lets stderr be assigned). */
+/* C stdio's stderr pointed at /dev/null (glibc lets stderr be assigned),
+ * unless TB_FUZZ_VERBOSE is set: then the readers' messages are seen, and
+ * fuzz_say prints why each input was refused. */
 static FILE *fuzz_real_stderr;
+
+static inline void fuzz_say(const char *target, const char *why)
+{
+    if (getenv("TB_FUZZ_VERBOSE")) fprintf(stderr, "%s: refused: %s\n", target, why);
+}
 
 static inline void fuzz_quiet_stderr(void)
 {
-    if (getenv("TB_FUZZ_VERBOSE")) return;   /* to see the readers' messages */
+    if (getenv("TB_FUZZ_VERBOSE")) return;
     FILE *null = fopen("/dev/null", "w");
     if (!null) return;
     fuzz_real_stderr = stderr;

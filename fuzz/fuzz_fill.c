@@ -46,6 +46,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (!(rho <= 0.5 * scene.diameter) || !(s.pos[p].z >= 0) || !(s.pos[p].z <= scene.length)) abort();
         }
         tb_sim_free(&s);
+    } else {
+        fuzz_say("fuzz_fill", err.msg);
     }
     close(fd);
     return 0;

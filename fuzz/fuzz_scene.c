@@ -29,6 +29,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         tb_scene_physics_hash(&sc, hex);
         volatile double t = tb_scene_contact_time(&sc) + tb_scene_auto_dt(&sc);
         (void)t;
+    } else {
+        fuzz_say("fuzz_scene", err.msg);
     }
     close(fd);
     return 0;
