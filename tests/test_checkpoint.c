@@ -947,6 +947,11 @@ static void test_flip_every_byte(const tb_scene *sc)
         tb_sim_free(&r);
     }
 
+    /* 20000 reads: with HDF5's free lists on, each file open reuses the
+     * metadata cache's blocks instead of allocating (and, under ASan,
+     * clearing) half a megabyte anew: 5 times faster under ASan. Leaks are
+     * still seen (the lists stay reachable); off again at the end. */
+    H5set_free_list_limits(-1, -1, -1, -1, -1, -1);
     int fd = open(path, O_RDWR);
     CHECK(fd >= 0, "open %s: %s", path, strerror(errno));
     unsigned char *kept = calloc((size_t)len, 1);
@@ -1018,6 +1023,8 @@ static void test_flip_every_byte(const tb_scene *sc)
     CHECK(cut_accepted == 0, "%ld truncated checkpoints accepted", cut_accepted);
     printf("cut at each of the %ld lengths 0..%ld: %ld accepted\n", len, len - 1, cut_accepted);
     if (fd >= 0) close(fd);
+    H5garbage_collect();
+    H5set_free_list_limits(0, 0, 0, 0, 0, 0);
     free(kept);
     free(good);
     tb_sim_free(&s);
