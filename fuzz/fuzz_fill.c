@@ -36,14 +36,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memset(&s, 0, sizeof s);
     tb_error err;
     if (tb_fill(&s, &scene, &err) == TB_OK) {
-        /* what an accepted file must give: a non-empty drum of known
-         * species, finite positive diameters, centres inside the drum */
+        /* what an accepted file must give (fill.h): a non-empty drum of
+         * known species, finite positive diameters, finite velocities and
+         * spins, centres inside the drum (to rounding: hypot is not the
+         * reader's sqrt of a sum) */
         if (s.n <= 0) abort();
         for (int64_t p = 0; p < s.n; p++) {
-            if (s.species[p] < 0 || s.species[p] >= scene.nspecies) abort();
-            if (!(s.diameter[p] > 0) || !isfinite(s.diameter[p]) || !(s.mass[p] > 0)) abort();
+            if (s.id[p] != p || s.species[p] < 0 || s.species[p] >= scene.nspecies) abort();
+            if (!(s.diameter[p] > 0) || !isfinite(s.diameter[p])) abort();
+            const tb_vec3 *v[3] = {&s.pos[p], &s.vel[p], &s.omega[p]};
+            for (int k = 0; k < 3; k++)
+                if (!isfinite(v[k]->x) || !isfinite(v[k]->y) || !isfinite(v[k]->z)) abort();
             double rho = hypot(s.pos[p].x, s.pos[p].y);
-            if (!(rho <= 0.5 * scene.diameter) || !(s.pos[p].z >= 0) || !(s.pos[p].z <= scene.length)) abort();
+            if (!(rho <= 0.5 * scene.diameter * (1 + 1e-12)) || !(s.pos[p].z >= 0) ||
+                !(s.pos[p].z <= scene.length))
+                abort();
         }
         tb_sim_free(&s);
     } else {

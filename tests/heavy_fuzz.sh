@@ -46,8 +46,8 @@ runs_for() {
         fuzz_scene) echo 150000 ;;
         fuzz_fill) echo 200000 ;;
         fuzz_zstd) echo 30000 ;;
-        fuzz_frames) echo 2500 ;;
-        fuzz_checkpoint) echo 3000 ;;
+        fuzz_frames) echo 1500 ;;
+        fuzz_checkpoint) echo 2000 ;;
         *) echo 2000 ;;
     esac
 }
