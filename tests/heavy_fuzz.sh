@@ -43,11 +43,11 @@ grep '^-- fuzz:' "$WORK/cmake.log" || :
 # inputs per target: about a minute each on this machine (2 cores, ASan)
 runs_for() {
     case $1 in
-        fuzz_scene) echo 600000 ;;
-        fuzz_fill) echo 800000 ;;
-        fuzz_zstd) echo 30000 ;;
+        fuzz_scene) echo 1000000 ;;
+        fuzz_fill) echo 1200000 ;;
+        fuzz_zstd) echo 600000 ;;
         fuzz_frames) echo 2000 ;;
-        fuzz_checkpoint) echo 2000 ;;
+        fuzz_checkpoint) echo 2500 ;;
         *) echo 2000 ;;
     esac
 }
