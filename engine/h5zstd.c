@@ -37,6 +37,45 @@ static size_t recorded_chunk_size(size_t cd_nelmts, const unsigned int cd_values
     return (size_t)cd_values[2];
 }
 
+/* Decodes one frame of `claimed` bytes into a buffer grown as output
+ * arrives: a header may claim up to 1 GiB in 13 bytes, and a buffer of the
+ * claimed size would be allocated before the frame is found short. The
+ * buffer is at most 64 times the input (or 4 KiB) or twice what the frame
+ * has really produced. Its last size is claimed + 1, so that a frame that
+ * would produce more than it claims shows it. NULL unless the frame
+ * decodes to exactly `claimed` bytes, using all of its input. */
+static void *decode_frame(const void *src, size_t nbytes, size_t claimed, size_t *got)
+{
+    const size_t last = claimed + 1;
+    /* a chunk rarely compresses beyond 64x: the common case is one allocation */
+    size_t cap = nbytes < last / 64 ? 64 * nbytes : last;
+    if (cap < 4096) cap = last < 4096 ? last : 4096;
+    ZSTD_DCtx *dctx = ZSTD_createDCtx();
+    unsigned char *out = dctx ? malloc(cap) : NULL;
+    ZSTD_inBuffer in = {src, nbytes, 0};
+    ZSTD_outBuffer ob = {out, cap, 0};
+    int ok = out != NULL;
+    while (ok) {
+        size_t left = ZSTD_decompressStream(dctx, &ob, &in);
+        if (ZSTD_isError(left) || ob.pos > claimed) ok = 0;
+        else if (left == 0) break;                          /* the frame is complete */
+        else if (ob.pos < ob.size) ok = in.pos < in.size;   /* else: input ends mid-frame */
+        else {
+            size_t grow = ob.size > last / 2 ? last : 2 * ob.size;
+            unsigned char *bigger = realloc(out, grow);
+            if (!bigger) ok = 0;
+            else { out = bigger; ob.dst = out; ob.size = grow; }
+        }
+    }
+    ZSTD_freeDCtx(dctx);
+    if (!ok || ob.pos != claimed || in.pos != nbytes) {
+        free(out);
+        return NULL;
+    }
+    *got = ob.pos;
+    return out;
+}
+
 static size_t zstd_decompress_chunk(size_t cd_nelmts, const unsigned int cd_values[],
                                     size_t nbytes, size_t *buf_size, void **buf)
 {
@@ -50,13 +89,9 @@ static size_t zstd_decompress_chunk(size_t cd_nelmts, const unsigned int cd_valu
         return 0;
     size_t want = recorded_chunk_size(cd_nelmts, cd_values);
     if (want && size != want) return 0;
-    void *out = malloc((size_t)size);
-    if (!out) return 0;
-    size_t got = ZSTD_decompress(out, (size_t)size, *buf, nbytes);
-    if (ZSTD_isError(got) || got != size) {
-        free(out);
-        return 0;  /* HDF5 still owns (and frees) *buf */
-    }
+    size_t got = 0;
+    void *out = decode_frame(*buf, nbytes, (size_t)size, &got);
+    if (!out) return 0;  /* HDF5 still owns (and frees) *buf */
     free(*buf);
     *buf = out;
     *buf_size = (size_t)size;
