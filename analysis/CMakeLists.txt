@@ -5,7 +5,7 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 # libplplot-dev already pulls in through freetype).
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
-add_executable(tumbler-analyze main.c frames.c record_join.c plot.c spacetime.c profiles.c radial.c
+add_executable(tumbler-analyze main.c frames.c h5_probe.c record_join.c plot.c spacetime.c profiles.c radial.c
                render.c render_cmd.c band_track.c bands.c merge.c
                surface.c report.c report_run.c report_html.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)

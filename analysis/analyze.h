@@ -46,6 +46,9 @@ typedef struct {
 /* Opens RUNDIR (-> RUNDIR/output/run.h5) or an H5MD file. Returns AN_OK or
  * AN_BAD_INPUT with a message on stderr naming the file and dataset. */
 int an_run_open(an_run *r, const char *path);
+/* Opens every object of the HDF5 file at path in a child process: AN_OK,
+ * or AN_BAD_INPUT (with a message) if HDF5 dies decoding it (h5_probe.c). */
+int an_h5_probe(const char *path);
 void an_run_close(an_run *r);
 
 /* record_join.c: prepends RUNDIR/records.h5's profiles from before run.h5's

@@ -305,6 +305,7 @@ int an_run_open(an_run *r, const char *path)
         return AN_BAD_INPUT;
     }
     if (tb_h5zstd_register() < 0) return bad(r, "zstd filter", "cannot be registered");
+    if (an_h5_probe(r->path) != AN_OK) return AN_BAD_INPUT;
     hid_t f = -1;
     H5E_BEGIN_TRY { f = H5Fopen(r->path, H5F_ACC_RDONLY, H5P_DEFAULT); } H5E_END_TRY;
     if (f < 0) return bad(r, "file", "not an HDF5 file, or unreadable");

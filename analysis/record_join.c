@@ -38,6 +38,7 @@ int an_records_join(an_run *r, const char *rundir)
     snprintf(path, sizeof path, "%s/records.h5", rundir);
     struct stat st;
     if (stat(path, &st) != 0 || r->nslices < 1) return AN_OK;   /* nothing earlier to join */
+    if (an_h5_probe(path) != AN_OK) return AN_BAD_INPUT;
     hid_t f = -1;
     H5E_BEGIN_TRY { f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT); } H5E_END_TRY;
     if (f < 0) return refuse(path, "file", "not an HDF5 file, or unreadable");

@@ -168,8 +168,23 @@ def test_frames():
     refused(path, "particles/all/position/step", ["duplicated"], ["radial", "--at", "1"])
 
 
+def test_damaged_heap():
+    """A run.h5 with one byte changed in its global heap, where HDF5 keeps
+    the virtual datasets' selections without a checksum: libhdf5 1.10.8
+    aborts decoding it (fuzz/findings/frames/). The analysis must refuse it
+    with a message, not die."""
+    import shutil
+    src = os.path.join(os.environ["SRC"], "fuzz", "findings", "frames",
+                       "run-h5-vds-selection-overflow.h5")
+    path = os.path.join(WORK, "damaged-heap.h5")
+    shutil.copy(src, path)
+    refused(path, "file", ["damaged", "HDF5 died", "--steps 0"],
+            ["spacetime"], ["profiles", "--at", "3"])
+
+
 if __name__ == "__main__":
     test_profiles()
     test_frames()
+    test_damaged_heap()
     import analyze_common
     print("test_analyze_reader: %d checks, 0 failed" % analyze_common.checks)

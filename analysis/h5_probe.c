@@ -1,0 +1,91 @@
+/* A damaged file must not crash the analysis, even where the damage is in
+ * a part of HDF5's format that has no checksum and the library itself
+ * trusts it: libhdf5 1.10.8 (Debian 12) overruns a buffer decoding a
+ * virtual dataset's selections from a damaged global heap and aborts
+ * (HDF5 issue #2680, fixed upstream after 1.10.8; fuzz/findings/frames/).
+ * So before the reader touches a file, a child process opens every object
+ * and reads every attribute of it; if the child dies, the file is refused
+ * with a message instead of taking the analysis down. It costs one fork
+ * and one pass over the file's metadata (milliseconds for a run.h5). */
+#include "analyze.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "h5zstd.h"
+
+static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, void *udata)
+{
+    (void)info; (void)udata;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    if (a < 0) return 0;
+    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+    hssize_t n = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    size_t size = t >= 0 ? H5Tget_size(t) : 0;
+    /* a variable-length string goes through the global heap, as the
+     * selections do: read it back in its own type */
+    if (t >= 0 && n > 0 && size > 0 && (size_t)n <= ((size_t)1 << 24) / size) {
+        void *buf = calloc((size_t)n, size);
+        if (buf && H5Aread(a, t, buf) >= 0 && H5Tis_variable_str(t) > 0)
+            H5Dvlen_reclaim(t, sp, H5P_DEFAULT, buf);
+        free(buf);
+    }
+    if (sp >= 0) H5Sclose(sp);
+    if (t >= 0) H5Tclose(t);
+    H5Aclose(a);
+    return 0;
+}
+
+static herr_t open_object(hid_t root, const char *name, const H5O_info_t *info, void *udata)
+{
+    (void)udata;
+    hid_t o = H5Oopen(root, name, H5P_DEFAULT);   /* a dataset's layout is decoded here */
+    if (o < 0) return 0;
+    if (info->type == H5O_TYPE_DATASET) {
+        hid_t dcpl = H5Dget_create_plist(o);      /* and its virtual mappings here */
+        if (dcpl >= 0) H5Pclose(dcpl);
+    }
+    H5Aiterate2(o, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, read_attr, NULL);
+    H5Oclose(o);
+    return 0;
+}
+
+int an_h5_probe(const char *path)
+{
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) return AN_OK;   /* no child to spare: read it directly, as before */
+    if (pid == 0) {
+        /* the child stays quiet (glibc's abort message included, which
+         * otherwise goes to the terminal): the parent says what happened */
+        setenv("LIBC_FATAL_STDERR_", "1", 1);
+        int devnull = open("/dev/null", O_WRONLY);
+        if (devnull >= 0) dup2(devnull, STDERR_FILENO);
+        H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+        if (tb_h5zstd_register() >= 0) {
+            hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+            if (f >= 0) {
+                H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, open_object, NULL, H5O_INFO_BASIC);
+                H5Fclose(f);
+            }
+        }
+        _exit(0);
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) return AN_OK;
+    if (WIFEXITED(status)) return AN_OK;
+    fprintf(stderr, "tumbler-analyze: %s: file: damaged: HDF5 died (%s) decoding its metadata "
+            "(a part HDF5 does not checksum, e.g. a virtual dataset's mappings); for a run's "
+            "output/run.h5, remove it: `tumbler advance RUNDIR --steps 0` writes it anew from "
+            "the segments\n", path,
+            WIFSIGNALED(status) ? strsignal(WTERMSIG(status)) : "stopped");
+    return AN_BAD_INPUT;
+}
