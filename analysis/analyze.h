@@ -49,6 +49,9 @@ int an_run_open(an_run *r, const char *path);
 /* Opens every object of the HDF5 file at path in a child process: AN_OK,
  * or AN_BAD_INPUT (with a message) if HDF5 dies decoding it (h5_probe.c). */
 int an_h5_probe(const char *path);
+/* The child's side: `tumbler-analyze --h5-probe PATH` (0, or 1 if the file
+ * does not open; it dies if HDF5 does). */
+int an_h5_probe_main(const char *path);
 void an_run_close(an_run *r);
 
 /* record_join.c: prepends RUNDIR/records.h5's profiles from before run.h5's

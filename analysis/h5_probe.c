@@ -3,16 +3,18 @@
  * trusts it: libhdf5 1.10.8 (Debian 12) overruns a buffer decoding a
  * virtual dataset's selections from a damaged global heap and aborts
  * (HDF5 issue #2680, fixed upstream after 1.10.8; fuzz/findings/frames/).
- * So before the reader touches a file, a child process opens every object
- * and reads every attribute of it; if the child dies, the file is refused
- * with a message instead of taking the analysis down. It costs one fork
- * and one pass over the file's metadata (milliseconds for a run.h5). */
+ * So before the reader touches a file, a child process (this program run
+ * as `tumbler-analyze --h5-probe FILE`) opens every object and reads every
+ * attribute of it; if the child dies, the file is refused with a message
+ * instead of taking the analysis down. It costs one process and one pass
+ * over the file's metadata (milliseconds for a run.h5). */
 #include "analyze.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <hdf5.h>
 #include <signal.h>
+#include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,35 +59,49 @@ static herr_t open_object(hid_t root, const char *name, const H5O_info_t *info, 
     return 0;
 }
 
+int an_h5_probe_main(const char *path)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    if (tb_h5zstd_register() < 0) return 1;
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) return 1;   /* the reader says why */
+    H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, open_object, NULL, H5O_INFO_BASIC);
+    H5Fclose(f);
+    return 0;
+}
+
 int an_h5_probe(const char *path)
 {
-    fflush(NULL);
-    pid_t pid = fork();
-    if (pid < 0) return AN_OK;   /* no child to spare: read it directly, as before */
-    if (pid == 0) {
-        /* the child stays quiet (glibc's abort message included, which
-         * otherwise goes to the terminal): the parent says what happened */
-        setenv("LIBC_FATAL_STDERR_", "1", 1);
-        int devnull = open("/dev/null", O_WRONLY);
-        if (devnull >= 0) dup2(devnull, STDERR_FILENO);
-        H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-        if (tb_h5zstd_register() >= 0) {
-            hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-            if (f >= 0) {
-                H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, open_object, NULL, H5O_INFO_BASIC);
-                H5Fclose(f);
-            }
-        }
-        _exit(0);
-    }
+    /* a fresh process (this program again, `--h5-probe PATH`), not a fork
+     * that goes on: a forked copy of a threaded process may deadlock on a
+     * lock another thread held. Quiet, glibc's abort message included
+     * (which otherwise goes to the terminal): the parent says what
+     * happened. */
+    extern char **environ;
+    size_t n = 0;
+    while (environ[n]) n++;
+    char **env = malloc((n + 2) * sizeof *env);
+    if (!env) return AN_OK;   /* nothing to spare: read it directly, as before */
+    memcpy(env, environ, n * sizeof *env);
+    env[n] = "LIBC_FATAL_STDERR_=1";
+    env[n + 1] = NULL;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    char *argv[] = {"tumbler-analyze", "--h5-probe", (char *)path, NULL};
+    pid_t pid;
+    int spawned = posix_spawn(&pid, "/proc/self/exe", &fa, NULL, argv, env);
+    posix_spawn_file_actions_destroy(&fa);
+    free(env);
+    if (spawned != 0) return AN_OK;
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
         if (errno != EINTR) return AN_OK;
-    if (WIFEXITED(status)) return AN_OK;
+    if (!WIFSIGNALED(status)) return AN_OK;
     fprintf(stderr, "tumbler-analyze: %s: file: damaged: HDF5 died (%s) decoding its metadata "
             "(a part HDF5 does not checksum, e.g. a virtual dataset's mappings); for a run's "
             "output/run.h5, remove it: `tumbler advance RUNDIR --steps 0` writes it anew from "
-            "the segments\n", path,
-            WIFSIGNALED(status) ? strsignal(WTERMSIG(status)) : "stopped");
+            "the segments\n", path, strsignal(WTERMSIG(status)));
     return AN_BAD_INPUT;
 }

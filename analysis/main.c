@@ -120,6 +120,7 @@ int main(int argc, char **argv)
         fputs(usage_main, stderr);
         return AN_USAGE;
     }
+    if (argc == 3 && !strcmp(argv[1], "--h5-probe")) return an_h5_probe_main(argv[2]);  /* h5_probe.c */
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         fputs(usage_main, stdout);
         return AN_OK;

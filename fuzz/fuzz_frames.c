@@ -3,6 +3,9 @@
  * temporary file (fuzz_common.h) and opened by an_run_open as
  * tumbler-analyze opens it; then its first and last frames and profiles are
  * read as the products read them. */
+#include <stdlib.h>
+#include <string.h>
+
 #include "analyze.h"
 #include "fuzz_common.h"
 #include "fuzz_hdf5.h"
@@ -12,8 +15,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
-    (void)argc;
-    (void)argv;
+    /* the reader's probe runs this program again as `--h5-probe FILE`
+     * (analysis/h5_probe.c); libFuzzer calls this before it reads flags */
+    if (*argc == 3 && !strcmp((*argv)[1], "--h5-probe")) exit(an_h5_probe_main((*argv)[2]));
     fuzz_h5_init();
     fuzz_quiet_stderr();
     return 0;
