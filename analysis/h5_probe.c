@@ -18,7 +18,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "h5zstd.h"
@@ -59,6 +61,16 @@ static herr_t open_object(hid_t root, const char *name, const H5O_info_t *info, 
     return 0;
 }
 
+/* TUMBLER_ANALYZE_PROBE_SECONDS overrides the bound (the fuzz target sets
+ * a short one); 30 s otherwise. */
+static double probe_seconds(void)
+{
+    const char *v = getenv("TUMBLER_ANALYZE_PROBE_SECONDS");
+    char *end;
+    double s = v ? strtod(v, &end) : 0.0;
+    return v && end != v && *end == '\0' && s > 0.0 && s < 1e6 ? s : 30.0;
+}
+
 int an_h5_probe_main(const char *path)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -95,9 +107,33 @@ int an_h5_probe(const char *path)
     posix_spawn_file_actions_destroy(&fa);
     free(env);
     if (spawned != 0) return AN_OK;
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) return AN_OK;
+    /* HDF5 1.10.8 also loops for ever on some damaged global heaps (a
+     * fuzzer's find, fuzz/findings/frames/): a file whose metadata takes
+     * longer than this is refused too. The metadata pass takes milliseconds
+     * on a good file; the bound is generous, and grows with the file. */
+    struct stat st;
+    double limit = probe_seconds() + (stat(path, &st) == 0 ? (double)st.st_size / 1e7 : 0.0);
+    struct timespec nap = {0, 5 * 1000 * 1000}, t0, now;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    int status = 0, done = 0;
+    for (;;) {
+        pid_t got = waitpid(pid, &status, WNOHANG);
+        if (got == pid) { done = 1; break; }
+        if (got < 0 && errno != EINTR) return AN_OK;
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        if ((double)(now.tv_sec - t0.tv_sec) + 1e-9 * (double)(now.tv_nsec - t0.tv_nsec) > limit)
+            break;
+        nanosleep(&nap, NULL);
+    }
+    if (!done) {
+        kill(pid, SIGKILL);
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+        fprintf(stderr, "tumbler-analyze: %s: file: damaged: HDF5 did not finish decoding its "
+                "metadata in %.0f s (libhdf5 1.10.8 loops on some damaged global heaps); for a "
+                "run's output/run.h5, remove it: `tumbler advance RUNDIR --steps 0` writes it anew "
+                "from the segments\n", path, limit);
+        return AN_BAD_INPUT;
+    }
     if (!WIFSIGNALED(status)) return AN_OK;
     fprintf(stderr, "tumbler-analyze: %s: file: damaged: HDF5 died (%s) decoding its metadata "
             "(a part HDF5 does not checksum, e.g. a virtual dataset's mappings); for a run's "

@@ -18,6 +18,8 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     /* the reader's probe runs this program again as `--h5-probe FILE`
      * (analysis/h5_probe.c); libFuzzer calls this before it reads flags */
     if (*argc == 3 && !strcmp((*argv)[1], "--h5-probe")) exit(an_h5_probe_main((*argv)[2]));
+    /* an input on which HDF5 loops is refused after 2 s, under libFuzzer's -timeout */
+    setenv("TUMBLER_ANALYZE_PROBE_SECONDS", "2", 0);
     fuzz_h5_init();
     fuzz_quiet_stderr();
     return 0;

@@ -46,7 +46,7 @@ runs_for() {
         fuzz_scene) echo 1000000 ;;
         fuzz_fill) echo 1200000 ;;
         fuzz_zstd) echo 600000 ;;
-        fuzz_frames) echo 2000 ;;
+        fuzz_frames) echo 600 ;;   # each input also runs the probe process (analysis/h5_probe.c)
         fuzz_checkpoint) echo 2500 ;;
         *) echo 2000 ;;
     esac

@@ -180,6 +180,16 @@ def test_damaged_heap():
     shutil.copy(src, path)
     refused(path, "file", ["damaged", "HDF5 died", "--steps 0"],
             ["spacetime"], ["profiles", "--at", "3"])
+    # another byte of that heap makes libhdf5 1.10.8 loop for ever decoding it:
+    # refused once the probe's bound (2 s here, 30 s by default) is spent
+    src = os.path.join(os.environ["SRC"], "fuzz", "findings", "frames", "global-heap-loop.h5")
+    path = os.path.join(WORK, "looping-heap.h5")
+    shutil.copy(src, path)
+    os.environ["TUMBLER_ANALYZE_PROBE_SECONDS"] = "2"
+    try:
+        refused(path, "file", ["damaged", "did not finish", "--steps 0"], ["spacetime"])
+    finally:
+        del os.environ["TUMBLER_ANALYZE_PROBE_SECONDS"]
 
 
 if __name__ == "__main__":
