@@ -77,6 +77,27 @@ set_target_properties(h5zstd_tumbler PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE
 # it is loaded into other programs (python), which have no sanitizer runtime
 target_compile_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
 target_link_options(h5zstd_tumbler PRIVATE -fno-sanitize=all)
+# `cmake --install build --component hdf5-plugin` (scripts/demo runs it)
+# puts the plugin where libhdf5 looks with no HDF5_PLUGIN_PATH: Debian builds
+# its serial libhdf5 with H5PL_DEFAULT_PLUGINDIR = <the folder of the
+# libhdf5.so CMake links>/plugins (/usr/lib/x86_64-linux-gnu/hdf5/serial/plugins
+# on Debian 12). Another HDF5 build: set TUMBLER_HDF5_PLUGIN_DIR.
+set(tb_hdf5_libdir "")
+foreach(lib ${HDF5_C_LIBRARIES})
+  get_filename_component(lib_name "${lib}" NAME)
+  if(lib_name MATCHES "^libhdf5(_serial)?\\.(so|a)" AND NOT tb_hdf5_libdir)
+    get_filename_component(tb_hdf5_libdir "${lib}" DIRECTORY)
+  endif()
+endforeach()
+if(tb_hdf5_libdir)
+  set(tb_plugin_dir_default "${tb_hdf5_libdir}/plugins")
+else()
+  set(tb_plugin_dir_default "/usr/local/hdf5/lib/plugin")  # upstream HDF5's default
+endif()
+set(TUMBLER_HDF5_PLUGIN_DIR "${tb_plugin_dir_default}" CACHE PATH
+    "folder libhdf5 searches for filter plugins by default (H5PL_DEFAULT_PLUGINDIR)")
+install(TARGETS h5zstd_tumbler LIBRARY DESTINATION "${TUMBLER_HDF5_PLUGIN_DIR}"
+        COMPONENT hdf5-plugin)
 
 add_subdirectory(analysis)
 add_subdirectory(bench/accuracy)
