@@ -23,26 +23,38 @@ same_output() {  # the same whole-run series (the segment split follows the chec
     /usr/bin/python3 "$SRC/tests/compare_output.py" "$WORK/ref" "$1"
 }
 
-# random kills: delays from a fixed seed, so a failure can be replayed
+# random kills: delays from a fixed seed, so a failure can be replayed. How
+# many land before the run is done depends on the machine's speed, so the
+# campaign goes round again from the initial state (each round checked
+# against the reference) until at least 20 have landed.
 delays=$(awk 'BEGIN { srand(20261214); for (i = 0; i < 400; i++) printf "%.2f ", 0.05 + 1.2 * rand() }')
 kills=0
-done_ok=0
-random_resumes=-1   # every advance after the first re-issues the request
-for d in $delays; do
-    random_resumes=$((random_resumes + 1))
-    "$TUMBLER" advance "$WORK/random" --to-step $target --checkpoint-every 0.3 > "$WORK/last.out" 2>&1 &
-    pid=$!
-    sleep "$d"
-    if kill -KILL $pid 2> /dev/null; then kills=$((kills + 1)); fi
-    set +e; wait $pid; status=$?; set -e
-    if [ "$status" = 0 ]; then done_ok=1; break; fi
-    case "$status" in 137|75) ;; *) fail "advance after $kills kills exited $status: $(cat "$WORK/last.out")"; break ;; esac
+rounds=0
+random_resumes=0
+set -- $delays
+while [ $kills -lt 20 ] && [ $# -gt 0 ]; do
+    rounds=$((rounds + 1))
+    rm -rf "$WORK/random" && cp -r "$WORK/init" "$WORK/random"
+    done_ok=0
+    first=1
+    while [ $# -gt 0 ]; do
+        d=$1; shift
+        [ $first = 1 ] || random_resumes=$((random_resumes + 1))   # re-issues of the request
+        first=0
+        "$TUMBLER" advance "$WORK/random" --to-step $target --checkpoint-every 0.3 > "$WORK/last.out" 2>&1 &
+        pid=$!
+        sleep "$d"
+        if kill -KILL $pid 2> /dev/null; then kills=$((kills + 1)); fi
+        set +e; wait $pid; status=$?; set -e
+        if [ "$status" = 0 ]; then done_ok=1; break; fi
+        case "$status" in 137|75) ;; *) fail "advance after $kills kills exited $status: $(cat "$WORK/last.out")"; break 2 ;; esac
+    done
+    ok; [ $done_ok = 1 ] || fail "round $rounds never finished within the campaign"
+    ok; [ "$(state_hash "$WORK/random")" = "$want" ] || fail "after $kills random kills (round $rounds) the state differs"
+    ok; same_output "$WORK/random" || fail "after $kills random kills (round $rounds) the output differs"
 done
-ok; [ $done_ok = 1 ] || fail "the run never finished within the campaign"
-ok; [ $kills -ge 10 ] || fail "only $kills kills landed"
-ok; [ "$(state_hash "$WORK/random")" = "$want" ] || fail "after $kills random kills the state differs"
-ok; same_output "$WORK/random" || fail "after $kills random kills the output differs"
-echo "random campaign: $kills kills, then finished"
+ok; [ $kills -ge 20 ] || fail "only $kills random kills landed"
+echo "random campaign: $kills kills in $rounds rounds, each finished"
 
 # ------------------------------------------------ kills at each write stage
 # A short run that writes segments (profiles every 250 steps) so that every
