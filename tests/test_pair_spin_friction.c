@@ -21,14 +21,17 @@
  * trajectory at the order of the term: 1e-3 and more of the scale (the
  * planted errors below).
  *
- * Planted errors (tests/mutation/planted_errors.sh applies each to a copy of
- * the tree and runs this test): each fails here, by the factor given over
- * the tolerance (the largest deviation printed by the run, over 1e-9):
- *   (a) rolling term with the mean radius for both spheres   caught
- *   (b) torque on j with the wrong sign                        caught
- *   (c) a_i w_i - a_j w_j in place of a_i w_i + a_j w_j        caught
- *   (d) u projected on the tangent plane at each step          caught
- * (the margins are in docs/accuracy.md "Planted errors"). */
+ * Planted errors (tests/mutation/planted_errors.sh plants each in a copy of
+ * the tree, in both kernels where the term lives, and runs this test): each
+ * fails here, in every run it can touch, by the smallest deviation given
+ * (units of the scale; tolerance 1e-11):
+ *   (a) rolling term with the mean radius for both spheres   18/18 runs, >= 0.50
+ *   (b) torque on j with the wrong sign                        18/18 runs, >= 0.64
+ *   (c) a_i w_i - a_j w_j in place of a_i w_i + a_j w_j        18/18 runs, >= 0.093
+ *   (d) u projected on the tangent plane at each step          16/18 runs, >= 1.0e-3
+ *       (the two k_g = 0 runs keep no u)
+ *   (f) no reset at |u| > 0.1                                   8/18 runs (those with a reset)
+ * The table with the other tests is in docs/accuracy.md "Planted errors". */
 #include "pair_cases.h"
 
 /* Runs case c through the engine (scalar: the scalar pair kernel) and the
@@ -72,11 +75,11 @@ static double run_case(const pair_case *c, int predicted, int scalar)
     long contact = S.pair_contact_steps;
     printf("%-28s %s %s: %3ld contact steps (caps: damping %ld, spring %ld, free %ld; resets %ld), "
            "margin %.1e; deviation: first contact step f %.1e tau %.1e; worst pos %.1e vel %.1e "
-           "spin %.1e f %.1e tau %.1e\n",
+           "spin %.1e f %.1e tau %.1e; worst %.1e\n",
            c->name, predicted ? "predicted" : "half     ",
            c->kg == 0.0 ? "scalar, no history" : scalar ? "scalar" : "lanes ", contact,
            S.damping_bound, S.spring_bound, S.free_steps, S.resets_threshold, S.margin, first.force,
-           first.torque, worst.pos, worst.vel, worst.spin, worst.force, worst.torque);
+           first.torque, worst.pos, worst.vel, worst.spin, worst.force, worst.torque, ref_dev_worst(worst));
     printf("    after: v_i (%+.6f %+.6f %+.6f) w_i (%+.6f %+.6f %+.6f) w_j (%+.6f %+.6f %+.6f)\n",
            S.v[0].x, S.v[0].y, S.v[0].z, S.w[0].x, S.w[0].y, S.w[0].z, S.w[1].x, S.w[1].y, S.w[1].z);
 

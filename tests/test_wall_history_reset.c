@@ -88,11 +88,12 @@ static void run(const wall_case *c, int predicted)
         }
     }
     printf("%-30s %s: wall %ld contact steps (resets: %ld at |u| > 0.1, %ld on separation), plates %ld "
-           "(%ld, %ld), margin %.1e; deviation pos %.1e vel %.1e spin %.1e f %.1e tau %.1e u %.1e\n",
+           "(%ld, %ld), margin %.1e; deviation pos %.1e vel %.1e spin %.1e f %.1e tau %.1e u %.1e; "
+           "worst %.1e\n",
            c->name, predicted ? "predicted" : "half     ", S.wall_contact_steps, S.wall_resets_threshold,
            S.wall_resets_separation, S.plate_contact_steps, S.plate_resets_threshold,
            S.plate_resets_separation, S.margin, worst.pos, worst.vel, worst.spin, worst.force, worst.torque,
-           worst_u);
+           worst_u, fmax(ref_dev_worst(worst), worst_u));
     const double tol = 1e-10;
     CHECK(S.margin > 1e-9, "%s: a discontinuity within %.1e of its threshold: ill-conditioned", c->name,
           S.margin);
