@@ -70,7 +70,8 @@ static void run(const pair_case *c, double g)
             rv tau = ref_from(s.torque[0]);
             predicted = rv_plus(predicted, rv_times(s.dt * delta / ai, tau));
             B += s.dt * delta * rv_norm(tau) / ai;
-            /* the normal impulse, for the bound's size: f . n on i */
+            /* the normal impulse, for the size of the bound (printed only:
+             * f . n also holds the normal part of -k_g u) */
             rv f = rv_plus(ref_from(s.force[0]), rv_make(0.0, s.mass[0] * g, 0.0));
             Jn += s.dt * fabs(rv_dot(f, rv_times(1.0 / dist, rij)));
             dmax = fmax(dmax, delta);
@@ -91,8 +92,6 @@ static void run(const pair_case *c, double g)
           identity);
     CHECK(rv_norm(dL) <= B * (1.0 + 1e-9) + 1e-12 * Ls, "%s: |Delta L| %.6g above the bound %.6g",
           c->name, rv_norm(dL), B);
-    CHECK(B <= 2.0 * c->mu * dmax * Jn * (1.0 + 1e-9), "%s: B %.6g above 2 mu max(delta) J_n %.6g",
-          c->name, B, 2.0 * c->mu * dmax * Jn);
     CHECK(vs_ref <= 1e-11, "%s: Delta L against the reference: %.3g |L|", c->name, vs_ref);
     /* the test means something only if friction moved L between orbit and
      * spins by much more than the model's defect (measured: 50 to 100 times) */
