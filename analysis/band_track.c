@@ -20,7 +20,18 @@
  *      band (or both merging ones) had lived min_life revolutions, none of
  *      the vanished comes back, and the merged band stays whole across the
  *      gap for min_after revolutions; of candidates of one pair of bands or
- *      sharing a vanished band, the last counts.
+ *      sharing a vanished band, the last counts;
+ *   6. an overgrow (the second kind of merge, after all samples): a band F
+ *      that lived min_life fades into the mixed bed (no band of its species
+ *      overlaps its place at the next sample) and is not seen again; its
+ *      nearest neighbour N of its species at F's last sample (only other
+ *      species between) later covers the whole gap between them (and the
+ *      last extents of the bands between, which never come back) up to
+ *      F's last extent, at every sample for min_after revolutions, before
+ *      any other band of F's species takes F's place: an event at the first
+ *      such sample, at the middle of the gap;
+ *   7. a band that lived min_life, faded, was unseen for more than the gap
+ *      by the end and is in no event is a vanished band.
  * Profiles stream one at a time; only the bands are kept. */
 #include "bands.h"
 
@@ -327,6 +338,7 @@ static int link_bands(an_band_series *s, caps *cp, const an_band_opts *o, const 
                     if (reserve((void **)&s->events, &cp->events, s->nevents + 1, sizeof *s->events)) return -1;
                     an_band_event *e = &s->events[s->nevents];
                     e->number = ++s->nevents;
+                    e->kind = AN_MERGE_MEET;
                     e->before = t - 1;
                     e->after = t;
                     e->species = cur[j].species;
@@ -409,6 +421,159 @@ static void confirm_events(an_band_series *s, const an_band_opts *o)
     free(ok);
 }
 
+/* Did band id end in a kept event (vanished in it, or merged into the other)? */
+static int in_event(const an_band_series *s, int id)
+{
+    for (int i = 0; i < s->nevents; i++) {
+        const an_band_event *e = &s->events[i];
+        if ((e->id_a == id || e->id_b == id) && e->id_merged != id) return 1;
+        for (int v = 0; v < e->nvanished; v++)
+            if (s->vanished[e->vanished_first + v].id == id) return 1;
+    }
+    return 0;
+}
+
+static int by_time(const void *a, const void *b)
+{
+    const an_band_event *x = a, *y = b;
+    if (x->after != y->after) return x->after < y->after ? -1 : 1;
+    if (x->before != y->before) return x->before < y->before ? -1 : 1;
+    return x->kind - y->kind;
+}
+
+/* Step 6 for faded band f (its last sample tf) and its neighbour nb at tf,
+ * the bands between being at tf's indices [b0, b1): the first sample from
+ * which nb covers [glo, ghi] for min_after revolutions, or -1 (never; or,
+ * with *pending set, too close to the end to tell). */
+static long long overgrow_at(const an_band_series *s, const an_band_opts *o, const an_band *f, long long tf,
+                             const an_band *nb, const an_band *between, int nbetween, double glo, double ghi,
+                             int *pending)
+{
+    const double eps = 1e-9;
+    double end = s->samples[s->nsamples - 1].rev;
+    for (long long t = tf + 1; t < s->nsamples; t++) {
+        const an_band_sample *sm = &s->samples[t];
+        for (int j = 0; j < sm->count; j++) {   /* F's place taken by another band of its species */
+            const an_band *b = &s->bands[sm->first + j];
+            if (b->species == f->species && b->id != nb->id && overlap(b, f) > 0) return -1;
+        }
+        int whole = 1;
+        double t0 = sm->rev;
+        long long t2;
+        for (t2 = t; t2 < s->nsamples && s->samples[t2].rev <= t0 + o->min_after + eps && whole; t2++) {
+            const an_band *b = an_bands_find(s, t2, nb->id);
+            whole = b && b->z_lo <= glo + eps && ghi - eps <= b->z_hi;
+        }
+        if (!whole) continue;
+        if (end < t0 + o->min_after - eps) { *pending = 1; return -1; }
+        int back = 0;   /* the bands between gone for good */
+        for (int v = 0; v < nbetween && !back; v++) back = s->last_seen[between[v].id] >= t;
+        if (back) continue;
+        return t;
+    }
+    return -1;
+}
+
+/* Steps 6 and 7, after the candidates of step 5 are confirmed. */
+static int find_overgrows(an_band_series *s, caps *cp, const an_band_opts *o)
+{
+    const double eps = 1e-9;
+    long long T = s->nsamples;
+    int nmeet = s->nevents;
+    char *pending = calloc((size_t)(s->nids ? s->nids : 1), 1), *faded = calloc((size_t)(s->nids ? s->nids : 1), 1);
+    if (!pending || !faded) { free(pending); free(faded); return -1; }
+    for (int id = 0; id < s->nids; id++) {
+        long long tf = s->last_seen[id];
+        if (tf >= T - 1) continue;
+        const an_band *f = &s->last[id];
+        if (s->samples[tf + 1].rev - s->samples[s->birth[id]].rev < o->min_life - eps) continue;
+        const an_band_sample *nx = &s->samples[tf + 1];
+        int taken = 0;
+        for (int j = 0; j < nx->count && !taken; j++)
+            taken = s->bands[nx->first + j].species == f->species && overlap(&s->bands[nx->first + j], f) > 0;
+        if (taken) continue;   /* absorbed (step 5's business), not faded */
+        faded[id] = 1;
+        if (in_event(s, id)) continue;
+        const an_band_sample *sm = &s->samples[tf];
+        const an_band *at = s->bands + sm->first;
+        int jf = -1;
+        for (int j = 0; j < sm->count; j++)
+            if (at[j].id == id) jf = j;
+        long long best = -1;
+        int bj = -1;
+        for (int dir = -1; dir <= 1; dir += 2) {
+            int j = jf + dir;
+            while (j >= 0 && j < sm->count && at[j].species != f->species) j += dir;
+            if (j < 0 || j >= sm->count) continue;
+            int b0 = dir < 0 ? j + 1 : jf + 1, b1 = dir < 0 ? jf : j;
+            an_band between[64];
+            int nbw = 0;
+            double glo = dir < 0 ? at[j].z_hi : f->z_hi, ghi = dir < 0 ? f->z_lo : at[j].z_lo;
+            for (int v = b0; v < b1 && nbw < 64; v++) {
+                between[nbw] = s->last[at[v].id];
+                glo = fmin(glo, between[nbw].z_lo);
+                ghi = fmax(ghi, between[nbw].z_hi);
+                nbw++;
+            }
+            if (b1 - b0 > 64) continue;
+            int pend = 0;
+            long long t = overgrow_at(s, o, f, tf, &at[j], between, nbw, glo, ghi, &pend);
+            if (pend) pending[id] = 1;
+            if (t >= 0 && (best < 0 || t < best)) { best = t; bj = j; }
+        }
+        if (best < 0) {
+            if (pending[id]) s->unconfirmed++;
+            continue;
+        }
+        const an_band *nb = &at[bj];
+        int lo = bj < jf ? bj : jf, hi = bj < jf ? jf : bj;
+        if (reserve((void **)&s->events, &cp->events, s->nevents + 1, sizeof *s->events) ||
+            reserve((void **)&s->vanished, &cp->vanished, s->nvanished + (hi - lo), sizeof *s->vanished))
+            goto oom;
+        an_band_event *e = &s->events[s->nevents++];
+        e->kind = AN_MERGE_OVERGROW;
+        e->before = tf;
+        e->after = best;
+        e->species = f->species;
+        e->id_a = at[lo].id;
+        e->id_b = at[hi].id;
+        e->id_merged = nb->id;
+        e->z = 0.5 * (at[lo].z_hi + at[hi].z_lo);
+        e->z_lo = at[lo].z_lo;
+        e->z_hi = at[hi].z_hi;
+        e->vanished_first = s->nvanished;
+        e->nvanished = 0;
+        for (int v = lo + 1; v < hi; v++) s->vanished[s->nvanished + e->nvanished++] = s->last[at[v].id];
+        s->nvanished += e->nvanished;
+    }
+    if (s->nevents > nmeet) qsort(s->events, (size_t)s->nevents, sizeof *s->events, by_time);
+    for (int i = 0; i < s->nevents; i++) s->events[i].number = i + 1;
+
+    /* step 7, in order of the last sighting */
+    double end = s->samples[T - 1].rev;
+    for (long long t = 0; t < T - 1; t++) {
+        for (int id = 0; id < s->nids; id++) {
+            if (s->last_seen[id] != t || !faded[id] || pending[id] || in_event(s, id) ||
+                !(end - s->samples[t].rev > o->gap + eps))
+                continue;
+            an_band_gone *g = realloc(s->gone, sizeof *g * (size_t)(s->ngone + 1));
+            if (!g) goto oom;
+            s->gone = g;
+            g[s->ngone].band = s->last[id];
+            g[s->ngone].last = t;
+            g[s->ngone].lived = s->samples[t + 1].rev - s->samples[s->birth[id]].rev;
+            s->ngone++;
+        }
+    }
+    free(pending);
+    free(faded);
+    return 0;
+oom:
+    free(pending);
+    free(faded);
+    return -1;
+}
+
 int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
 {
     memset(s, 0, sizeof *s);
@@ -459,7 +624,10 @@ int an_bands_track(const an_run *r, const an_band_opts *o, an_band_series *s)
         fprintf(stderr, "tumbler-analyze: %s: every profile is missing (their segment files are gone)\n", r->path);
         rc = AN_BAD_INPUT;
     }
-    if (!rc) confirm_events(s, o);
+    if (!rc) {
+        confirm_events(s, o);
+        if (find_overgrows(s, &cp, o)) goto oom;
+    }
     goto out;
 oom:
     fprintf(stderr, "tumbler-analyze: out of memory tracking bands\n");
@@ -481,6 +649,7 @@ void an_bands_free(an_band_series *s)
     free(s->birth);
     free(s->last_seen);
     free(s->last);
+    free(s->gone);
     memset(s, 0, sizeof *s);
 }
 

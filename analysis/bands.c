@@ -21,7 +21,10 @@ static const char usage[] =
     "A merge event: two bands of one species become one as the bands between them vanish,\n"
     "one of which (or both merging ones) lived >= --min-life revolutions (default 10), for\n"
     "good: none comes back and the merged band stays whole across the gap for --min-after\n"
-    "revolutions (default 10); counted once, at the last vanishing.\n"
+    "revolutions (default 10); counted once, at the last vanishing. Or an overgrow: a band\n"
+    "that lived --min-life fades into the mixed bed for good and its neighbour of its species\n"
+    "grows over the gap to its place, staying there --min-after revolutions. A band that\n"
+    "fades with no such neighbour is reported as a vanished band, not a merge.\n"
     "INPUT: a run folder (its records.h5, if any, then output/run.h5) or an H5MD file.\n"
     "Writes OUT.png (bands over time), OUT.csv (every band at every sample), OUT-events.csv\n"
     "(default bands.*).\n";
@@ -79,15 +82,27 @@ void an_bands_print_segregation(FILE *out, const an_run *r, const an_band_series
 
 static void print_event(FILE *out, const an_run *r, const an_band_series *s, const an_band_event *e)
 {
-    fprintf(out, "merge %d at %s %g (after %g), z %.4g: %s bands #%d and #%d became #%d; vanished:", e->number,
+    fprintf(out, "merge %d at %s %g (after %g), z %.4g: %s bands #%d and #%d became #%d", e->number,
             an_run_rev_unit(r), s->samples[e->after].rev, s->samples[e->before].rev, e->z, r->species[e->species],
             e->id_a, e->id_b, e->id_merged);
+    if (e->kind == AN_MERGE_OVERGROW)
+        fprintf(out, " (overgrow: #%d faded into the mixed bed after %s %g, #%d grew over the gap to its place)",
+                e->id_merged == e->id_a ? e->id_b : e->id_a, an_run_rev_unit(r), s->samples[e->before].rev,
+                e->id_merged);
+    fprintf(out, "; vanished:");
     for (int v = 0; v < e->nvanished; v++) {
         const an_band *b = &s->vanished[e->vanished_first + v];
         fprintf(out, " %s #%d (z %.4g..%.4g)", r->species[b->species], b->id, b->z_lo, b->z_hi);
     }
     if (e->nvanished == 0) fprintf(out, " none (the gap was mixed bed)");
     fprintf(out, "\n");
+}
+
+static void print_gone(FILE *out, const an_run *r, const an_band_series *s, const an_band_gone *g)
+{
+    fprintf(out, "vanished band: %s #%d z %.4g..%.4g, last seen at %s %g (lived %g): faded into the mixed bed; "
+                 "no %s band grew over its place\n", r->species[g->band.species], g->band.id, g->band.z_lo,
+            g->band.z_hi, an_run_rev_unit(r), s->samples[g->last].rev, g->lived, r->species[g->band.species]);
 }
 
 static int write_csvs(const char *csv, const char *ev, const an_run *r, const an_band_series *s, const an_band_opts *o)
@@ -111,9 +126,10 @@ static int write_csvs(const char *csv, const char *ev, const an_run *r, const an
     if (!(f = fopen(ev, "w"))) { perror(ev); return AN_IO; }
     fprintf(f, "# tumbler-analyze bands: merge events of %s\n", r->path);
     fprintf(f, "# revolution: the first sample after the merge; z: the middle of the gap between the merging bands;"
-               " vanished: species#band[z_lo:z_hi] at the sample before\n");
+               " vanished: species#band[z_lo:z_hi] at the sample before; kind: merge (two bands met) or overgrow"
+               " (band_a or band_b faded at revolution_before, merged grew over the gap to its place)\n");
     fprintf(f, "event [1],revolution [%s],revolution_before [%s],step [1],z [d],z_lo [d],z_hi [d],species,"
-               "band_a [1],band_b [1],merged [1],vanished\n", an_run_rev_unit(r), an_run_rev_unit(r));
+               "band_a [1],band_b [1],merged [1],vanished,kind\n", an_run_rev_unit(r), an_run_rev_unit(r));
     for (int i = 0; i < s->nevents; i++) {
         const an_band_event *e = &s->events[i];
         fprintf(f, "%d,%.6f,%.6f,%lld,%.6g,%.6g,%.6g,%s,%d,%d,%d,", e->number, s->samples[e->after].rev,
@@ -123,7 +139,7 @@ static int write_csvs(const char *csv, const char *ev, const an_run *r, const an
             const an_band *b = &s->vanished[e->vanished_first + v];
             fprintf(f, "%s%s#%d[%.6g:%.6g]", v ? ";" : "", r->species[b->species], b->id, b->z_lo, b->z_hi);
         }
-        fprintf(f, "\n");
+        fprintf(f, ",%s\n", e->kind == AN_MERGE_OVERGROW ? "overgrow" : "merge");
     }
     if (fclose(f) != 0) { perror(ev); return AN_IO; }
     return AN_OK;
@@ -169,60 +185,89 @@ static int draw(const char *png, const an_run *r, const an_band_series *s)
     return AN_OK;
 }
 
-int an_bands_main(int argc, char **argv)
+/* What `bands` was asked: options and output paths. */
+typedef struct {
+    an_band_opts bo;
+    an_opts o;
+    char png[4200], csv[4200], ev[4200];
+} bands_args;
+
+/* Read: the options and the run. AN_OK, or a code to return (-1: --help printed). */
+static int bands_read(int argc, char **argv, bands_args *a, an_run *r)
 {
     char **rest = malloc(sizeof *rest * (size_t)(argc + 1));
     if (!rest) return AN_IO;
-    an_band_opts bo;
-    an_opts o;
     int nrest, rc;
-    if ((rc = an_bands_parse(argc, argv, usage, &bo, rest, &nrest)) ||
-        (rc = an_parse(nrest, rest, 0, usage, "bands", &o))) {
+    if ((rc = an_bands_parse(argc, argv, usage, &a->bo, rest, &nrest)) ||
+        (rc = an_parse(nrest, rest, 0, usage, "bands", &a->o))) {
         free(rest);
-        return rc < 0 ? AN_OK : rc;
+        return rc;
     }
     free(rest);
-    char png[4200], csv[4200], ev[4200];
-    if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
-    if ((size_t)snprintf(ev, sizeof ev, "%s-events.csv", o.out) >= sizeof ev) return AN_USAGE;
+    if ((rc = an_out_paths(a->o.out, a->png, a->csv, sizeof a->png))) return rc;
+    if ((size_t)snprintf(a->ev, sizeof a->ev, "%s-events.csv", a->o.out) >= sizeof a->ev) return AN_USAGE;
+    if ((rc = an_run_open(r, a->o.input))) return rc;
+    if ((rc = an_run_need_profiles(r, "bands"))) an_run_close(r);
+    return rc;
+}
 
-    an_run r;
-    if ((rc = an_run_open(&r, o.input))) return rc;
-    an_band_series s;
-    if ((rc = an_run_need_profiles(&r, "bands")) || (rc = an_bands_track(&r, &bo, &s))) goto out_run;
-    if (s.missing)
+/* Compute: the bands, their events and the vanished bands. */
+static int bands_compute(const an_run *r, const an_band_opts *bo, an_band_series *s)
+{
+    int rc = an_bands_track(r, bo, s);
+    if (!rc && s->missing)
         fprintf(stderr, "tumbler-analyze: warning: %lld of %lld profiles are missing (segment files gone?): left out\n",
-                s.missing, r.nprofiles);
-    if ((rc = write_csvs(csv, ev, &r, &s, &bo)) || (rc = draw(png, &r, &s))) goto out;
+                s->missing, r->nprofiles);
+    return rc;
+}
 
-    long long T = s.nsamples;
-    int cmin = 1 << 30, cmax = 0;
+/* Draw: the CSVs, the PNG and the report on stdout. */
+static int bands_draw(const bands_args *a, const an_run *r, const an_band_series *s)
+{
+    int rc;
+    if ((rc = write_csvs(a->csv, a->ev, r, s, &a->bo)) || (rc = draw(a->png, r, s))) return rc;
+    long long T = s->nsamples;
+    int cmin = 1 << 30, cmax = 0, nover = 0;
     for (long long t = 0; t < T; t++) {
-        if (s.samples[t].count < cmin) cmin = s.samples[t].count;
-        if (s.samples[t].count > cmax) cmax = s.samples[t].count;
+        if (s->samples[t].count < cmin) cmin = s->samples[t].count;
+        if (s->samples[t].count > cmax) cmax = s->samples[t].count;
     }
-    printf("bands: %lld samples, %s %g..%g: %d bands at the first, %d at the last (min %d, max %d); %d merge events\n",
-           T, an_run_rev_unit(&r), s.samples[0].rev, s.samples[T - 1].rev, s.samples[0].count,
-           s.samples[T - 1].count, cmin, cmax, s.nevents);
-    if (s.unconfirmed)
+    for (int i = 0; i < s->nevents; i++) nover += s->events[i].kind == AN_MERGE_OVERGROW;
+    printf("bands: %lld samples, %s %g..%g: %d bands at the first, %d at the last (min %d, max %d); %d merge events "
+           "(%d overgrow); %d vanished band%s\n", T, an_run_rev_unit(r), s->samples[0].rev, s->samples[T - 1].rev,
+           s->samples[0].count, s->samples[T - 1].count, cmin, cmax, s->nevents, nover, s->ngone,
+           s->ngone == 1 ? "" : "s");
+    if (s->unconfirmed)
         printf("bands: %d more merges within the last %g revolutions, not yet confirmed (--min-after %g): not events\n",
-               s.unconfirmed, bo.min_after, bo.min_after);
-    if (s.candidates > s.nevents)
+               s->unconfirmed, a->bo.min_after, a->bo.min_after);
+    if (s->candidates > s->nevents - nover)
         printf("bands: %d merge candidates, %d of them final events (the others: short-lived bands, flickers that "
-               "came back, dips, repeats)\n", s.candidates, s.nevents);
-    an_bands_print_segregation(stdout, &r, &s, &bo);
+               "came back, dips, repeats)\n", s->candidates, s->nevents - nover);
+    an_bands_print_segregation(stdout, r, s, &a->bo);
     printf("band count:");
     int shown = T < 12 ? (int)T : 12;
     for (int i = 0; i < shown; i++) {
         long long t = shown > 1 ? (T - 1) * i / (shown - 1) : 0;
-        printf("%s %s %g: %d", i ? "," : "", an_run_rev_unit(&r), s.samples[t].rev, s.samples[t].count);
+        printf("%s %s %g: %d", i ? "," : "", an_run_rev_unit(r), s->samples[t].rev, s->samples[t].count);
     }
     printf("\n");
-    for (int i = 0; i < s.nevents; i++) print_event(stdout, &r, &s, &s.events[i]);
-    printf("wrote %s\nwrote %s\nwrote %s\n", png, csv, ev);
-out:
-    an_bands_free(&s);
-out_run:
+    for (int i = 0; i < s->nevents; i++) print_event(stdout, r, s, &s->events[i]);
+    for (int i = 0; i < s->ngone; i++) print_gone(stdout, r, s, &s->gone[i]);
+    printf("wrote %s\nwrote %s\nwrote %s\n", a->png, a->csv, a->ev);
+    return AN_OK;
+}
+
+int an_bands_main(int argc, char **argv)
+{
+    bands_args a;
+    an_run r;
+    an_band_series s;
+    int rc = bands_read(argc, argv, &a, &r);
+    if (rc) return rc < 0 ? AN_OK : rc;
+    if (!(rc = bands_compute(&r, &a.bo, &s))) {
+        rc = bands_draw(&a, &r, &s);
+        an_bands_free(&s);
+    }
     an_run_close(&r);
     return rc;
 }

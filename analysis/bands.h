@@ -24,18 +24,39 @@ typedef struct {
     int count;
 } an_band_sample;
 
-/* Two bands of one species (a, b) become one (merged) between samples
- * before and after, as the bands between them vanish. */
+/* The two kinds of merge event (docs/analysis.md, "bands"). */
+enum {
+    AN_MERGE_MEET = 0,        /* two bands that coexist become one as the bands between vanish */
+    AN_MERGE_OVERGROW = 1     /* one fades into the mixed bed; its neighbour of its species grows over
+                                 the gap to its place */
+};
+
+/* Two bands of one species (a below b) become one (merged) between samples
+ * before and after, as the bands between them vanish. An overgrow: the
+ * faded band was last seen at `before`, the neighbour (merged) covers the
+ * gap to its place from `after` on. */
 typedef struct {
     int number;               /* 1.. in time order */
+    int kind;                 /* AN_MERGE_MEET or AN_MERGE_OVERGROW */
     long long before, after;  /* indices into an_band_series.samples */
     int species;
     int id_a, id_b, id_merged;
     double z;                 /* the middle of the gap between a and b, at `before` */
     double z_lo, z_hi;        /* a's z_lo .. b's z_hi, at `before` */
-    long long vanished_first; /* the vanished bands at `before`: vanished[first .. first + n) */
+    long long vanished_first; /* the vanished bands at `before` (overgrow: where last seen):
+                                 vanished[first .. first + n) */
     int nvanished;
 } an_band_event;
+
+/* A vanished band: it lived min_life, faded into the mixed bed (no band of
+ * its species took its place at the next sample), was unseen for more than
+ * the gap by the end, and no neighbour of its species grew over its place
+ * (it is in no merge event). */
+typedef struct {
+    an_band band;             /* its last extent */
+    long long last;           /* the sample index where it was last seen */
+    double lived;             /* revolutions, from its first sample to the one after its last */
+} an_band_gone;
 
 typedef struct {
     double threshold;         /* a slice's majority needs this volume fraction (0: plain majority) */
@@ -66,6 +87,8 @@ typedef struct {
     an_band *last;            /* per id: its extent there */
     int nids;
     long long missing;        /* profiles left out: their segment file is gone */
+    an_band_gone *gone;       /* the vanished bands, in order of their last sighting */
+    int ngone;
     int unconfirmed;          /* merges too close to the end to be confirmed by min_after (not events) */
     int candidates;           /* merges seen before the finality rules (flickers, dips, repeats) */
     /* the segregation at the last sample: the largest species excess over the

@@ -211,7 +211,7 @@ def test_merge():
           "merging summary: %r" % r.stdout)
     comments, head, ev = read_csv(out + "-events.csv")
     check(head[:8] == ["event [1]", "revolution [rev]", "revolution_before [rev]", "step [1]", "z [d]",
-                       "z_lo [d]", "z_hi [d]", "species"] and head[-1] == "vanished", "events header %s" % head)
+                       "z_lo [d]", "z_hi [d]", "species"] and head[-2:] == ["vanished", "kind"], "events header %s" % head)
     check(len(ev) == 1, "one merge event expected: %s" % ev)
     e = ev[0]
     check(e[0] == "1" and float(e[1]) == 15 and float(e[2]) == 14 and float(e[4]) == 27 and e[7] == "m",
@@ -219,6 +219,7 @@ def test_merge():
     check(float(e[5]) == 16 and float(e[6]) == 38, "event extent %s..%s, want 16..38" % (e[5], e[6]))
     check(e[11].startswith("s#") and e[11].endswith("[25:29]") and ";" not in e[11], "vanished %s" % e[11])
     check(e[8] != e[9] and e[10] in (e[8], e[9]), "merged band keeps one of the ids: %s" % e)
+    check(e[12] == "merge", "two bands that met: kind merge: %s" % e)
     check(any(l.startswith("merge 1 at rev 15") and "z 27" in l for l in r.stdout.splitlines()),
           "merge event line on stdout: %r" % r.stdout)
 
