@@ -27,9 +27,12 @@
  *      nearest neighbour N of its species at F's last sample (only other
  *      species between) later covers the whole gap between them (and the
  *      last extents of the bands between, which never come back) up to
- *      F's last extent, at every sample for min_after revolutions, before
- *      any other band of F's species takes F's place: an event at the first
- *      such sample, at the middle of the gap;
+ *      less than the minimum width short of F's last extent (what is left
+ *      could not be a band: were F there, the two would be one), at every
+ *      sample for min_after revolutions, before any other band of F's
+ *      species (but a blip, one that fades before min_life) takes F's
+ *      place: an event at the first
+ *      such sample, at the middle of the gap at F's last sample;
  *   7. a band that lived min_life, faded, was unseen for more than the gap
  *      by the end and is in no event is a vanished band.
  * Profiles stream one at a time; only the bands are kept. */
@@ -441,28 +444,54 @@ static int by_time(const void *a, const void *b)
     return x->kind - y->kind;
 }
 
-/* Step 6 for faded band f (its last sample tf) and its neighbour nb at tf,
- * the bands between being at tf's indices [b0, b1): the first sample from
- * which nb covers [glo, ghi] for min_after revolutions, or -1 (never; or,
- * with *pending set, too close to the end to tell). */
+/* Revolutions band id lived: from its first sample to the one after its
+ * last (or to the end). */
+static double lifetime(const an_band_series *s, int id)
+{
+    long long end = s->last_seen[id] + 1;
+    double until = end < s->nsamples ? s->samples[end].rev : s->samples[s->nsamples - 1].rev;
+    return until - s->samples[s->birth[id]].rev;
+}
+
+/* A blip: a band that faded (no band of its species overlaps its place at
+ * the next sample) before it had lived min_life. */
+static int blip(const an_band_series *s, const an_band_opts *o, int id)
+{
+    long long ls = s->last_seen[id];
+    if (ls >= s->nsamples - 1 || lifetime(s, id) >= o->min_life - 1e-9) return 0;
+    const an_band_sample *nx = &s->samples[ls + 1];
+    for (int j = 0; j < nx->count; j++) {
+        const an_band *b = &s->bands[nx->first + j];
+        if (b->species == s->last[id].species && overlap(b, &s->last[id]) > 0) return 0;
+    }
+    return 1;
+}
+
+/* Step 6 for faded band f (its last sample tf) and its neighbour nb at tf
+ * on side dir (-1: below f), with the bands between (their last extents):
+ * the first sample from which nb covers the gap [glo, ghi] up to less than
+ * the minimum width short of f's side for min_after revolutions, or -1
+ * (never; or, with *pending set, too close to the end to tell). */
 static long long overgrow_at(const an_band_series *s, const an_band_opts *o, const an_band *f, long long tf,
-                             const an_band *nb, const an_band *between, int nbetween, double glo, double ghi,
-                             int *pending)
+                             const an_band *nb, int dir, const an_band *between, int nbetween, double glo,
+                             double ghi, int *pending)
 {
     const double eps = 1e-9;
     double end = s->samples[s->nsamples - 1].rev;
     for (long long t = tf + 1; t < s->nsamples; t++) {
         const an_band_sample *sm = &s->samples[t];
-        for (int j = 0; j < sm->count; j++) {   /* F's place taken by another band of its species */
+        for (int j = 0; j < sm->count; j++) {   /* f's place taken by another band of its species */
             const an_band *b = &s->bands[sm->first + j];
-            if (b->species == f->species && b->id != nb->id && overlap(b, f) > 0) return -1;
+            if (b->species == f->species && b->id != nb->id && overlap(b, f) > 0 && !blip(s, o, b->id))
+                return -1;
         }
         int whole = 1;
         double t0 = sm->rev;
-        long long t2;
-        for (t2 = t; t2 < s->nsamples && s->samples[t2].rev <= t0 + o->min_after + eps && whole; t2++) {
+        for (long long t2 = t; t2 < s->nsamples && s->samples[t2].rev <= t0 + o->min_after + eps && whole; t2++) {
             const an_band *b = an_bands_find(s, t2, nb->id);
-            whole = b && b->z_lo <= glo + eps && ghi - eps <= b->z_hi;
+            /* what is left of the gap on f's side is narrower than a band can be */
+            whole = b && (dir < 0 ? b->z_lo <= glo + eps && b->z_hi > ghi - o->min_width + eps
+                                  : b->z_lo < glo + o->min_width - eps && ghi - eps <= b->z_hi);
         }
         if (!whole) continue;
         if (end < t0 + o->min_after - eps) { *pending = 1; return -1; }
@@ -486,7 +515,7 @@ static int find_overgrows(an_band_series *s, caps *cp, const an_band_opts *o)
         long long tf = s->last_seen[id];
         if (tf >= T - 1) continue;
         const an_band *f = &s->last[id];
-        if (s->samples[tf + 1].rev - s->samples[s->birth[id]].rev < o->min_life - eps) continue;
+        if (lifetime(s, id) < o->min_life - eps) continue;
         const an_band_sample *nx = &s->samples[tf + 1];
         int taken = 0;
         for (int j = 0; j < nx->count && !taken; j++)
@@ -517,7 +546,7 @@ static int find_overgrows(an_band_series *s, caps *cp, const an_band_opts *o)
             }
             if (b1 - b0 > 64) continue;
             int pend = 0;
-            long long t = overgrow_at(s, o, f, tf, &at[j], between, nbw, glo, ghi, &pend);
+            long long t = overgrow_at(s, o, f, tf, &at[j], dir, between, nbw, glo, ghi, &pend);
             if (pend) pending[id] = 1;
             if (t >= 0 && (best < 0 || t < best)) { best = t; bj = j; }
         }

@@ -12,18 +12,21 @@ band. Revolution r is sample r (one profile per revolution, from 1).
 
 - Overgrow, lower neighbour: s 0-6 | b 6-20 (N) | s 20-28 | b 28-38 (F) |
   s 38-60; F is mixed bed from revolution 11, the s band between from 15;
-  from 19 N grows 2 d per revolution, reaching F's place (z 28) at 22, and
-  stops at 34 (F's upper part stays mixed, as an m margin would): one event
-  of kind overgrow at revolution 22 (before: 10, F's last), z 24 (the middle
-  of the gap between N and F at F's last sample), z_lo 6, z_hi 38, b, the
-  s band [20:28] vanished, merged = N; the same mirrored (z -> 60 - z): at
-  22, z 36. With half the documented noise on every fraction: one event,
-  revolution 22 +- 1, z 24 +- 1.
+  from 19 N grows 2 d per revolution, to z 26 at 21 (2 d short of F's
+  place at 28: narrower than the minimum width 3, so no band could be
+  between) and stops at 34 (F's upper part stays mixed, as an m margin
+  would): one event of kind overgrow at revolution 21 (before: 10, F's
+  last), z 24 (the middle of the gap between N and F at F's last sample),
+  z_lo 6, z_hi 38, b, the s band [20:28] vanished, merged = N; the same
+  mirrored (z -> 60 - z): at 21, z 36. With half the documented noise on
+  every fraction: one event, revolution 21 +- 1, z 24 +- 1. F back for two
+  revolutions (a blip, under min_life) at 21-22 and N growing from 25: one
+  event, at 27.
 - Fade without overgrow: F fades at 11, the s band between stays: no merge,
   one vanished band, b [28:38] last seen at revolution 10.
 - An overgrow that retreats (N back to 20 from 26): no merge; F and the s
-  band between are vanished bands. One that reaches F's place 5 revolutions before the end: no event,
-  one not yet confirmed.
+  band between are vanished bands. One that gets there 6 revolutions before
+  the end: no event, one not yet confirmed.
 - F's place taken by a new b band (from 22, F unseen for more than the
   gap) which N then meets (an ordinary merge, at 27, the s band between
   under 3 d): exactly one event, of kind merge, at 27; not counted twice.
@@ -90,15 +93,19 @@ def mirror(layout):
     return [(S - hi, S - lo, c) for lo, hi, c in layout]
 
 
-def overgrow_layout(r, top=34, retreat=None):
-    """N = b 6-e(r); F = b 28-38 until 10; the s band 20-28 until 14; the rest mixed."""
+def overgrow_layout(r, top=34, retreat=None, start=18, blip=()):
+    """N = b 6-e(r); F = b 28-38 until 10 (and at the revolutions in blip);
+    the s band 20-28 until 14; the rest mixed. N grows from start + 1."""
     if r <= 10:
         return [(0, 6, "s"), (6, 20, "b"), (20, 28, "s"), (28, 38, "b"), (38, 60, "s")]
-    e = 20 if r <= 18 else min(20 + 2 * (r - 18), top)
+    e = 20 if r <= start else min(20 + 2 * (r - start), top)
     if retreat is not None and r >= retreat:
         e = 20
     out = [(0, 6, "s"), (6, e, "b")]
-    out += [(20, 28, "s"), (28, 38, "x")] if r <= 14 else [(e, 38, "x")]
+    if r in blip:
+        out += [(e, 28, "x"), (28, 38, "b")]
+    else:
+        out += [(20, 28, "s"), (28, 38, "x")] if r <= 14 else [(e, 38, "x")]
     return out + [(38, 60, "s")]
 
 
@@ -142,22 +149,28 @@ def test_overgrow():
         check(nevents(r) == 1 and len(ev) == 1, "%s: one merge event expected: %r\n%s" % (tag, ev, r.stdout))
         e = ev[0]
         zlo, zhi = (6.0, 38.0) if not flip else (22.0, 54.0)
-        check(float(e[1]) == 22 and float(e[2]) == 10 and float(e[4]) == z and e[7] == "b" and e[-1] == "overgrow",
-              "%s: event %s; want revolution 22 (before 10), z %g, b, overgrow" % (tag, e, z))
+        check(float(e[1]) == 21 and float(e[2]) == 10 and float(e[4]) == z and e[7] == "b" and e[-1] == "overgrow",
+              "%s: event %s; want revolution 21 (before 10), z %g, b, overgrow" % (tag, e, z))
         check(float(e[5]) == zlo and float(e[6]) == zhi, "%s: extent %s..%s, want %g..%g" % (tag, e[5], e[6], zlo, zhi))
         want_v = "[20:28]" if not flip else "[32:40]"
         check(e[11].startswith("s#") and e[11].endswith(want_v) and ";" not in e[11], "%s: vanished %s" % (tag, e[11]))
         grown = e[9] if flip else e[8]
         check(e[8] != e[9] and e[10] == grown, "%s: the neighbour that grew is the merged band: %s" % (tag, e))
-        check(any(l.startswith("merge 1 at rev 22") and "overgrow" in l for l in r.stdout.splitlines()),
+        check(any(l.startswith("merge 1 at rev 21") and "overgrow" in l for l in r.stdout.splitlines()),
               "%s: the event line says overgrow: %r" % (tag, r.stdout))
         check(vanished_lines(r) == [], "%s: F is the event's, not a vanished band: %r" % (tag, r.stdout))
 
     rng = np.random.default_rng(5)
     lays = [overgrow_layout(r) for r in range(1, T + 1)]
     r, head, ev = run("overgrow-noisy", noisy([volumes(l) for l in lays], rng, 0.5))
-    check(len(ev) == 1 and abs(float(ev[0][1]) - 22) <= 1 and abs(float(ev[0][4]) - 24) <= 1
+    check(len(ev) == 1 and abs(float(ev[0][1]) - 21) <= 1 and abs(float(ev[0][4]) - 24) <= 1
           and ev[0][-1] == "overgrow", "noisy overgrow: %s\n%s" % (ev, r.stdout))
+
+    lays = [overgrow_layout(r, start=24, blip=(21, 22)) for r in range(1, T + 1)]
+    r, head, ev = run("overgrow-blip", [volumes(l) for l in lays])
+    check(len(ev) == 1 and float(ev[0][1]) == 27 and float(ev[0][4]) == 24 and ev[0][-1] == "overgrow"
+          and vanished_lines(r) == [], "F back as a blip under min_life: still one overgrow, at 27: %s\n%s"
+          % (ev, r.stdout))
 
 
 def test_fade_only():
@@ -180,7 +193,7 @@ def test_fade_only():
     check(ev == [] and len(v) == 2 and any("b #" in l and "z 28..38" in l for l in v)
           and any("s #" in l and "z 20..28" in l for l in v),
           "an overgrow that retreats: no event, F and the s band vanished: %s\n%s" % (ev, r.stdout))
-    # it reaches F's place 5 revolutions before the end (22 of 27)
+    # it reaches F's place 6 revolutions before the end (21 of 27)
     r, head, ev = run("late", [volumes(overgrow_layout(x)) for x in range(1, 28)])
     check(ev == [] and "1 more merges" in r.stdout and "not yet confirmed" in r.stdout,
           "an overgrow too close to the end: %s\n%s" % (ev, r.stdout))
