@@ -142,292 +142,350 @@ static int read_frame(const an_run *r, long long t, float *pos)
     return got;
 }
 
-int an_merge_main(int argc, char **argv)
-{
-    char **rest = malloc(sizeof *rest * (size_t)(argc + 1)), **rest2 = malloc(sizeof *rest2 * (size_t)(argc + 1));
-    if (!rest || !rest2) { free(rest); free(rest2); return AN_IO; }
+/* What `merge` was asked. */
+typedef struct {
     merge_opts m;
     an_band_opts bo;
     an_opts o;
+    char csv[4200], png[4300];
+} merge_args;
+
+/* What it found: the bands and frames before and after, the sets. */
+typedef struct {
+    an_band_series s;
+    long long tb, ta, fb, fa;      /* samples and frames before and after */
+    an_band A, B, V[64];           /* the merging bands and the vanished ones, before */
+    int nv;
+    const an_band *src[66];        /* A, B, V: the tracked bands */
+    int nsrc;
+    const an_band *M, *Lb, *Rb;    /* after: the merged band and its neighbours */
+    double zc, rev_b, rev_a;
+    float *before, *after;
+    track_set set[AN_MAX_SPECIES];
+    int nset;
+} merge_result;
+
+/* Read: the options and the run (with profiles). AN_OK, or a code to
+ * return (-1: --help printed). */
+static int merge_read(int argc, char **argv, merge_args *a, an_run *r)
+{
+    char **rest = malloc(sizeof *rest * (size_t)(argc + 1)), **rest2 = malloc(sizeof *rest2 * (size_t)(argc + 1));
+    if (!rest || !rest2) { free(rest); free(rest2); return AN_IO; }
     int n1, n2, rc;
-    if ((rc = an_bands_parse(argc, argv, usage, &bo, rest, &n1)) ||
-        (rc = parse_own(n1, rest, &m, rest2, &n2)) ||
-        (rc = an_parse(n2, rest2, 0, usage, "merge", &o))) {
+    if ((rc = an_bands_parse(argc, argv, usage, &a->bo, rest, &n1)) ||
+        (rc = parse_own(n1, rest, &a->m, rest2, &n2)) ||
+        (rc = an_parse(n2, rest2, 0, usage, "merge", &a->o))) {
         free(rest);
         free(rest2);
-        return rc < 0 ? AN_OK : rc;
+        return rc;
     }
     free(rest);
     free(rest2);
-    char csv[4200], png[4300];
-    if ((rc = an_out_paths(o.out, png, csv, sizeof csv))) return rc;
+    if ((rc = an_out_paths(a->o.out, a->png, a->csv, sizeof a->csv))) return rc;
+    if ((rc = an_run_open(r, a->o.input))) return rc;
+    if ((rc = an_run_need_profiles(r, "merge"))) an_run_close(r);
+    return rc;
+}
 
-    an_run r;
-    if ((rc = an_run_open(&r, o.input))) return rc;
-    an_band_series s;
-    memset(&s, 0, sizeof s);
-    float *before = NULL, *after = NULL;
-    unsigned char *col = NULL, *keep = NULL;
-    FILE *f = NULL;
-    if ((rc = an_run_need_profiles(&r, "merge")) || (rc = an_run_need_frames(&r, "merge")) ||
-        (rc = an_bands_track(&r, &bo, &s)))
-        goto out;
-
-    /* the bands before (sample tb): a, b of one species, those between vanish */
-    long long tb = -1, ta = -1, fb = -1, fa = -1;
-    an_band A, B, V[64];
-    int nv = 0;
-    if (m.event) {
-        if (m.event > s.nevents) {
-            fprintf(stderr, "tumbler-analyze: %s: --event %d: the run has %d merge event%s (see `bands`)\n",
-                    r.path, m.event, s.nevents, s.nevents == 1 ? "" : "s");
-            rc = AN_BAD_INPUT;
-            goto out;
-        }
-        const an_band_event *e = &s.events[m.event - 1];
-        /* before: the last sample where the vanishing bands were at their
-         * widest together, with both merging bands present */
-        double wbest = -1;
-        for (long long t = 0; t <= e->before; t++) {
-            if (!an_bands_find(&s, t, e->id_a) || !an_bands_find(&s, t, e->id_b)) continue;
-            double w = 0;
-            int all = 1;
-            for (int v = 0; v < e->nvanished; v++) {
-                const an_band *b = an_bands_find(&s, t, s.vanished[e->vanished_first + v].id);
-                if (b) w += b->z_hi - b->z_lo;
-                else all = 0;
-            }
-            if (all && w >= wbest) { wbest = w; tb = t; }
-        }
-        if (tb < 0) tb = e->before;
-        A = *an_bands_find(&s, e->before, e->id_a);
-        B = *an_bands_find(&s, e->before, e->id_b);
-        if (an_bands_find(&s, tb, e->id_a)) A = *an_bands_find(&s, tb, e->id_a);
-        if (an_bands_find(&s, tb, e->id_b)) B = *an_bands_find(&s, tb, e->id_b);
-        if (e->nvanished > 64) {
-            fprintf(stderr, "tumbler-analyze: %s: merge event %d has %d vanished bands; at most 64 are tracked\n",
-                    r.path, m.event, e->nvanished);
-            rc = AN_BAD_INPUT;
-            goto out;
-        }
+/* With --event K: the bands before (the last sample where the vanishing
+ * bands were widest together, both merging bands present) and the
+ * revolutions the frames must reach: at or before *rb, at or after *ra. */
+static int select_event(const an_run *r, const merge_args *a, merge_result *x, double *rb, double *ra, double *rm)
+{
+    const an_band_series *s = &x->s;
+    if (a->m.event > s->nevents) {
+        fprintf(stderr, "tumbler-analyze: %s: --event %d: the run has %d merge event%s (see `bands`)\n", r->path,
+                a->m.event, s->nevents, s->nevents == 1 ? "" : "s");
+        return AN_BAD_INPUT;
+    }
+    const an_band_event *e = &s->events[a->m.event - 1];
+    if (e->nvanished > 64) {
+        fprintf(stderr, "tumbler-analyze: %s: merge event %d has %d vanished bands; at most 64 are tracked\n",
+                r->path, a->m.event, e->nvanished);
+        return AN_BAD_INPUT;
+    }
+    double wbest = -1;
+    x->tb = -1;
+    for (long long t = 0; t <= e->before; t++) {
+        if (!an_bands_find(s, t, e->id_a) || !an_bands_find(s, t, e->id_b)) continue;
+        double w = 0;
+        int all = 1;
         for (int v = 0; v < e->nvanished; v++) {
-            const an_band *b = an_bands_find(&s, tb, s.vanished[e->vanished_first + v].id);
-            V[nv++] = b ? *b : s.vanished[e->vanished_first + v];
+            const an_band *b = an_bands_find(s, t, s->vanished[e->vanished_first + v].id);
+            if (b) w += b->z_hi - b->z_lo;
+            else all = 0;
         }
-        double rb = s.samples[tb].rev, rm = s.samples[e->after].rev;
-        fb = frame_near(&r, rb, -1);
-        /* after: as long after the merge as the vanishing took, or the last frame */
-        fa = frame_near(&r, rm + (rm - rb), 1);
-        if (fa < 0) {
-            fa = frame_near(&r, INFINITY, -1);
-            if (fa >= 0 && an_run_rev(&r, r.frame_time[fa]) < rm - 1e-9) fa = -1;
+        if (all && w >= wbest) { wbest = w; x->tb = t; }
+    }
+    if (x->tb < 0) x->tb = e->before;
+    x->A = *an_bands_find(s, e->before, e->id_a);
+    x->B = *an_bands_find(s, e->before, e->id_b);
+    if (an_bands_find(s, x->tb, e->id_a)) x->A = *an_bands_find(s, x->tb, e->id_a);
+    if (an_bands_find(s, x->tb, e->id_b)) x->B = *an_bands_find(s, x->tb, e->id_b);
+    x->nv = 0;
+    for (int v = 0; v < e->nvanished; v++) {
+        const an_band *b = an_bands_find(s, x->tb, s->vanished[e->vanished_first + v].id);
+        x->V[x->nv++] = b ? *b : s->vanished[e->vanished_first + v];
+    }
+    *rb = s->samples[x->tb].rev;
+    *rm = s->samples[e->after].rev;
+    *ra = *rm + (*rm - *rb);   /* as long after the merge as the vanishing took */
+    return AN_OK;
+}
+
+/* With --from/--to/--z: the bands at REV1 whose centres lie in Z1..Z2. */
+static int select_window(const an_run *r, const merge_args *a, merge_result *x)
+{
+    const an_band_series *s = &x->s;
+    const merge_opts *m = &a->m;
+    const an_band_sample *sm = &s->samples[x->tb];
+    int first = -1, last = -1;
+    for (int j = 0; j < sm->count; j++) {
+        const an_band *b = &s->bands[sm->first + j];
+        double c = 0.5 * (b->z_lo + b->z_hi);
+        if (c < m->z1 || c > m->z2) continue;
+        if (first < 0) first = j;
+        last = j;
+    }
+    int bad = first < 0 || last - first < 2 ||
+              s->bands[sm->first + first].species != s->bands[sm->first + last].species;
+    for (int j = first + 1; !bad && j < last; j++)
+        if (s->bands[sm->first + j].species == s->bands[sm->first + first].species) bad = 1;
+    if (bad || last - first - 1 > 64) {
+        fprintf(stderr, "tumbler-analyze: %s: --z %g,%g at %s %g: the bands whose centres lie there must be two "
+                        "of one species with only other species between; they are:",
+                r->path, m->z1, m->z2, an_run_rev_unit(r), sm->rev);
+        for (int j = first; j >= 0 && j <= last; j++) {
+            const an_band *b = &s->bands[sm->first + j];
+            fprintf(stderr, " %s (z %g..%g)", r->species[b->species], b->z_lo, b->z_hi);
         }
-        if (fb < 0 || fa < 0) {
+        fprintf(stderr, "%s\n", first < 0 ? " none" : "");
+        return AN_BAD_INPUT;
+    }
+    x->A = s->bands[sm->first + first];
+    x->B = s->bands[sm->first + last];
+    x->nv = 0;
+    for (int j = first + 1; j < last; j++) x->V[x->nv++] = s->bands[sm->first + j];
+    return AN_OK;
+}
+
+/* Is particle p (species c, z before) in one of the set's tracked ranges? */
+static int tracked(const an_run *r, const merge_result *x, int c, double z)
+{
+    for (int i = 0; i < x->nsrc; i++) {
+        if (x->src[i]->species != c) continue;
+        double lo, hi;
+        tracked_range(r, x->src[i], x->zc, &lo, &hi);
+        if (z >= lo && z < hi) return 1;
+    }
+    return 0;
+}
+
+/* Compute: the bands, the event's frames, the sets and where they went. */
+static int merge_compute(const an_run *r, const merge_args *a, merge_result *x)
+{
+    int rc;
+    const merge_opts *m = &a->m;
+    if ((rc = an_bands_track(r, &a->bo, &x->s))) return rc;
+    const an_band_series *s = &x->s;
+    if (m->event) {
+        double rb, ra, rm;
+        if ((rc = select_event(r, a, x, &rb, &ra, &rm))) return rc;
+        if (r->nframes <= 0 || r->nparticles <= 0) {
+            fprintf(stderr, "tumbler-analyze: %s: merge event %d (%s %g -> %g) needs frames (particles/all/position): "
+                            "one at or before %s %g and one at or after %g (or the last, if the run ends sooner), "
+                            "and the file has none\n", r->path, m->event, an_run_rev_unit(r), rb, rm,
+                    an_run_rev_unit(r), rb, ra);
+            return AN_BAD_INPUT;
+        }
+        x->fb = frame_near(r, rb, -1);
+        x->fa = frame_near(r, ra, 1);
+        if (x->fa < 0) {
+            x->fa = frame_near(r, INFINITY, -1);
+            if (x->fa >= 0 && an_run_rev(r, r->frame_time[x->fa]) < rm - 1e-9) x->fa = -1;
+        }
+        if (x->fb < 0 || x->fa < 0) {
             fprintf(stderr, "tumbler-analyze: %s: merge event %d (%s %g..%g) needs a frame at or before %s %g and one "
                             "at or after %g; the frames are at %s %g..%g\n",
-                    r.path, m.event, an_run_rev_unit(&r), rb, rm, an_run_rev_unit(&r), rb, rm, an_run_rev_unit(&r),
-                    an_run_rev(&r, r.frame_time[0]), an_run_rev(&r, r.frame_time[r.nframes - 1]));
-            rc = AN_BAD_INPUT;
-            goto out;
+                    r->path, m->event, an_run_rev_unit(r), rb, rm, an_run_rev_unit(r), rb, rm, an_run_rev_unit(r),
+                    an_run_rev(r, r->frame_time[0]), an_run_rev(r, r->frame_time[r->nframes - 1]));
+            return AN_BAD_INPUT;
         }
     } else {
-        tb = an_bands_sample_at(&r, &s, m.from);
-        fb = frame_near(&r, m.from, -1);
-        fa = frame_near(&r, m.to, -1);
-        if (tb < 0 || fb < 0 || fa < 0 || fa == fb) {
+        if ((rc = an_run_need_frames(r, "merge"))) return rc;
+        x->tb = an_bands_sample_at(r, s, m->from);
+        x->fb = frame_near(r, m->from, -1);
+        x->fa = frame_near(r, m->to, -1);
+        if (x->tb < 0 || x->fb < 0 || x->fa < 0 || x->fa == x->fb) {
             fprintf(stderr, "tumbler-analyze: %s: --from %g --to %g: needs a profile and a frame at or before %g and "
-                            "a later frame at or before %g\n", r.path, m.from, m.to, m.from, m.to);
-            rc = AN_BAD_INPUT;
-            goto out;
+                            "a later frame at or before %g\n", r->path, m->from, m->to, m->from, m->to);
+            return AN_BAD_INPUT;
         }
-        const an_band_sample *sm = &s.samples[tb];
-        int first = -1, last = -1;
-        for (int j = 0; j < sm->count; j++) {
-            const an_band *b = &s.bands[sm->first + j];
-            double c = 0.5 * (b->z_lo + b->z_hi);
-            if (c < m.z1 || c > m.z2) continue;
-            if (first < 0) first = j;
-            last = j;
-        }
-        int bad = first < 0 || last - first < 2 ||
-                  s.bands[sm->first + first].species != s.bands[sm->first + last].species;
-        for (int j = first + 1; !bad && j < last; j++)
-            if (s.bands[sm->first + j].species == s.bands[sm->first + first].species) bad = 1;
-        if (bad || last - first - 1 > 64) {
-            fprintf(stderr, "tumbler-analyze: %s: --z %g,%g at %s %g: the bands whose centres lie there must be two "
-                            "of one species with only other species between; they are:",
-                    r.path, m.z1, m.z2, an_run_rev_unit(&r), sm->rev);
-            for (int j = first; j >= 0 && j <= last; j++) {
-                const an_band *b = &s.bands[sm->first + j];
-                fprintf(stderr, " %s (z %g..%g)", r.species[b->species], b->z_lo, b->z_hi);
-            }
-            fprintf(stderr, "%s\n", first < 0 ? " none" : "");
-            rc = AN_BAD_INPUT;
-            goto out;
-        }
-        A = s.bands[sm->first + first];
-        B = s.bands[sm->first + last];
-        for (int j = first + 1; j < last; j++) V[nv++] = s.bands[sm->first + j];
+        if ((rc = select_window(r, a, x))) return rc;
     }
-    double rev_b = an_run_rev(&r, r.frame_time[fb]), rev_a = an_run_rev(&r, r.frame_time[fa]);
-    ta = an_bands_sample_at(&r, &s, rev_a);
-    if (ta < 0) ta = s.nsamples - 1;
-    double zc = 0.5 * (A.z_hi + B.z_lo);
+    x->rev_b = an_run_rev(r, r->frame_time[x->fb]);
+    x->rev_a = an_run_rev(r, r->frame_time[x->fa]);
+    x->ta = an_bands_sample_at(r, s, x->rev_a);
+    if (x->ta < 0) x->ta = s->nsamples - 1;
+    x->zc = 0.5 * (x->A.z_hi + x->B.z_lo);
 
     /* the merged band after: the one of the merging species overlapping
      * A..B most; its neighbours */
-    const an_band_sample *sa = &s.samples[ta];
+    const an_band_sample *sa = &s->samples[x->ta];
     int jm = -1;
     double best = 0;
     for (int j = 0; j < sa->count; j++) {
-        const an_band *b = &s.bands[sa->first + j];
-        double ov = fmin(b->z_hi, B.z_hi) - fmax(b->z_lo, A.z_lo);
-        if (b->species == A.species && ov > best) { best = ov; jm = j; }
+        const an_band *b = &s->bands[sa->first + j];
+        double ov = fmin(b->z_hi, x->B.z_hi) - fmax(b->z_lo, x->A.z_lo);
+        if (b->species == x->A.species && ov > best) { best = ov; jm = j; }
     }
     if (jm < 0) {
         fprintf(stderr, "tumbler-analyze: %s: at %s %g no %s band overlaps z %g..%g, where the %s bands merged\n",
-                r.path, an_run_rev_unit(&r), sa->rev, r.species[A.species], A.z_lo, B.z_hi, r.species[A.species]);
-        rc = AN_BAD_INPUT;
-        goto out;
+                r->path, an_run_rev_unit(r), sa->rev, r->species[x->A.species], x->A.z_lo, x->B.z_hi,
+                r->species[x->A.species]);
+        return AN_BAD_INPUT;
     }
-    const an_band *M = &s.bands[sa->first + jm];
-    const an_band *Lb = jm > 0 ? M - 1 : NULL, *Rb = jm + 1 < sa->count ? M + 1 : NULL;
+    x->M = &s->bands[sa->first + jm];
+    x->Lb = jm > 0 ? x->M - 1 : NULL;
+    x->Rb = jm + 1 < sa->count ? x->M + 1 : NULL;
 
-    long long N = r.nparticles;
-    before = malloc(sizeof *before * 3 * (size_t)N);
-    after = malloc(sizeof *after * 3 * (size_t)N);
-    col = malloc(3 * (size_t)N);
-    keep = malloc((size_t)N);
-    if (!before || !after || !col || !keep) { fprintf(stderr, "tumbler-analyze: out of memory\n"); rc = AN_IO; goto out; }
-    if ((rc = read_frame(&r, fb, before)) || (rc = read_frame(&r, fa, after))) goto out;
+    long long N = r->nparticles;
+    x->before = malloc(sizeof *x->before * 3 * (size_t)N);
+    x->after = malloc(sizeof *x->after * 3 * (size_t)N);
+    if (!x->before || !x->after) { fprintf(stderr, "tumbler-analyze: out of memory\n"); return AN_IO; }
+    if ((rc = read_frame(r, x->fb, x->before)) || (rc = read_frame(r, x->fa, x->after))) return rc;
 
     /* the sets: the merging species from A and B, each vanishing species
      * from its vanished bands */
-    track_set set[AN_MAX_SPECIES];
-    int nset = 0;
-    const an_band *src[66];
-    int nsrc = 0;
-    src[nsrc++] = &A;
-    src[nsrc++] = &B;
-    for (int v = 0; v < nv; v++) src[nsrc++] = &V[v];
-    for (int i = 0; i < nsrc; i++) {
-        int c = src[i]->species, k;
-        for (k = 0; k < nset && set[k].species != c; k++) {}
-        if (k == nset) {
-            memset(&set[k], 0, sizeof set[k]);
-            set[k].species = c;
-            set[k].merging = c == A.species;
-            nset++;
+    x->nsrc = 0;
+    x->src[x->nsrc++] = &x->A;
+    x->src[x->nsrc++] = &x->B;
+    for (int v = 0; v < x->nv; v++) x->src[x->nsrc++] = &x->V[v];
+    x->nset = 0;
+    for (int i = 0; i < x->nsrc; i++) {
+        int c = x->src[i]->species, k;
+        for (k = 0; k < x->nset && x->set[k].species != c; k++) {}
+        if (k == x->nset) {
+            memset(&x->set[k], 0, sizeof x->set[k]);
+            x->set[k].species = c;
+            x->set[k].merging = c == x->A.species;
+            x->nset++;
         }
         double lo, hi;
-        tracked_range(&r, src[i], zc, &lo, &hi);
-        size_t len = strlen(set[k].bands);
-        snprintf(set[k].bands + len, sizeof set[k].bands - len, "%s#%d[%.6g:%.6g]", len ? ";" : "", src[i]->id, lo, hi);
+        tracked_range(r, x->src[i], x->zc, &lo, &hi);
+        size_t len = strlen(x->set[k].bands);
+        snprintf(x->set[k].bands + len, sizeof x->set[k].bands - len, "%s#%d[%.6g:%.6g]", len ? ";" : "",
+                 x->src[i]->id, lo, hi);
     }
     for (long long p = 0; p < N; p++) {
-        int c = r.species_of[p], k;
-        for (k = 0; k < nset && set[k].species != c; k++) {}
-        if (k == nset) continue;
-        double z = before[3 * p + 2];
-        int tracked = 0;
-        for (int i = 0; i < nsrc && !tracked; i++) {
-            if (src[i]->species != c) continue;
-            double lo, hi;
-            tracked_range(&r, src[i], zc, &lo, &hi);
-            tracked = z >= lo && z < hi;
-        }
-        if (!tracked) continue;
-        double za = after[3 * p + 2];
-        set[k].n++;
-        if (in_band(M, za)) set[k].in_merged++;
-        else if (in_band(Lb, za)) set[k].in_left++;
-        else if (in_band(Rb, za)) set[k].in_right++;
-        else set[k].elsewhere++;
+        int c = r->species_of[p], k;
+        for (k = 0; k < x->nset && x->set[k].species != c; k++) {}
+        if (k == x->nset || !tracked(r, x, c, x->before[3 * p + 2])) continue;
+        double za = x->after[3 * p + 2];
+        track_set *t = &x->set[k];
+        t->n++;
+        if (in_band(x->M, za)) t->in_merged++;
+        else if (in_band(x->Lb, za)) t->in_left++;
+        else if (in_band(x->Rb, za)) t->in_right++;
+        else t->elsewhere++;
     }
+    return AN_OK;
+}
 
-    if (!(f = fopen(csv, "w"))) { perror(csv); rc = AN_IO; goto out; }
-    fprintf(f, "# tumbler-analyze merge: %s\n", r.path);
+static int write_csv(const merge_args *a, const an_run *r, const merge_result *x)
+{
+    const an_band *M = x->M, *Lb = x->Lb, *Rb = x->Rb;
+    FILE *f = fopen(a->csv, "w");
+    if (!f) { perror(a->csv); return AN_IO; }
+    fprintf(f, "# tumbler-analyze merge: %s\n", r->path);
     fprintf(f, "# before: frame at %s %.6g (step %lld), bands of the profile at %.6g; after: frame at %.6g (step %lld), "
-               "bands of the profile at %.6g\n", an_run_rev_unit(&r), rev_b, r.frame_step[fb], s.samples[tb].rev,
-            rev_a, r.frame_step[fa], sa->rev);
-    fprintf(f, "# merged band: %s #%d z %.6g..%.6g; left neighbour: ", r.species[M->species], M->id, M->z_lo, M->z_hi);
-    if (Lb) fprintf(f, "%s #%d z %.6g..%.6g", r.species[Lb->species], Lb->id, Lb->z_lo, Lb->z_hi);
+               "bands of the profile at %.6g\n", an_run_rev_unit(r), x->rev_b, r->frame_step[x->fb],
+            x->s.samples[x->tb].rev, x->rev_a, r->frame_step[x->fa], x->s.samples[x->ta].rev);
+    fprintf(f, "# merged band: %s #%d z %.6g..%.6g; left neighbour: ", r->species[M->species], M->id, M->z_lo, M->z_hi);
+    if (Lb) fprintf(f, "%s #%d z %.6g..%.6g", r->species[Lb->species], Lb->id, Lb->z_lo, Lb->z_hi);
     else fprintf(f, "none");
     fprintf(f, "; right neighbour: ");
-    if (Rb) fprintf(f, "%s #%d z %.6g..%.6g\n", r.species[Rb->species], Rb->id, Rb->z_lo, Rb->z_hi);
+    if (Rb) fprintf(f, "%s #%d z %.6g..%.6g\n", r->species[Rb->species], Rb->id, Rb->z_lo, Rb->z_hi);
     else fprintf(f, "none\n");
     fprintf(f, "# tracked: particles of the species inside these axial ranges before (m: inner halves only)\n");
     fprintf(f, "species,role,tracked_ranges,particles [1],in_merged [1],in_left [1],in_right [1],elsewhere [1],"
                "frac_merged [1],frac_left [1],frac_right [1],frac_elsewhere [1]\n");
-    for (int k = 0; k < nset; k++) {
-        const track_set *t = &set[k];
+    for (int k = 0; k < x->nset; k++) {
+        const track_set *t = &x->set[k];
         double d = t->n > 0 ? (double)t->n : 1;
-        fprintf(f, "%s,%s,%s,%lld,%lld,%lld,%lld,%lld,%.6f,%.6f,%.6f,%.6f\n", r.species[t->species],
+        fprintf(f, "%s,%s,%s,%lld,%lld,%lld,%lld,%lld,%.6f,%.6f,%.6f,%.6f\n", r->species[t->species],
                 t->merging ? "merging" : "vanishing", t->bands, t->n, t->in_merged, t->in_left, t->in_right,
                 t->elsewhere, t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
     }
-    if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
-    f = NULL;
+    if (fclose(f) != 0) { perror(a->csv); return AN_IO; }
+    return AN_OK;
+}
 
+/* Draw: the CSV, the report on stdout, the images: everything, then each
+ * set alone, before and after; marked with the affected bands' edges
+ * before, the merged band's and its neighbours' after. */
+static int merge_draw(merge_args *a, const an_run *r, const merge_result *x)
+{
+    int rc;
+    if ((rc = write_csv(a, r, x))) return rc;
+    const an_band *M = x->M;
     printf("merge: %s bands #%d (z %.4g..%.4g) and #%d (z %.4g..%.4g) at %s %g -> #%d (z %.4g..%.4g) at %g; vanished:",
-           r.species[A.species], A.id, A.z_lo, A.z_hi, B.id, B.z_lo, B.z_hi, an_run_rev_unit(&r), rev_b, M->id,
-           M->z_lo, M->z_hi, rev_a);
-    for (int v = 0; v < nv; v++) printf(" %s #%d (z %.4g..%.4g)", r.species[V[v].species], V[v].id, V[v].z_lo, V[v].z_hi);
+           r->species[x->A.species], x->A.id, x->A.z_lo, x->A.z_hi, x->B.id, x->B.z_lo, x->B.z_hi, an_run_rev_unit(r),
+           x->rev_b, M->id, M->z_lo, M->z_hi, x->rev_a);
+    for (int v = 0; v < x->nv; v++)
+        printf(" %s #%d (z %.4g..%.4g)", r->species[x->V[v].species], x->V[v].id, x->V[v].z_lo, x->V[v].z_hi);
     printf("\n");
-    for (int k = 0; k < nset; k++) {
-        const track_set *t = &set[k];
+    for (int k = 0; k < x->nset; k++) {
+        const track_set *t = &x->set[k];
         double d = t->n > 0 ? (double)t->n : 1;
         printf("merge: %s (%s, %lld particles): %.3f in the merged band, %.3f in the left neighbour, %.3f in the right, "
-               "%.3f elsewhere\n", r.species[t->species], t->merging ? "merging" : "vanishing", t->n,
+               "%.3f elsewhere\n", r->species[t->species], t->merging ? "merging" : "vanishing", t->n,
                t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
     }
-
-    /* images: everything, then each set alone, before and after; marked
-     * with the affected bands' edges before, the merged band's and its
-     * neighbours' after */
+    long long N = r->nparticles;
+    unsigned char *col = malloc(3 * (size_t)N), *keep = malloc((size_t)N);
+    if (!col || !keep) { free(col); free(keep); fprintf(stderr, "tumbler-analyze: out of memory\n"); return AN_IO; }
     double mb[2 * 66], ma[4];
     int nmb = 0, nma = 0;
-    for (int i = 0; i < nsrc; i++) {
-        mb[nmb++] = src[i]->z_lo;
-        mb[nmb++] = src[i]->z_hi;
+    for (int i = 0; i < x->nsrc; i++) {
+        mb[nmb++] = x->src[i]->z_lo;
+        mb[nmb++] = x->src[i]->z_hi;
     }
-    if (Lb) ma[nma++] = Lb->z_lo;
+    if (x->Lb) ma[nma++] = x->Lb->z_lo;
     ma[nma++] = M->z_lo;
     ma[nma++] = M->z_hi;
-    if (Rb) ma[nma++] = Rb->z_hi;
-    an_render_colours(&r, 1, col);
-    for (int k = -1; k < nset; k++) {
-        for (long long p = 0; p < N; p++) keep[p] = 1;
-        if (k >= 0) {
-            for (long long p = 0; p < N; p++) {
-                keep[p] = 0;
-                if (r.species_of[p] != set[k].species) continue;
-                double z = before[3 * p + 2];
-                for (int i = 0; i < nsrc && !keep[p]; i++) {
-                    if (src[i]->species != set[k].species) continue;
-                    double lo, hi;
-                    tracked_range(&r, src[i], zc, &lo, &hi);
-                    keep[p] = z >= lo && z < hi;
-                }
-            }
-        }
-        for (int when = 0; when < 2; when++) {
-            snprintf(png, sizeof png, "%s-%s-%s.png", o.out, when ? "after" : "before", k < 0 ? "all" : r.species[set[k].species]);
-            if ((rc = an_render_drum_png(png, &r, when ? after : before, AN_VIEW_TOP, keep, col,
-                                         when ? ma : mb, when ? nma : nmb)))
-                goto out;
-            printf("wrote %s\n", png);
+    if (x->Rb) ma[nma++] = x->Rb->z_hi;
+    an_render_colours(r, 1, col);
+    for (int k = -1; k < x->nset && !rc; k++) {
+        for (long long p = 0; p < N; p++)
+            keep[p] = k < 0 || (r->species_of[p] == x->set[k].species && tracked(r, x, x->set[k].species,
+                                                                                  x->before[3 * p + 2]));
+        for (int when = 0; when < 2 && !rc; when++) {
+            snprintf(a->png, sizeof a->png, "%s-%s-%s.png", a->o.out, when ? "after" : "before",
+                     k < 0 ? "all" : r->species[x->set[k].species]);
+            rc = an_render_drum_png(a->png, r, when ? x->after : x->before, AN_VIEW_TOP, keep, col, when ? ma : mb,
+                                    when ? nma : nmb);
+            if (!rc) printf("wrote %s\n", a->png);
         }
     }
-    printf("wrote %s\n", csv);
-
-out:
-    if (f) fclose(f);
-    free(before);
-    free(after);
     free(col);
     free(keep);
-    an_bands_free(&s);
+    if (!rc) printf("wrote %s\n", a->csv);
+    return rc;
+}
+
+int an_merge_main(int argc, char **argv)
+{
+    merge_args a;
+    an_run r;
+    int rc = merge_read(argc, argv, &a, &r);
+    if (rc) return rc < 0 ? AN_OK : rc;
+    merge_result x;
+    memset(&x, 0, sizeof x);
+    if (!(rc = merge_compute(&r, &a, &x))) rc = merge_draw(&a, &r, &x);
+    free(x.before);
+    free(x.after);
+    an_bands_free(&x.s);
     an_run_close(&r);
     return rc;
 }

@@ -19,7 +19,11 @@ band. Revolution r is sample r (one profile per revolution, from 1).
   last), z 24 (the middle of the gap between N and F at F's last sample),
   z_lo 6, z_hi 38, b, the s band [20:28] vanished, merged = N; the same
   mirrored (z -> 60 - z): at 21, z 36. With half the documented noise on
-  every fraction: one event, revolution 21 +- 1, z 24 +- 1. F back for two
+  every fraction: one event, revolution 21 +- 1, z 24 +- 1. `merge --event
+  1` names the frames it needs (at or before 10, at or after 32), and with
+  frames there whose particles were placed finds the placed fractions
+  (b of N and F: 26/30 in the merged band, 4/30 elsewhere; s of the band
+  between: 0.5, 0.25 left, 0.25 right). F back for two
   revolutions (a blip, under min_life) at 21-22 and N growing from 25: one
   event, at 27.
 - Fade without overgrow: F fades at 11, the s band between stays: no merge,
@@ -64,7 +68,7 @@ def volumes(layout):
     return phi * V
 
 
-def write_run(path, vols):
+def write_run(path, vols, frames=None):
     T = len(vols)
     with h5py.File(path, "w") as f:
         f.attrs["dt"] = 0.01
@@ -78,6 +82,15 @@ def write_run(path, vols):
         g["value"] = np.array(vols).reshape((T, 3, S))
         g["step"] = np.arange(1, T + 1, dtype=np.int64) * 100
         g["time"] = np.arange(1, T + 1, dtype=np.float64)
+        if frames is not None:
+            species, revs, zs = frames
+            a = f["particles/all"]
+            a["species"] = np.asarray(species, dtype=np.int32)
+            names_attr(a["species"], NAMES)
+            a["diameter"] = np.ones(len(species))
+            a["position/value"] = np.array([[(0.0, -3.0, z) for z in zz] for zz in zs], dtype=np.float32)
+            a["position/step"] = np.asarray(revs, dtype=np.int64) * 100
+            a["position/time"] = np.asarray(revs, dtype=np.float64)
 
 
 def noisy(vols, rng, amp):
@@ -121,9 +134,9 @@ def reborn_layout(r):
     return [(0, 6, "s"), (6, e, "b")] + mid + [(28, 38, "b"), (38, 60, "s")]
 
 
-def run(name, vols, *opts):
+def run(name, vols, *opts, frames=None):
     path = os.path.join(WORK, name + ".h5")
-    write_run(path, vols)
+    write_run(path, vols, frames)
     out = os.path.join(WORK, name)
     r = analyze("bands", path, "-o", out, *opts)
     comments, head, ev = read_csv(out + "-events.csv")
@@ -159,6 +172,37 @@ def test_overgrow():
         check(any(l.startswith("merge 1 at rev 21") and "overgrow" in l for l in r.stdout.splitlines()),
               "%s: the event line says overgrow: %r" % (tag, r.stdout))
         check(vanished_lines(r) == [], "%s: F is the event's, not a vanished band: %r" % (tag, r.stdout))
+
+    # merge on it: without frames it names the frames it needs (before: the
+    # last sample with the s band at its widest and both b bands, 10; after:
+    # the merge (21) plus as long again, 32); with frames at 10 and 32 whose
+    # particles were placed, the fractions placed
+    path = os.path.join(WORK, "overgrow-lower.h5")
+    r = analyze("merge", path, "--event", 1, "-o", os.path.join(WORK, "og-m"), status=2)
+    check("needs frames" in r.stderr and "at or before rev 10 and one at or after 32" in r.stderr,
+          "merge without frames names the frames it needs: %r" % r.stderr)
+
+    def spread(n, lo, hi):
+        return [lo + (i + 0.5) * (hi - lo) / n for i in range(n)]
+    # b: 20 of N (6-20) stay, 10 of F (28-38): 6 into the merged band (6-34), 4 into the mixed rest (34-38);
+    # s of the band between (20-28): 4 merged, 2 left (s 0-6), 2 right (s 38-60); untracked s elsewhere
+    parts = [(0, z, z) for z in spread(20, 6, 20)]
+    parts += [(0, zb, za) for zb, za in zip(spread(10, 28, 38), spread(6, 20, 34) + spread(4, 34, 38))]
+    parts += [(2, zb, za) for zb, za in zip(spread(8, 20, 28), spread(4, 20, 34) + spread(2, 0, 6) + spread(2, 38, 60))]
+    parts += [(2, z, z) for z in spread(10, 0, 6) + spread(10, 40, 60)]
+    frames = ([p[0] for p in parts], [10, 32], [[p[1] for p in parts], [p[2] for p in parts]])
+    lays = [overgrow_layout(r) for r in range(1, T + 1)]
+    run("overgrow-frames", [volumes(l) for l in lays], frames=frames)
+    out = os.path.join(WORK, "og-m")
+    r = analyze("merge", os.path.join(WORK, "overgrow-frames.h5"), "--event", 1, "-o", out)
+    rows = {row[0]: row for row in read_csv(out + ".csv")[2]}
+    want = {"b": ("merging", 30, (26 / 30, 0, 0, 4 / 30)), "s": ("vanishing", 8, (0.5, 0.25, 0.25, 0))}
+    check(sorted(rows) == ["b", "s"], "overgrow merge sets: %s" % sorted(rows))
+    for c, (role, n, fr) in want.items():
+        row = rows[c]
+        f = tuple(float(x) for x in row[8:12])
+        check(row[1] == role and int(row[3]) == n and max(abs(x - y) for x, y in zip(f, fr)) < 1e-5,
+              "overgrow merge: %s set %s, want %s of %d with %s" % (c, row, role, n, fr))
 
     rng = np.random.default_rng(5)
     lays = [overgrow_layout(r) for r in range(1, T + 1)]
