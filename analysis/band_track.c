@@ -29,7 +29,8 @@
  *      last extents of the bands between, which never come back) up to
  *      less than the minimum width short of F's last extent (what is left
  *      could not be a band: were F there, the two would be one), at every
- *      sample for min_after revolutions, before any other band of F's
+ *      sample for min_after revolutions and afterwards never fails to for
+ *      longer than the gap (to the end), before any other band of F's
  *      species (but a blip, one that fades before min_life) takes F's
  *      place: an event at the first
  *      such sample, at the middle of the gap at F's last sample;
@@ -467,6 +468,17 @@ static int blip(const an_band_series *s, const an_band_opts *o, int id)
     return 1;
 }
 
+/* Does band id at sample t cover [glo, ghi] up to less than the minimum
+ * width short of the faded band's side (dir < 0: the band is below it)?
+ * What is left is narrower than a band can be. */
+static int covers(const an_band_series *s, const an_band_opts *o, int id, long long t, int dir, double glo, double ghi)
+{
+    const double eps = 1e-9;
+    const an_band *b = an_bands_find(s, t, id);
+    return b && (dir < 0 ? b->z_lo <= glo + eps && b->z_hi > ghi - o->min_width + eps
+                         : b->z_lo < glo + o->min_width - eps && ghi - eps <= b->z_hi);
+}
+
 /* Step 6 for faded band f (its last sample tf) and its neighbour nb at tf
  * on side dir (-1: below f), with the bands between (their last extents):
  * the first sample from which nb covers the gap [glo, ghi] up to less than
@@ -487,14 +499,20 @@ static long long overgrow_at(const an_band_series *s, const an_band_opts *o, con
         }
         int whole = 1;
         double t0 = sm->rev;
-        for (long long t2 = t; t2 < s->nsamples && s->samples[t2].rev <= t0 + o->min_after + eps && whole; t2++) {
-            const an_band *b = an_bands_find(s, t2, nb->id);
-            /* what is left of the gap on f's side is narrower than a band can be */
-            whole = b && (dir < 0 ? b->z_lo <= glo + eps && b->z_hi > ghi - o->min_width + eps
-                                  : b->z_lo < glo + o->min_width - eps && ghi - eps <= b->z_hi);
-        }
+        long long t2;
+        for (t2 = t; t2 < s->nsamples && s->samples[t2].rev <= t0 + o->min_after + eps && whole; t2++)
+            whole = covers(s, o, nb->id, t2, dir, glo, ghi);
         if (!whole) continue;
         if (end < t0 + o->min_after - eps) { *pending = 1; return -1; }
+        /* final: afterwards never off the place for longer than the gap */
+        long long off = -1;
+        int lost = 0;
+        for (; t2 < s->nsamples && !lost; t2++) {
+            if (covers(s, o, nb->id, t2, dir, glo, ghi)) off = -1;
+            else if (off < 0) off = t2;
+            lost = off >= 0 && s->samples[t2].rev - s->samples[off].rev > o->gap + eps;
+        }
+        if (lost) continue;
         int back = 0;   /* the bands between gone for good */
         for (int v = 0; v < nbetween && !back; v++) back = s->last_seen[between[v].id] >= t;
         if (back) continue;

@@ -29,7 +29,9 @@ band. Revolution r is sample r (one profile per revolution, from 1).
 - Fade without overgrow: F fades at 11, the s band between stays: no merge,
   one vanished band, b [28:38] last seen at revolution 10.
 - An overgrow that retreats (N back to 20 from 26): no merge; F and the s
-  band between are vanished bands. One that gets there 6 revolutions before
+  band between are vanished bands; one that covers the place for 15
+  revolutions (21-35) and then leaves it for good (to 60): no merge, F a
+  vanished band. One that gets there 6 revolutions before
   the end: no event, one not yet confirmed.
 - F's place taken by a new b band (from 22, F unseen for more than the
   gap) which N then meets (an ordinary merge, at 27, the s band between
@@ -237,6 +239,10 @@ def test_fade_only():
     check(ev == [] and len(v) == 2 and any("b #" in l and "z 28..38" in l for l in v)
           and any("s #" in l and "z 20..28" in l for l in v),
           "an overgrow that retreats: no event, F and the s band vanished: %s\n%s" % (ev, r.stdout))
+    # it covers the place for 15 revolutions (21-35), then leaves it for good (to 60)
+    r, head, ev = run("leaves", [volumes(overgrow_layout(x, retreat=36)) for x in range(1, 61)])
+    check(ev == [] and any("b #" in l and "z 28..38" in l for l in vanished_lines(r)),
+          "a cover lost for longer than the gap is not final: %s\n%s" % (ev, r.stdout))
     # it reaches F's place 6 revolutions before the end (21 of 27)
     r, head, ev = run("late", [volumes(overgrow_layout(x)) for x in range(1, 28)])
     check(ev == [] and "1 more merges" in r.stdout and "not yet confirmed" in r.stdout,
