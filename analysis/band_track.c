@@ -32,8 +32,8 @@
  *      sample for min_after revolutions and afterwards never fails to for
  *      longer than the gap (to the end), before any other band of F's
  *      species (but a blip, one that fades before min_life) takes F's
- *      place: an event at the first
- *      such sample, at the middle of the gap at F's last sample;
+ *      place: an event at the first such sample, at the middle of the gap
+ *      at F's last sample;
  *   7. a band that lived min_life, faded, was unseen for more than the gap
  *      by the end and is in no event is a vanished band.
  * Profiles stream one at a time; only the bands are kept. */
@@ -512,7 +512,7 @@ static long long overgrow_at(const an_band_series *s, const an_band_opts *o, con
             else if (off < 0) off = t2;
             lost = off >= 0 && s->samples[t2].rev - s->samples[off].rev > o->gap + eps;
         }
-        if (lost) continue;
+        if (lost) { t = off; continue; }   /* no cover from before the lapse is final */
         int back = 0;   /* the bands between gone for good */
         for (int v = 0; v < nbetween && !back; v++) back = s->last_seen[between[v].id] >= t;
         if (back) continue;
@@ -553,16 +553,16 @@ static int find_overgrows(an_band_series *s, caps *cp, const an_band_opts *o)
             while (j >= 0 && j < sm->count && at[j].species != f->species) j += dir;
             if (j < 0 || j >= sm->count) continue;
             int b0 = dir < 0 ? j + 1 : jf + 1, b1 = dir < 0 ? jf : j;
+            if (b1 - b0 > 64) continue;   /* as merge tracks at most 64 vanished bands */
             an_band between[64];
             int nbw = 0;
             double glo = dir < 0 ? at[j].z_hi : f->z_hi, ghi = dir < 0 ? f->z_lo : at[j].z_lo;
-            for (int v = b0; v < b1 && nbw < 64; v++) {
+            for (int v = b0; v < b1; v++) {
                 between[nbw] = s->last[at[v].id];
                 glo = fmin(glo, between[nbw].z_lo);
                 ghi = fmax(ghi, between[nbw].z_hi);
                 nbw++;
             }
-            if (b1 - b0 > 64) continue;
             int pend = 0;
             long long t = overgrow_at(s, o, f, tf, &at[j], dir, between, nbw, glo, ghi, &pend);
             if (pend) pending[id] = 1;
