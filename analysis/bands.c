@@ -23,8 +23,9 @@ static const char usage[] =
     "good: none comes back and the merged band stays whole across the gap for --min-after\n"
     "revolutions (default 10); counted once, at the last vanishing. Or an overgrow: a band\n"
     "that lived --min-life fades into the mixed bed for good and its neighbour of its species\n"
-    "grows over the gap to its place, staying there --min-after revolutions. A band that\n"
-    "fades with no such neighbour is reported as a vanished band, not a merge.\n"
+    "grows over the gap to within W of its place, staying there --min-after revolutions and\n"
+    "never off it for longer than --gap after. A band that fades with no such neighbour is\n"
+    "reported as a vanished band, not a merge.\n"
     "INPUT: a run folder (its records.h5, if any, then output/run.h5) or an H5MD file.\n"
     "Writes OUT.png (bands over time), OUT.csv (every band at every sample), OUT-events.csv\n"
     "(default bands.*).\n";
