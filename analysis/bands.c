@@ -170,11 +170,16 @@ static int draw(const char *png, const an_run *r, const an_band_series *s)
     plcol0(1);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     pllab(r->omega > 0 ? "revolutions" : "time [MD units] (no omega in the file)", "axial position z [d]",
-          "axial bands (white: mixed bed, no band); merge events numbered (circles)");
+          "axial bands (white: mixed bed, no band); merge events numbered (circles; overgrow: dashed from the fade)");
     for (int i = 0; i < s->nevents; i++) {
         const an_band_event *e = &s->events[i];
         PLFLT ex = s->samples[e->after].rev, ez = e->z;
         plcol0(1);
+        if (e->kind == AN_MERGE_OVERGROW) {   /* its span: from the faded band's last sample */
+            pllsty(2);
+            pljoin(s->samples[e->before].rev, ez, ex, ez);
+            pllsty(1);
+        }
         plssym(0, 1.6);
         plpoin(1, &ex, &ez, 4);
         char num[16];
