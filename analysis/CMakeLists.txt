@@ -5,14 +5,22 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 # libplplot-dev already pulls in through freetype).
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
+# The products' compute steps: plain arrays in, results out, no I/O, no
+# PLplot or HDF5, so that tests/test_analysis_*.c can link them alone.
+add_library(tumbler_analysis_compute STATIC axial.c)
+target_include_directories(tumbler_analysis_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tumbler_analysis_compute PUBLIC m)
+
 add_executable(tumbler-analyze main.c frames.c h5_probe.c record_join.c plot.c spacetime.c profiles.c radial.c
                render.c render_cmd.c band_track.c bands.c merge.c
                surface.c report.c report_run.c report_html.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
-target_link_libraries(tumbler-analyze PRIVATE PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
+target_link_libraries(tumbler-analyze PRIVATE tumbler_analysis_compute PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
 install(PROGRAMS $<TARGET_FILE:tumbler-analyze> DESTINATION bin)
 
 # Its tests are tests/test_analyze*.py, picked up by tests/CMakeLists.txt;
 # they find this binary as $(dirname $TUMBLER)/analysis/tumbler-analyze.
+# tests/test_analysis_*.c (unit tests of the compute steps) link
+# tumbler_analysis_compute.

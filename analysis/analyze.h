@@ -5,6 +5,8 @@
 #ifndef AN_ANALYZE_H
 #define AN_ANALYZE_H
 
+#include "axial.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -41,7 +43,16 @@ typedef struct {
      * come from RUNDIR/records.h5, the rest from run.h5 */
     long long records_file;   /* hid_t, -1 if none */
     long long nrecords;
+    /* no observables/axial_volume but frames (another code's H5MD): profile
+     * t is computed from frame t (axial.c) in slices of AN_FRAME_SLICE_WIDTH */
+    int profiles_from_frames;
+    float *frame_buf;         /* 3N, its frame */
+    double *z_buf;            /* N, its axial positions */
 } an_run;
+
+/* The slice width of profiles computed from frames: 1 length unit, the
+ * engine's default [output] slice_width. */
+#define AN_FRAME_SLICE_WIDTH 1.0
 
 /* Opens RUNDIR (-> RUNDIR/output/run.h5) or an H5MD file. Returns AN_OK or
  * AN_BAD_INPUT with a message on stderr naming the file and dataset. */
@@ -85,10 +96,6 @@ long long an_select(const an_run *r, const double *time, long long nsamples,
 
 /* Species colours: b red, m green, s blue (MODEL.md); others by index. */
 void an_species_rgb(const an_run *r, int c, int rgb[3]);
-
-/* Exact volume of the part of a sphere of radius rad, centre at 0, between
- * the planes a < b (clipped to [-rad, rad]). */
-double an_slab_volume(double rad, double a, double b);
 
 /* Plot helpers (plot.c): a PNG page through PLplot's pngcairo device with
  * graphics antialiasing off, so that filled cells keep their exact colour. */

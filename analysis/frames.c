@@ -286,6 +286,42 @@ static void warn_stale_index(const an_run *r, const char *rundir, double nsegmen
                 r->path, nsegments, dir, files, rundir);
 }
 
+/* A file with frames and no observables/axial_volume (another code's
+ * H5MD): its profiles are computed from the frames (axial.c), one per
+ * frame, in slices of AN_FRAME_SLICE_WIDTH from z = 0 over the drum's
+ * length: box/edges, else the first present frame's reach max(z + d/2). */
+static int profiles_from_frames(an_run *r)
+{
+    long long N = r->nparticles;
+    r->frame_buf = malloc(sizeof *r->frame_buf * 3 * (size_t)(N ? N : 1));
+    r->z_buf = malloc(sizeof *r->z_buf * (size_t)(N ? N : 1));
+    r->profile_step = malloc(sizeof *r->profile_step * (size_t)r->nframes);
+    r->profile_time = malloc(sizeof *r->profile_time * (size_t)r->nframes);
+    if (!r->frame_buf || !r->z_buf || !r->profile_step || !r->profile_time) return bad(r, "particles", "out of memory");
+    double L = r->box[2];
+    for (long long t = 0; !(L > 0) && t < r->nframes; t++) {
+        int got = an_run_frame(r, t, r->frame_buf);
+        if (got == AN_BAD_INPUT) return got;
+        if (got == 1) continue;
+        for (long long p = 0; p < N; p++) L = fmax(L, r->frame_buf[3 * p + 2] + 0.5 * r->diameter[p]);
+        if (!(L > 0)) L = AN_FRAME_SLICE_WIDTH;   /* everything below z = 0: one slice */
+    }
+    int S = an_axial_nslices(L, AN_FRAME_SLICE_WIDTH);
+    if (S < 0) {
+        char why[160];
+        snprintf(why, sizeof why, "a drum of length %g gives more than %d slices of %g for the axial profiles", L,
+                 AN_AXIAL_MAX_SLICES, AN_FRAME_SLICE_WIDTH);
+        return bad(r, "particles/all/box/edges", why);
+    }
+    memcpy(r->profile_step, r->frame_step, sizeof *r->profile_step * (size_t)r->nframes);
+    memcpy(r->profile_time, r->frame_time, sizeof *r->profile_time * (size_t)r->nframes);
+    r->nprofiles = r->nframes;
+    r->nslices = S;
+    r->slice_width = AN_FRAME_SLICE_WIDTH;
+    r->profiles_from_frames = 1;
+    return AN_OK;
+}
+
 int an_run_open(an_run *r, const char *path)
 {
     memset(r, 0, sizeof *r);
@@ -404,6 +440,11 @@ int an_run_open(an_run *r, const char *path)
     out:;
     } H5E_END_TRY;
     if (!rc && isdir) rc = an_records_join(r, path);   /* a run's whole record */
+    if (!rc && r->nprofiles == 0 && r->nframes > 0) {
+        int recorded = 0;
+        H5E_BEGIN_TRY { recorded = exists(f, "observables/axial_volume"); } H5E_END_TRY;
+        if (!recorded) rc = profiles_from_frames(r);
+    }
     if (rc) an_run_close(r);
     return rc;
 }
@@ -419,6 +460,10 @@ void an_run_close(an_run *r)
     free(r->frame_time);
     free(r->profile_step);
     free(r->profile_time);
+    free(r->frame_buf);
+    free(r->z_buf);
+    r->frame_buf = NULL;
+    r->z_buf = NULL;
     r->species_of = NULL;
     r->diameter = NULL;
     r->frame_step = r->profile_step = NULL;
@@ -437,6 +482,10 @@ const char *an_run_rev_unit(const an_run *r)
 
 int an_run_need_profiles(const an_run *r, const char *product)
 {
+    if (r->nprofiles > 0 && r->profiles_from_frames)
+        fprintf(stderr, "tumbler-analyze: note: %s has no observables/axial_volume: %s computes the axial profiles "
+                "from its %lld frames (slices of %g from z = 0, exact sphere-slab volumes; docs/analysis.md)\n",
+                r->path, product, r->nframes, r->slice_width);
     if (r->nprofiles > 0) return AN_OK;
     fprintf(stderr, "tumbler-analyze: %s: %s needs observables/axial_volume, and the file has %s\n",
             r->path, product, r->nslices || r->profile_step ? "no samples of it (empty run?)" : "none");
@@ -474,8 +523,20 @@ static int read_sample(const an_run *r, const char *path, long long t, hsize_t a
     return rc;
 }
 
+/* Profile t of a file without recorded ones: frame t's (axial.c). */
+static int profile_of_frame(const an_run *r, long long t, double *vol)
+{
+    int got = an_run_frame(r, t, r->frame_buf);
+    if (got) return got;
+    for (long long p = 0; p < r->nparticles; p++) r->z_buf[p] = r->frame_buf[3 * p + 2];
+    an_axial_volumes(r->z_buf, r->diameter, r->species_of, r->nparticles, r->nspecies, r->nslices, r->slice_width,
+                     vol);
+    return AN_OK;
+}
+
 int an_run_profile(const an_run *r, long long t, double *vol)
 {
+    if (r->profiles_from_frames) return profile_of_frame(r, t, vol);
     if (t < r->nrecords) return an_records_profile(r, t, vol);
     t -= r->nrecords;
     int rc = read_sample(r, "observables/axial_volume/value", t, (hsize_t)r->nspecies,
@@ -544,14 +605,6 @@ void an_species_rgb(const an_run *r, int c, int rgb[3])
     else if (!strcmp(nm, "s")) { v[0] = 0; v[1] = 0; v[2] = 255; }
     else { v[0] = other[c % 4][0]; v[1] = other[c % 4][1]; v[2] = other[c % 4][2]; }
     rgb[0] = v[0]; rgb[1] = v[1]; rgb[2] = v[2];
-}
-
-double an_slab_volume(double rad, double a, double b)
-{
-    if (a < -rad) a = -rad;
-    if (b > rad) b = rad;
-    if (b <= a) return 0;
-    return M_PI * (b - a) * (rad * rad - (a * a + a * b + b * b) / 3);
 }
 
 int an_out_paths(const char *prefix, char *png, char *csv, size_t n)

@@ -343,8 +343,8 @@ def test_bad_input():
         a = f.create_group("particles/all")
         a["species"] = np.zeros(2, dtype=np.int32)
         a["diameter"] = np.ones(2)
-        a["position/value"] = np.zeros((1, 2, 3), dtype=np.float32)
-        a["position/step"] = np.array([1], dtype=np.int64)
+        a["position/value"] = np.zeros((0, 2, 3), dtype=np.float32)   # no frames to compute profiles from
+        a["position/step"] = np.zeros(0, dtype=np.int64)
     r = analyze("bands", frames_only, "-o", out, status=2)
     check("needs observables/axial_volume" in r.stderr, "bands without profiles: %r" % r.stderr)
     shape = os.path.join(WORK, "bandshape.h5")
