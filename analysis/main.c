@@ -1,37 +1,33 @@
-/* tumbler-analyze: the command line. One subcommand per product; each lives
- * in its own file (spacetime.c, profiles.c, radial.c). */
+/* tumbler-analyze: the command line. One subcommand per product, each a
+ * row of the product table (products.c) and its own file (spacetime.c,
+ * profiles.c, ...); the options the products share are parsed here. */
 #include "analyze.h"
+#include "products.h"
 
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static const char usage_main[] =
+static const char usage_head[] =
     "usage: tumbler-analyze COMMAND INPUT [options]\n"
     "\n"
     "INPUT is a run folder (its output/run.h5 is read) or an H5MD file.\n"
     "Each command writes OUT.png and OUT.csv (-o OUT; default: the command's name).\n"
     "\n"
-    "commands:\n"
-    "  spacetime INPUT                    axial space-time plot: majority species by volume per slice\n"
-    "  profiles INPUT --at REV [--average N]\n"
-    "                                     axial volume fractions per species, N samples ending at REV\n"
-    "  radial INPUT --at REV [--average N] [--slice-width W]\n"
-    "                                     volume fractions in slices parallel to the free surface;\n"
-    "                                     prints the fitted dynamic angle of repose\n"
-    "  render INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours paper|rgb]\n"
-    "                                     shaded, depth-correct sphere images of one frame\n"
-    "  bands INPUT [--species-threshold F] [--min-width W] [--min-life N] [--min-after M]\n"
-    "                                     axial bands over time and their merge events\n"
-    "  merge INPUT --event K | --from REV1 --to REV2 --z Z1,Z2\n"
-    "                                     where the particles of a band merge went (Fig. 11)\n"
-    "  surface INPUT --species NAME       one species' axial volume fraction against time, a 3-D surface\n"
-    "  report RUNDIR [-o DIR]             every product into one HTML page, DIR/index.html\n"
-    "                                     (default RUNDIR/report); a failing product is shown as such\n"
+    "commands:\n";
+static const char usage_tail[] =
     "\n"
     "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
+
+/* The main usage: the commands are the product table's rows. */
+static void usage_main(FILE *f)
+{
+    fputs(usage_head, f);
+    an_products_usage(f);
+    fputs(usage_tail, f);
+}
 
 int an_parse(int argc, char **argv, int allowed, const char *usage, const char *dflt_out, an_opts *o)
 {
@@ -100,33 +96,20 @@ int an_parse(int argc, char **argv, int allowed, const char *usage, const char *
     return AN_OK;
 }
 
-static const struct {
-    const char *name;
-    int (*run)(int, char **);
-} commands[] = {
-    {"spacetime", an_spacetime_main},
-    {"profiles", an_profiles_main},
-    {"radial", an_radial_main},
-    {"render", an_render_main},
-    {"bands", an_bands_main},
-    {"merge", an_merge_main},
-    {"surface", an_surface_main},
-    {"report", an_report_main},
-};
-
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fputs(usage_main, stderr);
+        usage_main(stderr);
         return AN_USAGE;
     }
     if (argc == 3 && !strcmp(argv[1], "--h5-probe")) return an_h5_probe_main(argv[2]);  /* h5_probe.c */
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        fputs(usage_main, stdout);
+        usage_main(stdout);
         return AN_OK;
     }
-    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (!strcmp(argv[1], commands[i].name)) return commands[i].run(argc - 2, argv + 2);
-    fprintf(stderr, "tumbler-analyze: unknown command %s\n%s", argv[1], usage_main);
+    const an_product *p = an_product_find(argv[1]);
+    if (p) return p->run(argc - 2, argv + 2);
+    fprintf(stderr, "tumbler-analyze: unknown command %s\n", argv[1]);
+    usage_main(stderr);
     return AN_USAGE;
 }

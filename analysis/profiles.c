@@ -4,21 +4,22 @@
  * is volume-weighted: phi_c(k) = sum_t V_c(t,k) / sum_t sum_c' V_c'(t,k),
  * so the fractions of a slice sum to one. */
 #include "analyze.h"
+#include "products.h"
 
 #include <plplot.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-static const char usage[] =
-    "usage: tumbler-analyze profiles INPUT --at REV [--average N] [-o OUT]\n"
-    "Axial volume fractions of each species per slice (observables/axial_volume),\n"
-    "volume-weighted over the N samples (default 10) ending at the last sample at or\n"
-    "before revolution REV. Writes OUT.png and OUT.csv (default profiles.*).\n";
+/* its --help: the product table's row (products.c) */
+static const char *usage(void)
+{
+    return an_products[AN_P_PROFILES].usage;
+}
 
 int an_profiles_main(int argc, char **argv)
 {
     an_opts o;
-    int rc = an_parse(argc, argv, AN_OPT_AT | AN_OPT_AVERAGE, usage, "profiles", &o);
+    int rc = an_parse(argc, argv, AN_OPT_AT | AN_OPT_AVERAGE, usage(), "profiles", &o);
     if (rc) return rc < 0 ? AN_OK : rc;
     char png[4200], csv[4200];
     if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;

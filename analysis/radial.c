@@ -13,18 +13,18 @@
  * Volumes are summed over N frames ending at REV (volume-weighted, as
  * profiles.c). Frames stream one at a time. */
 #include "analyze.h"
+#include "products.h"
 
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-static const char usage[] =
-    "usage: tumbler-analyze radial INPUT --at REV [--average N] [--slice-width W] [-o OUT]\n"
-    "Volume fractions of each species in slices parallel to the free surface (whose slope\n"
-    "is fitted on its inner 2/3), by distance from the axis, over the N frames (default 10)\n"
-    "ending at the last frame at or before revolution REV; W the slice width (default 1).\n"
-    "Prints the fitted dynamic angle of repose. Writes OUT.png, OUT.csv (default radial.*).\n";
+/* its --help: the product table's row (products.c) */
+static const char *usage(void)
+{
+    return an_products[AN_P_RADIAL].usage;
+}
 
 int an_surface_fit(const float *pos, const double *diam, long long n,
                    double bin, double *slope, double *intercept,
@@ -74,7 +74,7 @@ int an_surface_fit(const float *pos, const double *diam, long long n,
 int an_radial_main(int argc, char **argv)
 {
     an_opts o;
-    int rc = an_parse(argc, argv, AN_OPT_AT | AN_OPT_AVERAGE | AN_OPT_SLICE, usage, "radial", &o);
+    int rc = an_parse(argc, argv, AN_OPT_AT | AN_OPT_AVERAGE | AN_OPT_SLICE, usage(), "radial", &o);
     if (rc) return rc < 0 ? AN_OK : rc;
     char png[4200], csv[4200];
     if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;

@@ -8,6 +8,7 @@
  * axis: where the bands are at the surface a camera sees (the paper's
  * remark that the s bands are narrower at the free surface than below it
  * is a comparison of the top and bottom views' columns). */
+#include "products.h"
 #include "render.h"
 
 #include <errno.h>
@@ -16,15 +17,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char usage[] =
-    "usage: tumbler-analyze render INPUT --at REV --view VIEW [--colours paper|rgb] [-o OUT]\n"
-    "Shaded, depth-correct sphere images of the last frame at or before revolution REV.\n"
-    "VIEW: top (looking down, along -y), bottom (looking up, along +y), species:NAME (that\n"
-    "species alone, from above), slices:Z1,Z2,... (slabs one largest diameter thick centred\n"
-    "at each z, seen along the axis, side by side). Colours: paper (b copper, m silver,\n"
-    "s gold; the default) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
-    "(visible particles per species; default render.*); top, bottom and species views\n"
-    "also OUT-axial.csv (the seen composition per 1 d of the axis).\n";
+/* its --help: the product table's row (products.c) */
+static const char *usage(void)
+{
+    return an_products[AN_P_RENDER].usage;
+}
 
 #define MAX_SLICES 16
 
@@ -66,7 +63,7 @@ static int parse_view(const char *s, view_opts *v)
             p = end + 1;
         }
     }
-    fprintf(stderr, "tumbler-analyze: bad --view %s (top, bottom, species:NAME or slices:Z1,Z2,...)\n%s", s, usage);
+    fprintf(stderr, "tumbler-analyze: bad --view %s (top, bottom, species:NAME or slices:Z1,Z2,...)\n%s", s, usage());
     return AN_USAGE;
 }
 
@@ -155,14 +152,14 @@ static int take_own(int argc, char **argv, char **rest, int *nrest, const char *
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--view") || !strcmp(argv[i], "--colours") || !strcmp(argv[i], "--colors")) {
             if (i + 1 >= argc) {
-                fprintf(stderr, "tumbler-analyze: %s needs a value\n%s", argv[i], usage);
+                fprintf(stderr, "tumbler-analyze: %s needs a value\n%s", argv[i], usage());
                 return AN_USAGE;
             }
             if (!strcmp(argv[i], "--view")) *view = argv[i + 1];
             else if (!strcmp(argv[i + 1], "paper")) *paper = 1;
             else if (!strcmp(argv[i + 1], "rgb")) *paper = 0;
             else {
-                fprintf(stderr, "tumbler-analyze: bad value for %s: %s (paper or rgb)\n%s", argv[i], argv[i + 1], usage);
+                fprintf(stderr, "tumbler-analyze: bad value for %s: %s (paper or rgb)\n%s", argv[i], argv[i + 1], usage());
                 return AN_USAGE;
             }
             i++;
@@ -181,13 +178,13 @@ int an_render_main(int argc, char **argv)
     const char *vspec;
     an_opts o;
     if ((rc = take_own(argc, argv, rest, &nrest, &vspec, &paper)) ||
-        (rc = an_parse(nrest, rest, AN_OPT_AT, usage, "render", &o))) {
+        (rc = an_parse(nrest, rest, AN_OPT_AT, usage(), "render", &o))) {
         free(rest);
         return rc < 0 ? AN_OK : rc;
     }
     free(rest);
     if (!vspec) {
-        fprintf(stderr, "tumbler-analyze: --view is required\n%s", usage);
+        fprintf(stderr, "tumbler-analyze: --view is required\n%s", usage());
         return AN_USAGE;
     }
     view_opts v;

@@ -6,6 +6,7 @@
  * report fails (exit 3) only if it cannot write the page. */
 #include "analyze.h"
 #include "report.h"
+#include "report_plan.h"
 
 #include <errno.h>
 #include <hdf5.h>
@@ -181,156 +182,6 @@ static void rev_arg(double rev, char *buf, size_t n)
     else snprintf(buf, n, "%.6g", rev);
 }
 
-/* A species name usable in a file name. */
-static void file_safe(const char *s, char *buf, size_t n)
-{
-    size_t j = 0;
-    for (; *s && j + 1 < n; s++)
-        buf[j++] = (char)((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') ||
-                                  *s == '-' || *s == '_'
-                              ? *s
-                              : '_');
-    buf[j] = 0;
-}
-
-static rp_product *product_new(rp_product *list, int *n, const char *name, const char *title,
-                               const char *caption)
-{
-    if (*n >= RP_MAX_PRODUCTS) return NULL;
-    rp_product *p = &list[(*n)++];
-    memset(p, 0, sizeof *p);
-    rp_format(p->name, sizeof p->name, "%s", name);
-    rp_format(p->title, sizeof p->title, "%s", title);
-    snprintf(p->caption, sizeof p->caption, "%s", caption);
-    return p;
-}
-
-/* cmd RUNDIR [extra...] -o NAME */
-static void product_args(rp_product *p, const char *cmd, const char *rundir, const char *const *extra)
-{
-    rp_product_arg(p, cmd);
-    rp_product_arg(p, rundir);
-    for (; extra && *extra; extra++) rp_product_arg(p, *extra);
-    rp_product_arg(p, "-o");
-    rp_product_arg(p, p->name);
-}
-
-/* Merge events that bands reported: the data rows of its *events.csv if it
- * wrote one, else a "N merge event(s)" in its stdout. */
-static int bands_events(const rp_product *b, const char *dir)
-{
-    if (!rp_product_ok(b)) return 0;
-    for (int i = 0; i < b->nfiles; i++) {
-        size_t len = strlen(b->files[i]);
-        if (len < 10 || strcmp(b->files[i] + len - 10, "events.csv")) continue;
-        char path[5300];
-        snprintf(path, sizeof path, "%s/%s", dir, b->files[i]);
-        FILE *f = fopen(path, "r");
-        if (!f) return 0;
-        char line[4096];
-        int rows = 0, header = 0;
-        while (fgets(line, sizeof line, f)) {
-            if (line[0] == '#' || line[0] == '\n') continue;
-            if (!header) { header = 1; continue; }
-            rows++;
-        }
-        fclose(f);
-        return rows;
-    }
-    for (const char *s = b->out; s && (s = strstr(s, " merge event")) != NULL; s++) {
-        const char *d = s;
-        while (d > b->out && d[-1] >= '0' && d[-1] <= '9') d--;
-        if (d < s) return atoi(d);
-    }
-    return 0;
-}
-
-/* The products and their command lines, in the page's order, up to bands
- * (merge depends on what bands finds). Returns bands. */
-static rp_product *products_plan(rp_product *list, int *count, const rp_identity *id, const char *rundir,
-                                 const char *last, const char *lastp)
-{
-    int n = 0;
-    rp_product *p;
-    const char *no_frames = "not run: the run has no frames (particles/all/position); a scene records them with "
-                            "[output] frame_every (docs/output.md)";
-    const char *no_samples = id->nprofiles > 0
-                                 ? "not run: the time of every sample is missing (segment files gone?)"
-                                 : "not run: the run has no samples yet (has it advanced?)";
-
-    p = product_new(list, &n, "spacetime", "Axial space-time plot (Figs. 1, 5)",
-                    "Majority species by volume in each axial slice against time: b red, m green, s blue; "
-                    "grey: no data.");
-    product_args(p, "spacetime", rundir, NULL);
-
-    p = product_new(list, &n, "profiles", "Axial volume fractions (Figs. 2, 6)",
-                    "Volume fraction of each species per axial slice, volume-weighted over the ten samples "
-                    "ending at the last revolution with a frame.");
-    if (lastp[0]) product_args(p, "profiles", rundir, (const char *const[]){"--at", lastp, "--average", "10", NULL});
-    else p->not_run = no_samples;
-
-    p = product_new(list, &n, "radial", "Radial segregation (Figs. 4, 9)",
-                    "Volume fractions in slices parallel to the free surface, by distance from the axis, over "
-                    "the ten frames ending at LAST; the surface slope fitted on its inner 2/3 gives the "
-                    "dynamic angle of repose.");
-    if (last[0]) product_args(p, "radial", rundir, (const char *const[]){"--at", last, "--average", "10", NULL});
-    else p->not_run = no_frames;
-
-    for (int c = 0; c < id->nspecies; c++) {
-        char nm[64], safe[40], title[128], cap[256];
-        file_safe(id->species[c], safe, sizeof safe);
-        snprintf(nm, sizeof nm, "surface-%s", safe);
-        snprintf(title, sizeof title, "Axial distribution of %s against time (Fig. 3)", id->species[c]);
-        snprintf(cap, sizeof cap, "Volume fraction of %s in each axial slice (height and colour) against "
-                 "revolutions.", id->species[c]);
-        p = product_new(list, &n, nm, title, cap);
-        if (p) product_args(p, "surface", rundir, (const char *const[]){"--species", id->species[c], NULL});
-    }
-
-    /* render: views of the configuration at LAST */
-    char views[RP_MAX_PRODUCTS][96], vnames[RP_MAX_PRODUCTS][64], vtitles[RP_MAX_PRODUCTS][128];
-    int nv = 0;
-    snprintf(views[nv], sizeof views[0], "top");
-    snprintf(vnames[nv], sizeof vnames[0], "render-top");
-    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from above (Figs. 7, 10)");
-    snprintf(views[nv], sizeof views[0], "bottom");
-    snprintf(vnames[nv], sizeof vnames[0], "render-bottom");
-    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from below, through the wall (Fig. 8)");
-    for (int c = 0; c < id->nspecies && nv < 20; c++) {
-        char safe[40];
-        file_safe(id->species[c], safe, sizeof safe);
-        snprintf(views[nv], sizeof views[0], "species:%s", id->species[c]);
-        snprintf(vnames[nv], sizeof vnames[0], "render-species-%s", safe);
-        snprintf(vtitles[nv++], sizeof vtitles[0], "Species %s alone", id->species[c]);
-    }
-    {
-        char a[32], b[32], c3[32];
-        snprintf(a, sizeof a, "%.6g", id->length / 4);
-        snprintf(b, sizeof b, "%.6g", id->length / 2);
-        snprintf(c3, sizeof c3, "%.6g", 3 * id->length / 4);
-        rp_format(views[nv], sizeof views[0], "slices:%s,%s,%s", a, b, c3);
-        snprintf(vnames[nv], sizeof vnames[0], "render-slices");
-        snprintf(vtitles[nv++], sizeof vtitles[0], "Cross-sections at z = L/4, L/2, 3L/4");
-    }
-    for (int v = 0; v < nv; v++) {
-        char cap[256];
-        rp_format(cap, sizeof cap, "Rendered configuration at revolution %s, view %s: shaded spheres, b copper, "
-                 "m silver, s gold.", last[0] ? last : "LAST", views[v]);
-        p = product_new(list, &n, vnames[v], vtitles[v], cap);
-        if (!p) break;
-        if (last[0]) product_args(p, "render", rundir, (const char *const[]){"--at", last, "--view", views[v], NULL});
-        else p->not_run = no_frames;
-    }
-
-    rp_product *bands = product_new(list, &n, "bands", "Bands and merge events",
-                                    "Bands over time (species, axial extent, width), the band count, and the merge "
-                                    "events found: when, where, which bands merged and which vanished.");
-    product_args(bands, "bands", rundir, NULL);
-    if (!id->nprofiles) bands->not_run = no_samples;
-    *count = n;
-    return bands;
-}
-
 int an_report_main(int argc, char **argv)
 {
     const char *rundir_arg = NULL, *dir_arg = NULL;
@@ -394,43 +245,28 @@ int an_report_main(int argc, char **argv)
         free(id.scene_text);
         return AN_IO;
     }
-    int n = 0, rc = AN_OK;
-    rp_product *p;
-    rp_product *bands = products_plan(list, &n, &id, rundir, last, lastp);
-
-    /* run everything but merge, which depends on what bands found */
-    int failed = 0;
-    for (int i = 0; i < n; i++) {
-        p = &list[i];
-        if (p->not_run) continue;
-        printf("report: %s ...\n", p->name);
-        fflush(stdout);
-        if (rp_product_run(p, exe, dir) != 0) { rc = AN_IO; goto out; }
-    }
-    int events = bands_events(bands, dir);
-    p = product_new(list, &n, "merge", "Tracking the particles of a band merge (Fig. 11)",
-                    "The particles of the merging and vanishing bands before the first merge event (for m the "
-                    "inner halves of its bands), located after it: per species the fractions that ended in the "
-                    "merged band, in each neighbouring band, and elsewhere.");
-    if (p) {
-        product_args(p, "merge", rundir, (const char *const[]){"--event", "1", NULL});
-        if (!rp_product_ok(bands)) p->not_run = "not run: bands did not succeed";
-        else if (events == 0) {
-            p->not_run = "not run: bands reported no merge event";
-            p->skipped = 1;
-        }
-        else {
+    int rc = AN_OK;
+    /* the products' sections (products.c), run as planned; those planned
+     * after read what the others found (merge: bands' events) */
+    rp_plan plan = {list, 0, RP_MAX_PRODUCTS, &id, rundir, dir, last, lastp, -1};
+    for (int after = 0; after <= 1; after++) {
+        int from = plan.n;
+        rp_plan_sections(&plan, after);
+        for (int i = from; i < plan.n; i++) {
+            rp_product *p = &list[i];
+            if (p->not_run) continue;
             printf("report: %s ...\n", p->name);
             fflush(stdout);
             if (rp_product_run(p, exe, dir) != 0) { rc = AN_IO; goto out; }
         }
     }
+    int n = plan.n, failed = 0;
 
     char page[PATH_MAX + 32], tmp[PATH_MAX + 32];
     snprintf(page, sizeof page, "%s/index.html", dir);
     snprintf(tmp, sizeof tmp, "%s/.index.html.tmp", dir);
     FILE *f = fopen(tmp, "w");
-    int werr = !f || rp_html_write(f, &id, exe, dir, list, n, rp_product_ok(bands) ? events : -1) != 0;
+    int werr = !f || rp_html_write(f, &id, exe, dir, list, n, plan.merge_events) != 0;
     if (f && fclose(f) != 0) werr = 1;
     if (werr || rename(tmp, page) != 0) {
         fprintf(stderr, "tumbler-analyze: report: cannot write %s: %s\n", page, strerror(errno));
@@ -452,7 +288,7 @@ int an_report_main(int argc, char **argv)
            failed ? " (" : "", names, failed ? ")" : "");
     printf("wrote %s\n", page);
 out:
-    for (int i = 0; i < n; i++) rp_product_free(&list[i]);
+    for (int i = 0; i < plan.n; i++) rp_product_free(&list[i]);
     free(list);
     free(id.scene_text);
     return rc;

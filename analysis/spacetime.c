@@ -4,17 +4,18 @@
  * that sample (the volume-weighted majority). Profiles stream one at a
  * time; only the majority (one byte per slice and sample) is kept. */
 #include "analyze.h"
+#include "products.h"
 
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-static const char usage[] =
-    "usage: tumbler-analyze spacetime INPUT [-o OUT]\n"
-    "Axial space-time plot from observables/axial_volume: OUT.png (default spacetime.png)\n"
-    "and OUT.csv, one row per sample and slice: revolution, step, slice bounds, majority\n"
-    "species and the volume fraction of each species.\n";
+/* its --help: the product table's row (products.c) */
+static const char *usage(void)
+{
+    return an_products[AN_P_SPACETIME].usage;
+}
 
 #define NO_DATA (-1)
 
@@ -39,7 +40,7 @@ static double column_left(const double *rev, long long T, long long t)
 int an_spacetime_main(int argc, char **argv)
 {
     an_opts o;
-    int rc = an_parse(argc, argv, 0, usage, "spacetime", &o);
+    int rc = an_parse(argc, argv, 0, usage(), "spacetime", &o);
     if (rc) return rc < 0 ? AN_OK : rc;
     char png[4200], csv[4200];
     if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;

@@ -6,6 +6,7 @@
  * each the volume-weighted fraction over its run of successive samples (a
  * run of thousands of samples would otherwise draw sub-pixel facets). */
 #include "analyze.h"
+#include "products.h"
 
 #include <math.h>
 #include <plplot.h>
@@ -15,12 +16,11 @@
 
 #define SURFACE_MAX_COLUMNS 300
 
-static const char usage[] =
-    "usage: tumbler-analyze surface INPUT --species NAME [-o OUT]\n"
-    "The volume fraction of species NAME in each axial slice against time\n"
-    "(observables/axial_volume) as a 3-D surface with a colour bar: OUT.png (default\n"
-    "surface-NAME.png) and OUT.csv, one row per sample and slice: revolution, step,\n"
-    "slice bounds, phi_NAME. The picture bins time into at most 300 columns.\n";
+/* its --help: the product table's row (products.c) */
+static const char *usage(void)
+{
+    return an_products[AN_P_SURFACE].usage;
+}
 
 /* --species is this command's own option: taken out of argv before the
  * shared parser sees the rest. */
@@ -31,7 +31,7 @@ static int take_species(int *argc, char **argv, const char **species)
     for (int i = 0; i < *argc; i++) {
         if (!strcmp(argv[i], "--species")) {
             if (i + 1 >= *argc) {
-                fprintf(stderr, "tumbler-analyze: --species needs a value\n%s", usage);
+                fprintf(stderr, "tumbler-analyze: --species needs a value\n%s", usage());
                 return AN_USAGE;
             }
             *species = argv[++i];
@@ -95,10 +95,10 @@ int an_surface_main(int argc, char **argv)
     char dflt[128];
     snprintf(dflt, sizeof dflt, "surface-%s", name ? name : "");
     an_opts o;
-    rc = an_parse(argc, argv, 0, usage, dflt, &o);
+    rc = an_parse(argc, argv, 0, usage(), dflt, &o);
     if (rc) return rc < 0 ? AN_OK : rc;
     if (!name) {
-        fprintf(stderr, "tumbler-analyze: --species NAME is required\n%s", usage);
+        fprintf(stderr, "tumbler-analyze: --species NAME is required\n%s", usage());
         return AN_USAGE;
     }
     char png[4200], csv[4200];
