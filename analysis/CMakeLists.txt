@@ -7,7 +7,7 @@ pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
 # The products' compute steps: plain arrays in, results out, no I/O, no
 # PLplot or HDF5, so that tests/test_analysis_*.c can link them alone.
-add_library(tumbler_analysis_compute STATIC axial.c)
+add_library(tumbler_analysis_compute STATIC axial.c compute_profiles.c compute_radial.c compute_render.c)
 target_include_directories(tumbler_analysis_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tumbler_analysis_compute PUBLIC m)
 

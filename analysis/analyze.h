@@ -127,13 +127,6 @@ int an_merge_main(int argc, char **argv);
 int an_surface_main(int argc, char **argv);
 int an_report_main(int argc, char **argv);
 
-/* The free-surface fit (radial.c), exposed for tests and docs: bins of
- * width bin in x, surface height per bin = max(y + d/2); a line through the
- * bins of the inner 2/3 of the occupied x span. Returns 0 or -1. */
-int an_surface_fit(const float *pos, const double *diam, long long n,
-                   double bin, double *slope, double *intercept,
-                   double *xlo, double *xhi);
-
 /* Command-line options shared by the products (main.c). */
 enum { AN_OPT_AT = 1, AN_OPT_AVERAGE = 2, AN_OPT_SLICE = 4 };
 typedef struct {

@@ -13,6 +13,7 @@
  * Volumes are summed over N frames ending at REV (volume-weighted, as
  * profiles.c). Frames stream one at a time. */
 #include "analyze.h"
+#include "compute.h"
 #include "products.h"
 
 #include <math.h>
@@ -26,49 +27,155 @@ static const char *usage(void)
     return an_products[AN_P_RADIAL].usage;
 }
 
-int an_surface_fit(const float *pos, const double *diam, long long n,
-                   double bin, double *slope, double *intercept,
-                   double *xlo, double *xhi)
+#define MAX_ANGLES 64   /* the frames whose angle the CSV lists */
+
+/* What the window's frames give. */
+typedef struct {
+    an_radial_grid grid;
+    double *acc;              /* K x nk summed volumes; NULL until the first frame */
+    int used;                 /* frames used */
+    double ang_sum, ang_sq;   /* of the angles in degrees */
+    struct { long long step; double rev, deg; } angles[MAX_ANGLES];
+    int nang;
+    /* the result: the occupied slices i0 .. i0 + ns - 1 of the grid */
+    int i0, ns, nsparse;
+    double mean, sd;
+    double *phi, *sum, *u;    /* K x ns, ns, ns */
+    char *keep;
+} radial_result;
+
+/* Compute, one frame: the surface fit, its angle, the frame's volumes
+ * added in the slices parallel to it. */
+static int compute_frame(const an_run *r, const float *pos, double dmax, double width, long long t,
+                         radial_result *res)
 {
-    if (n < 1 || !(bin > 0)) return -1;
-    double x0 = INFINITY, x1 = -INFINITY;
-    for (long long p = 0; p < n; p++) {
-        double x = pos[3 * p], r = 0.5 * diam[p];
-        if (x - r < x0) x0 = x - r;
-        if (x + r > x1) x1 = x + r;
+    double slope, c0, xa, xb;
+    if (an_surface_fit(pos, r->diameter, r->nparticles, dmax, &slope, &c0, &xa, &xb)) {
+        fprintf(stderr, "tumbler-analyze: %s: frame at step %lld: too few particles to fit a free surface\n",
+                r->path, r->frame_step[t]);
+        return AN_BAD_INPUT;
     }
-    int nb = (int)ceil((x1 - x0) / bin);
-    if (nb < 3 || nb > 10000000) return -1;
-    double *top = malloc(sizeof *top * (size_t)nb);
-    if (!top) return -1;
-    for (int b = 0; b < nb; b++) top[b] = -INFINITY;
-    for (long long p = 0; p < n; p++) {
-        int b = (int)((pos[3 * p] - x0) / bin);
-        if (b < 0) b = 0;
-        if (b >= nb) b = nb - 1;
-        double y = pos[3 * p + 1] + 0.5 * diam[p];
-        if (y > top[b]) top[b] = y;
+    if (!res->acc) {   /* the slices: over the bed's reach from the axis */
+        an_radial_grid_of(pos, r->diameter, r->nparticles, r->box[0], dmax, width, &res->grid);
+        res->acc = calloc((size_t)r->nspecies * (size_t)res->grid.nk, sizeof *res->acc);
+        if (!res->acc) return AN_IO;
     }
-    double span = x1 - x0, a = x0 + span / 6, e = x1 - span / 6;
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int m = 0;
-    for (int b = 0; b < nb; b++) {
-        double xc = x0 + (b + 0.5) * bin;
-        if (xc < a || xc > e || top[b] == -INFINITY) continue;
-        sx += xc;
-        sy += top[b];
-        sxx += xc * xc;
-        sxy += xc * top[b];
-        m++;
+    an_radial_accumulate(pos, r->diameter, r->species_of, r->nparticles, slope, c0, xa, xb, &res->grid, res->acc);
+    double deg = atan(slope) * 180 / M_PI;
+    if (res->nang < MAX_ANGLES) {
+        res->angles[res->nang].step = r->frame_step[t];
+        res->angles[res->nang].rev = an_run_rev(r, r->frame_time[t]);
+        res->angles[res->nang++].deg = deg;
     }
-    free(top);
-    double det = m * sxx - sx * sx;
-    if (m < 3 || !(det > 0)) return -1;
-    *slope = (m * sxy - sx * sy) / det;
-    *intercept = (sy - *slope * sx) / m;
-    *xlo = a;
-    *xhi = e;
-    return 0;
+    res->ang_sum += deg;
+    res->ang_sq += deg * deg;
+    res->used++;
+    return AN_OK;
+}
+
+/* Read and compute: the frames first..last, one at a time. */
+static int read_frames(const an_run *r, long long first, long long last, double width, radial_result *res)
+{
+    long long N = r->nparticles;
+    double dmax = 0;
+    for (long long p = 0; p < N; p++)
+        if (r->diameter[p] > dmax) dmax = r->diameter[p];
+    float *pos = malloc(sizeof *pos * 3 * (size_t)N);
+    if (!pos) return AN_IO;
+    int rc = AN_OK;
+    for (long long t = first; t <= last && !rc; t++) {
+        int got = an_run_frame(r, t, pos);
+        if (got == AN_BAD_INPUT) rc = got;
+        else if (got == 1)
+            fprintf(stderr, "tumbler-analyze: warning: frame at step %lld is missing: left out\n", r->frame_step[t]);
+        else
+            rc = compute_frame(r, pos, dmax, width, t, res);
+    }
+    free(pos);
+    return rc;
+}
+
+/* Compute, the window: the occupied slices' fractions, the mean angle. */
+static int compute_result(int K, radial_result *res)
+{
+    an_mean_sd(res->ang_sum, res->ang_sq, res->used, &res->mean, &res->sd);
+    int i0, i1, nk = res->grid.nk;
+    an_occupied(res->acc, K, nk, &i0, &i1);
+    int ns = i1 - i0 + 1, n1 = ns > 0 ? ns : 1;
+    double *packed = malloc(sizeof *packed * (size_t)K * (size_t)n1);
+    res->phi = malloc(sizeof *res->phi * (size_t)K * (size_t)n1);
+    res->sum = malloc(sizeof *res->sum * (size_t)n1);
+    res->u = malloc(sizeof *res->u * (size_t)n1);
+    res->keep = malloc((size_t)n1);
+    if (!packed || !res->phi || !res->sum || !res->u || !res->keep) { free(packed); return AN_IO; }
+    for (int c = 0; c < K; c++)
+        for (int j = 0; j < ns; j++) packed[(size_t)c * ns + j] = res->acc[(size_t)c * nk + i0 + j];
+    res->nsparse = an_fractions(packed, K, ns, AN_MIN_SLICE_VOLUME, res->phi, res->sum, res->keep);
+    free(packed);
+    double w = res->grid.width;
+    for (int j = 0; j < ns; j++) res->u[j] = (i0 + j + res->grid.kmin) * w + 0.5 * w;
+    res->i0 = i0;
+    res->ns = ns;
+    return AN_OK;
+}
+
+/* Draw: the CSV. */
+static int write_csv(const char *csv, const an_run *r, long long first, long long last, const radial_result *res)
+{
+    int K = r->nspecies, ns = res->ns;
+    double w = res->grid.width, r0 = an_run_rev(r, r->frame_time[first]), r1 = an_run_rev(r, r->frame_time[last]);
+    FILE *f = fopen(csv, "w");
+    if (!f) { perror(csv); return AN_IO; }
+    fprintf(f, "# tumbler-analyze radial: %s\n", r->path);
+    fprintf(f, "# %d frames, %s %g..%g (steps %lld..%lld); slices parallel to the free surface, u = distance from the axis along its normal\n",
+            res->used, an_run_rev_unit(r), r0, r1, r->frame_step[first], r->frame_step[last]);
+    fprintf(f, "# dynamic angle of repose [deg]: %.4f (sd %.4f over frames; signed: atan of the fitted slope dy/dx)\n",
+            res->mean, res->sd);
+    for (int i = 0; i < res->nang; i++)
+        fprintf(f, "# frame at step %lld (%s %.4f): angle [deg] %.4f\n", res->angles[i].step, an_run_rev_unit(r),
+                res->angles[i].rev, res->angles[i].deg);
+    fprintf(f, "# sparse: 1 where the slice's solid volume summed over the frames is under %g d^3 (sampling noise "
+               "1/sqrt(V) over 0.1): left out of the plot\n", AN_MIN_SLICE_VOLUME);
+    fprintf(f, "u_lo [d],u_hi [d],u_mid [d]");
+    for (int c = 0; c < K; c++) fprintf(f, ",phi_%s [1]", r->species[c]);
+    fprintf(f, ",volume [d^3],sparse [1]\n");
+    for (int j = 0; j < ns; j++) {
+        double lo = (res->i0 + j + res->grid.kmin) * w, hi = lo + w, s = res->sum[j];
+        fprintf(f, "%.6g,%.6g,%.6g", lo, hi, res->u[j]);
+        for (int c = 0; c < K; c++) {
+            if (s > 0) fprintf(f, ",%.6f", res->phi[(size_t)c * ns + j]);
+            else fprintf(f, ",");
+        }
+        fprintf(f, ",%.6g,%d\n", s / res->used, !res->keep[j]);
+    }
+    if (fclose(f) != 0) { perror(csv); return AN_IO; }
+    return AN_OK;
+}
+
+/* Draw: the plot (two slices at least). */
+static int draw_png(const char *png, const an_run *r, double r0, double r1, const radial_result *res)
+{
+    int K = r->nspecies, ns = res->ns, rc;
+    double w = res->grid.width;
+    if ((rc = an_plot_begin(png, 1000, 600))) return rc;
+    an_plot_species_colours(r);
+    plvpor(AN_VP_XMIN, AN_VP_XMAX, AN_VP_YMIN, AN_VP_YMAX);
+    plwind(res->u[0] - 0.5 * w, res->u[ns - 1] + 0.5 * w, 0, 1.02);
+    plcol0(1);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    char title[160];
+    snprintf(title, sizeof title, "slices parallel to the free surface, %s %g..%g (%d frames), angle %.2f#uo#d",
+             an_run_rev_unit(r), r0, r1, res->used, res->mean);
+    pllab("distance from the axis, normal to the free surface [d]", "volume fraction", title);
+    plwidth(2);
+    for (int c = 0; c < K; c++) {
+        plcol0(2 + c);
+        an_plot_kept_line(ns, res->u, res->phi + (size_t)c * ns, res->keep);
+    }
+    plwidth(1);
+    an_plot_legend(r, 0);
+    an_plot_end();
+    return AN_OK;
 }
 
 int an_radial_main(int argc, char **argv)
@@ -81,172 +188,39 @@ int an_radial_main(int argc, char **argv)
 
     an_run r;
     if ((rc = an_run_open(&r, o.input))) return rc;
-    if ((rc = an_run_need_frames(&r, "radial"))) goto out_run;
-    long long last, first = an_select(&r, r.frame_time, r.nframes, o.at, o.average, &last, "frame");
-    if (first < 0) { rc = AN_BAD_INPUT; goto out_run; }
+    radial_result res = {0};
+    long long last = 0, first = -1;
+    if ((rc = an_run_need_frames(&r, "radial"))) goto out;
+    first = an_select(&r, r.frame_time, r.nframes, o.at, o.average, &last, "frame");
+    if (first < 0) { rc = AN_BAD_INPUT; goto out; }
 
-    long long N = r.nparticles;
-    int K = r.nspecies;
-    double dmax = 0;
-    for (long long p = 0; p < N; p++)
-        if (r.diameter[p] > dmax) dmax = r.diameter[p];
-    float *pos = malloc(sizeof *pos * 3 * (size_t)N);
-    double w = o.slice_width;
-    double *acc = NULL, *phi = NULL, *u = NULL;
-    char *keep = NULL;
-    int kmin = 0, nk = 0;
-    FILE *f = NULL;
-    if (!pos) { rc = AN_IO; goto out; }
-
-    double ang_sum = 0, ang_sq = 0;
-    struct { long long step; double rev, deg; } angles[64];
-    int nang = 0;
-    int used = 0;
-    for (long long t = first; t <= last; t++) {
-        int got = an_run_frame(&r, t, pos);
-        if (got == AN_BAD_INPUT) { rc = got; goto out; }
-        if (got == 1) {
-            fprintf(stderr, "tumbler-analyze: warning: frame at step %lld is missing: left out\n", r.frame_step[t]);
-            continue;
-        }
-        double slope, c0, xa, xb;
-        if (an_surface_fit(pos, r.diameter, N, dmax, &slope, &c0, &xa, &xb)) {
-            fprintf(stderr, "tumbler-analyze: %s: frame at step %lld: too few particles to fit a free surface\n",
-                    r.path, r.frame_step[t]);
-            rc = AN_BAD_INPUT;
-            goto out;
-        }
-        double th = atan(slope), cs = cos(th), sn = sin(th);
-        /* the region: the fit's x range, measured along the surface */
-        double xm = 0.5 * (xa + xb), ym = slope * xm + c0;
-        double vm = xm * cs + ym * sn, half = 0.5 * (xb - xa) / cs;
-        if (!acc) {   /* slices k: u in [k w, (k+1) w), over the bed's reach from the axis */
-            double reach = 0;
-            for (long long p = 0; p < N; p++) {
-                double d = hypot(pos[3 * p], pos[3 * p + 1]) + r.diameter[p];
-                if (d > reach) reach = d;
-            }
-            if (r.box[0] > 0 && 0.5 * r.box[0] + dmax > reach) reach = 0.5 * r.box[0] + dmax;
-            kmin = (int)floor(-reach / w) - 1;
-            nk = (int)ceil(reach / w) + 1 - kmin;
-            acc = calloc((size_t)K * (size_t)nk, sizeof *acc);
-            if (!acc) { rc = AN_IO; goto out; }
-        }
-        for (long long p = 0; p < N; p++) {
-            double x = pos[3 * p], y = pos[3 * p + 1], rad = 0.5 * r.diameter[p];
-            if (fabs(x * cs + y * sn - vm) > half) continue;
-            double up = -x * sn + y * cs;
-            int k0 = (int)floor((up - rad) / w), k1 = (int)floor((up + rad) / w);
-            for (int k = k0; k <= k1; k++) {
-                int i = k - kmin;
-                if (i < 0 || i >= nk) continue;
-                acc[(size_t)r.species_of[p] * nk + i] += an_slab_volume(rad, k * w - up, (k + 1) * w - up);
-            }
-        }
-        double deg = th * 180 / M_PI;
-        if (nang < (int)(sizeof angles / sizeof angles[0])) {
-            angles[nang].step = r.frame_step[t];
-            angles[nang].rev = an_run_rev(&r, r.frame_time[t]);
-            angles[nang++].deg = deg;
-        }
-        ang_sum += deg;
-        ang_sq += deg * deg;
-        used++;
-    }
-    if (used == 0) {
+    if ((rc = read_frames(&r, first, last, o.slice_width, &res))) goto out;
+    if (res.used == 0) {
         fprintf(stderr, "tumbler-analyze: %s: every frame in the window is missing\n", r.path);
         rc = AN_BAD_INPUT;
         goto out;
     }
-    if (used < o.average)
-        fprintf(stderr, "tumbler-analyze: warning: averaging %d frames, not %d\n", used, o.average);
-    double mean = ang_sum / used;
-    double sd = used > 1 ? sqrt(fmax(0, (ang_sq - used * mean * mean) / (used - 1))) : 0;
+    if (res.used < o.average)
+        fprintf(stderr, "tumbler-analyze: warning: averaging %d frames, not %d\n", res.used, o.average);
+    if ((rc = compute_result(r.nspecies, &res))) goto out;
     double r0 = an_run_rev(&r, r.frame_time[first]), r1 = an_run_rev(&r, r.frame_time[last]);
+    if ((rc = write_csv(csv, &r, first, last, &res))) goto out;
+    if (res.ns > 1 && (rc = draw_png(png, &r, r0, r1, &res))) goto out;
 
-    /* the occupied slices only */
-    int i0 = nk, i1 = -1;
-    for (int i = 0; i < nk; i++) {
-        double s = 0;
-        for (int c = 0; c < K; c++) s += acc[(size_t)c * nk + i];
-        if (s > 0) {
-            if (i < i0) i0 = i;
-            i1 = i;
-        }
-    }
-    int ns = i1 - i0 + 1;
-    phi = malloc(sizeof *phi * (size_t)K * (size_t)(ns > 0 ? ns : 1));
-    u = malloc(sizeof *u * (size_t)(ns > 0 ? ns : 1));
-    keep = malloc((size_t)(ns > 0 ? ns : 1));
-    if (!phi || !u || !keep) { rc = AN_IO; goto out; }
-    if (!(f = fopen(csv, "w"))) { perror(csv); rc = AN_IO; goto out; }
-    fprintf(f, "# tumbler-analyze radial: %s\n", r.path);
-    fprintf(f, "# %d frames, %s %g..%g (steps %lld..%lld); slices parallel to the free surface, u = distance from the axis along its normal\n",
-            used, an_run_rev_unit(&r), r0, r1, r.frame_step[first], r.frame_step[last]);
-    fprintf(f, "# dynamic angle of repose [deg]: %.4f (sd %.4f over frames; signed: atan of the fitted slope dy/dx)\n", mean, sd);
-    for (int i = 0; i < nang; i++)
-        fprintf(f, "# frame at step %lld (%s %.4f): angle [deg] %.4f\n", angles[i].step, an_run_rev_unit(&r),
-                angles[i].rev, angles[i].deg);
-    fprintf(f, "# sparse: 1 where the slice's solid volume summed over the frames is under %g d^3 (sampling noise "
-               "1/sqrt(V) over 0.1): left out of the plot\n", AN_MIN_SLICE_VOLUME);
-    fprintf(f, "u_lo [d],u_hi [d],u_mid [d]");
-    for (int c = 0; c < K; c++) fprintf(f, ",phi_%s [1]", r.species[c]);
-    fprintf(f, ",volume [d^3],sparse [1]\n");
-    int nsparse = 0;
-    for (int j = 0; j < ns; j++) {
-        int i = i0 + j;
-        double lo = (i + kmin) * w, hi = lo + w, s = 0;
-        u[j] = lo + 0.5 * w;
-        for (int c = 0; c < K; c++) s += acc[(size_t)c * nk + i];
-        fprintf(f, "%.6g,%.6g,%.6g", lo, hi, u[j]);
-        for (int c = 0; c < K; c++) {
-            phi[(size_t)c * ns + j] = s > 0 ? acc[(size_t)c * nk + i] / s : 0;
-            if (s > 0) fprintf(f, ",%.6f", phi[(size_t)c * ns + j]);
-            else fprintf(f, ",");
-        }
-        keep[j] = s >= AN_MIN_SLICE_VOLUME;
-        nsparse += !keep[j];
-        fprintf(f, ",%.6g,%d\n", s / used, !keep[j]);
-    }
-    if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
-    f = NULL;
-
-    if (ns > 1) {
-        if ((rc = an_plot_begin(png, 1000, 600))) goto out;
-        an_plot_species_colours(&r);
-        plvpor(AN_VP_XMIN, AN_VP_XMAX, AN_VP_YMIN, AN_VP_YMAX);
-        plwind(u[0] - 0.5 * w, u[ns - 1] + 0.5 * w, 0, 1.02);
-        plcol0(1);
-        plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-        char title[160];
-        snprintf(title, sizeof title, "slices parallel to the free surface, %s %g..%g (%d frames), angle %.2f#uo#d",
-                 an_run_rev_unit(&r), r0, r1, used, mean);
-        pllab("distance from the axis, normal to the free surface [d]", "volume fraction", title);
-        plwidth(2);
-        for (int c = 0; c < K; c++) {
-            plcol0(2 + c);
-            an_plot_kept_line(ns, u, phi + (size_t)c * ns, keep);
-        }
-        plwidth(1);
-        an_plot_legend(&r, 0);
-        an_plot_end();
-    }
     printf("radial: %d frames, %s %g..%g: dynamic angle of repose %.3f deg (sd %.3f): %s, %s\n",
-           used, an_run_rev_unit(&r), r0, r1, mean, sd, png, csv);
-    if (nsparse)
-        printf("radial: %d slices with under %g d^3 of solid over the frames: marked sparse, not plotted\n", nsparse,
-               AN_MIN_SLICE_VOLUME);
-    if (ns > 1) printf("wrote %s\n", png);
+           res.used, an_run_rev_unit(&r), r0, r1, res.mean, res.sd, png, csv);
+    if (res.nsparse)
+        printf("radial: %d slices with under %g d^3 of solid over the frames: marked sparse, not plotted\n",
+               res.nsparse, AN_MIN_SLICE_VOLUME);
+    if (res.ns > 1) printf("wrote %s\n", png);
     printf("wrote %s\n", csv);
 
 out:
-    if (f) fclose(f);
-    free(pos);
-    free(acc);
-    free(phi);
-    free(u);
-    free(keep);
-out_run:
+    free(res.acc);
+    free(res.phi);
+    free(res.sum);
+    free(res.u);
+    free(res.keep);
     an_run_close(&r);
     return rc;
 }

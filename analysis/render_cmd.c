@@ -10,6 +10,7 @@
  * is a comparison of the top and bottom views' columns). */
 #include "products.h"
 #include "render.h"
+#include "compute.h"
 
 #include <errno.h>
 #include <math.h>
@@ -67,28 +68,6 @@ static int parse_view(const char *s, view_opts *v)
     return AN_USAGE;
 }
 
-/* Per species of one panel: drawn, seen (at least one pixel), pixels. */
-static void count_visible(const an_run *r, const an_image *im, const an_camera *cam,
-                          const unsigned char *keep, long long drawn[], long long seen[], long long pix[])
-{
-    long long N = r->nparticles;
-    unsigned char *hit = calloc((size_t)(N ? N : 1), 1);
-    for (int c = 0; c < AN_MAX_SPECIES; c++) drawn[c] = seen[c] = pix[c] = 0;
-    for (long long p = 0; p < N; p++)
-        if (!keep || keep[p]) drawn[r->species_of[p]]++;
-    for (int j = cam->y0; j < cam->y0 + cam->h && j < im->height; j++)
-        for (int i = cam->x0; i < cam->x0 + cam->w && i < im->width; i++) {
-            int p = im->who[(size_t)j * (size_t)im->width + (size_t)i];
-            if (p < 0) continue;
-            pix[r->species_of[p]]++;
-            if (hit && !hit[p]) {
-                hit[p] = 1;
-                seen[r->species_of[p]]++;
-            }
-        }
-    free(hit);
-}
-
 static void csv_panel(FILE *f, const an_run *r, const char *panel, double zlo, double zhi,
                       const long long drawn[], const long long seen[], const long long pix[])
 {
@@ -104,22 +83,15 @@ static void csv_panel(FILE *f, const an_run *r, const char *panel, double zlo, d
 /* The drum views' composition along the axis: the pixels each species owns
  * per axial slice [k, k + 1) d (a pixel column belongs to the slice of its
  * centre), as shares of the slice's covered pixels. */
+/* Compute the composition along the axis, and write it (draw). */
 static int write_axial(const char *path, const an_run *r, const an_image *im, const an_camera *cam,
                        double L, const char *vspec, double rev, long long step)
 {
     int nz = (int)ceil(L);
     if (nz < 1) nz = 1;
-    long long *pix = calloc((size_t)nz * AN_MAX_SPECIES, sizeof *pix);
+    long long *pix = malloc(sizeof *pix * (size_t)nz * AN_MAX_SPECIES);
     if (!pix) { fprintf(stderr, "tumbler-analyze: out of memory\n"); return AN_IO; }
-    for (int i = cam->x0; i < cam->x0 + cam->w && i < im->width; i++) {
-        double z = cam->u0 + (i + 0.5 - cam->x0) / cam->scale;
-        int k = (int)floor(z);
-        if (k < 0 || k >= nz) continue;
-        for (int j = cam->y0; j < cam->y0 + cam->h && j < im->height; j++) {
-            int p = im->who[(size_t)j * (size_t)im->width + (size_t)i];
-            if (p >= 0) pix[(size_t)k * AN_MAX_SPECIES + (size_t)r->species_of[p]]++;
-        }
-    }
+    an_axial_pixels(im, cam, r->species_of, nz, pix);
     FILE *f = fopen(path, "w");
     if (!f) { perror(path); free(pix); return AN_IO; }
     fprintf(f, "# tumbler-analyze render: %s\n", r->path);
@@ -170,25 +142,112 @@ static int take_own(int argc, char **argv, char **rest, int *nrest, const char *
     return AN_OK;
 }
 
-int an_render_main(int argc, char **argv)
+/* The command line: the shared options, --view and --colours. */
+static int parse_args(int argc, char **argv, an_opts *o, view_opts *v, int *paper)
 {
     char **rest = malloc(sizeof *rest * (size_t)(argc + 1));
     if (!rest) return AN_IO;
-    int nrest, paper, rc;
+    int nrest, rc;
     const char *vspec;
-    an_opts o;
-    if ((rc = take_own(argc, argv, rest, &nrest, &vspec, &paper)) ||
-        (rc = an_parse(nrest, rest, AN_OPT_AT, usage(), "render", &o))) {
+    if ((rc = take_own(argc, argv, rest, &nrest, &vspec, paper)) ||
+        (rc = an_parse(nrest, rest, AN_OPT_AT, usage(), "render", o))) {
         free(rest);
-        return rc < 0 ? AN_OK : rc;
+        return rc;
     }
     free(rest);
     if (!vspec) {
         fprintf(stderr, "tumbler-analyze: --view is required\n%s", usage());
         return AN_USAGE;
     }
+    return parse_view(vspec, v);
+}
+
+/* Read: the frame at or before --at (t), and species:NAME's index. */
+static int read_frame(const an_run *r, const an_opts *o, view_opts *v, long long *t, float *pos)
+{
+    if (v->only_name) {
+        for (int c = 0; c < r->nspecies; c++)
+            if (!strcmp(r->species[c], v->only_name)) v->only = c;
+        if (v->only < 0) {
+            fprintf(stderr, "tumbler-analyze: %s: --view %s: no species %s in particles/all/species (it has",
+                    r->path, v->spec, v->only_name);
+            for (int c = 0; c < r->nspecies; c++) fprintf(stderr, " %s", r->species[c]);
+            fprintf(stderr, ")\n");
+            return AN_BAD_INPUT;
+        }
+    }
+    if (an_select(r, r->frame_time, r->nframes, o->at, 1, t, "frame") < 0) return AN_BAD_INPUT;
+    int got = an_run_frame(r, *t, pos);
+    if (got == AN_BAD_INPUT) return got;
+    if (got == 1) {
+        fprintf(stderr, "tumbler-analyze: %s: the frame at step %lld is missing (its segment file is gone)\n",
+                r->path, r->frame_step[*t]);
+        return AN_BAD_INPUT;
+    }
+    return AN_OK;
+}
+
+/* What was drawn and seen, summed over the panels. */
+typedef struct {
+    long long ndrawn, nseen;
+    int w, h;
+} render_totals;
+
+/* Draw and compute: the cross-sections side by side, their counts. */
+static int draw_slices(an_image *im, FILE *f, const an_run *r, const view_opts *v, const float *pos,
+                       unsigned char *keep, const unsigned char *col, double L, double D, render_totals *tot)
+{
+    double dmax = 0;
+    for (long long p = 0; p < r->nparticles; p++) dmax = fmax(dmax, r->diameter[p]);
+    int margin = 10, rc;
+    double scale = an_render_slice_scale(D);
+    an_camera_image_size(v->view, L, D, scale, margin, v->nslices, &tot->w, &tot->h);
+    if ((rc = an_image_init(im, tot->w, tot->h))) return rc;
+    for (int s = 0; s < v->nslices; s++) {
+        double zlo = v->z[s] - 0.5 * dmax, zhi = v->z[s] + 0.5 * dmax;
+        an_keep_slab(pos, r->nparticles, zlo, zhi, keep);
+        an_camera cam;
+        an_camera_slice(&cam, D, scale, margin, s);
+        an_render_spheres(im, &cam, pos, r->diameter, r->nparticles, keep, col);
+        an_render_outline(im, &cam, L, D);
+        long long drawn[AN_MAX_SPECIES], seen[AN_MAX_SPECIES], pix[AN_MAX_SPECIES];
+        an_visible_counts(im, &cam, r->species_of, r->nparticles, keep, drawn, seen, pix);
+        char panel[64];
+        snprintf(panel, sizeof panel, "z=%g", v->z[s]);
+        csv_panel(f, r, panel, zlo, zhi, drawn, seen, pix);
+        for (int c = 0; c < r->nspecies; c++) { tot->ndrawn += drawn[c]; tot->nseen += seen[c]; }
+    }
+    return AN_OK;
+}
+
+/* Draw and compute: the drum from above or below, its counts and its
+ * composition along the axis (OUT-axial.csv). */
+static int draw_drum(an_image *im, FILE *f, const char *axial, const an_run *r, const view_opts *v,
+                     const float *pos, unsigned char *keep, const unsigned char *col, double L, double D, double rev,
+                     long long step, render_totals *tot)
+{
+    int margin = 10, rc;
+    double scale = an_render_drum_scale(L);
+    an_camera_image_size(v->view, L, D, scale, margin, 1, &tot->w, &tot->h);
+    if ((rc = an_image_init(im, tot->w, tot->h))) return rc;
+    an_keep_species(r->species_of, r->nparticles, v->only, keep);
+    an_camera cam;
+    an_camera_drum(&cam, v->view, L, D, scale, margin);
+    an_render_spheres(im, &cam, pos, r->diameter, r->nparticles, keep, col);
+    an_render_outline(im, &cam, L, D);
+    long long drawn[AN_MAX_SPECIES], seen[AN_MAX_SPECIES], pix[AN_MAX_SPECIES];
+    an_visible_counts(im, &cam, r->species_of, r->nparticles, keep, drawn, seen, pix);
+    csv_panel(f, r, v->view == AN_VIEW_BOTTOM ? "bottom" : v->only < 0 ? "top" : v->spec, 0, L, drawn, seen, pix);
+    for (int c = 0; c < r->nspecies; c++) { tot->ndrawn += drawn[c]; tot->nseen += seen[c]; }
+    return write_axial(axial, r, im, &cam, L, v->spec, rev, step);
+}
+
+int an_render_main(int argc, char **argv)
+{
+    an_opts o;
     view_opts v;
-    if ((rc = parse_view(vspec, &v))) return rc;
+    int paper, rc = parse_args(argc, argv, &o, &v, &paper);
+    if (rc) return rc < 0 ? AN_OK : rc;
     char png[4200], csv[4200], axial[4200];
     if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
     if ((size_t)snprintf(axial, sizeof axial, "%s-axial.csv", o.out) >= sizeof axial) {
@@ -198,45 +257,25 @@ int an_render_main(int argc, char **argv)
 
     an_run r;
     if ((rc = an_run_open(&r, o.input))) return rc;
-    if ((rc = an_run_need_frames(&r, "render"))) goto out_run;
-    if (v.only_name) {
-        for (int c = 0; c < r.nspecies; c++)
-            if (!strcmp(r.species[c], v.only_name)) v.only = c;
-        if (v.only < 0) {
-            fprintf(stderr, "tumbler-analyze: %s: --view %s: no species %s in particles/all/species (it has",
-                    r.path, vspec, v.only_name);
-            for (int c = 0; c < r.nspecies; c++) fprintf(stderr, " %s", r.species[c]);
-            fprintf(stderr, ")\n");
-            rc = AN_BAD_INPUT;
-            goto out_run;
-        }
-    }
-    long long t, first = an_select(&r, r.frame_time, r.nframes, o.at, 1, &t, "frame");
-    if (first < 0) { rc = AN_BAD_INPUT; goto out_run; }
-
-    long long N = r.nparticles;
-    float *pos = malloc(sizeof *pos * 3 * (size_t)N);
-    unsigned char *col = malloc(3 * (size_t)N), *keep = malloc((size_t)N);
+    float *pos = NULL;
+    unsigned char *col = NULL, *keep = NULL;
     an_image im = {0};
     FILE *f = NULL;
+    long long t = 0;
+    if ((rc = an_run_need_frames(&r, "render"))) goto out;
+    long long N = r.nparticles;
+    pos = malloc(sizeof *pos * 3 * (size_t)N);
+    col = malloc(3 * (size_t)N);
+    keep = malloc((size_t)N);
     if (!pos || !col || !keep) { fprintf(stderr, "tumbler-analyze: out of memory\n"); rc = AN_IO; goto out; }
-    int got = an_run_frame(&r, t, pos);
-    if (got == AN_BAD_INPUT) { rc = got; goto out; }
-    if (got == 1) {
-        fprintf(stderr, "tumbler-analyze: %s: the frame at step %lld is missing (its segment file is gone)\n",
-                r.path, r.frame_step[t]);
-        rc = AN_BAD_INPUT;
-        goto out;
-    }
+    if ((rc = read_frame(&r, &o, &v, &t, pos))) goto out;
     double L, D, rev = an_run_rev(&r, r.frame_time[t]);
     an_render_drum_size(&r, pos, &L, &D);
     an_render_colours(&r, paper, col);
-    double dmax = 0;
-    for (long long p = 0; p < N; p++) dmax = fmax(dmax, r.diameter[p]);
     for (int s = 0; s < v.nslices; s++)
         if (!(v.z[s] >= 0 && v.z[s] <= L)) {
             fprintf(stderr, "tumbler-analyze: %s: --view %s: z = %g is outside the drum (0..%g)\n",
-                    r.path, vspec, v.z[s], L);
+                    r.path, v.spec, v.z[s], L);
             rc = AN_BAD_INPUT;
             goto out;
         }
@@ -245,48 +284,17 @@ int an_render_main(int argc, char **argv)
     fprintf(f, "# tumbler-analyze render: %s\n", r.path);
     fprintf(f, "# view %s, frame at %s %.6g (step %lld), colours %s; drawn: particles in the view, "
                "visible: own at least one pixel, pixel_fraction: share of the covered pixels\n",
-            vspec, an_run_rev_unit(&r), rev, r.frame_step[t], paper ? "paper" : "rgb");
+            v.spec, an_run_rev_unit(&r), rev, r.frame_step[t], paper ? "paper" : "rgb");
     fprintf(f, "panel,z_lo [d],z_hi [d],species,drawn [1],visible [1],pixels [1],pixel_fraction [1]\n");
-
-    long long drawn[AN_MAX_SPECIES], seen[AN_MAX_SPECIES], pix[AN_MAX_SPECIES];
-    long long ndrawn = 0, nseen = 0;
-    int margin = 10, w, h;
-    if (v.view == AN_VIEW_AXIAL) {
-        double scale = an_render_slice_scale(D);
-        an_camera_image_size(v.view, L, D, scale, margin, v.nslices, &w, &h);
-        if ((rc = an_image_init(&im, w, h))) goto out;
-        for (int s = 0; s < v.nslices; s++) {
-            double zlo = v.z[s] - 0.5 * dmax, zhi = v.z[s] + 0.5 * dmax;
-            for (long long p = 0; p < N; p++) keep[p] = pos[3 * p + 2] >= zlo && pos[3 * p + 2] < zhi;
-            an_camera cam;
-            an_camera_slice(&cam, D, scale, margin, s);
-            an_render_spheres(&im, &cam, pos, r.diameter, N, keep, col);
-            an_render_outline(&im, &cam, L, D);
-            count_visible(&r, &im, &cam, keep, drawn, seen, pix);
-            char panel[64];
-            snprintf(panel, sizeof panel, "z=%g", v.z[s]);
-            csv_panel(f, &r, panel, zlo, zhi, drawn, seen, pix);
-            for (int c = 0; c < r.nspecies; c++) { ndrawn += drawn[c]; nseen += seen[c]; }
-        }
-    } else {
-        double scale = an_render_drum_scale(L);
-        an_camera_image_size(v.view, L, D, scale, margin, 1, &w, &h);
-        if ((rc = an_image_init(&im, w, h))) goto out;
-        for (long long p = 0; p < N; p++) keep[p] = v.only < 0 || r.species_of[p] == v.only;
-        an_camera cam;
-        an_camera_drum(&cam, v.view, L, D, scale, margin);
-        an_render_spheres(&im, &cam, pos, r.diameter, N, keep, col);
-        an_render_outline(&im, &cam, L, D);
-        count_visible(&r, &im, &cam, keep, drawn, seen, pix);
-        csv_panel(f, &r, v.view == AN_VIEW_BOTTOM ? "bottom" : v.only < 0 ? "top" : vspec, 0, L, drawn, seen, pix);
-        for (int c = 0; c < r.nspecies; c++) { ndrawn += drawn[c]; nseen += seen[c]; }
-        if ((rc = write_axial(axial, &r, &im, &cam, L, vspec, rev, r.frame_step[t]))) goto out;
-    }
+    render_totals tot = {0};
+    rc = v.view == AN_VIEW_AXIAL ? draw_slices(&im, f, &r, &v, pos, keep, col, L, D, &tot)
+                                 : draw_drum(&im, f, axial, &r, &v, pos, keep, col, L, D, rev, r.frame_step[t], &tot);
+    if (rc) goto out;
     if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
     f = NULL;
     if ((rc = an_image_write_png(&im, png))) goto out;
     printf("render: view %s of the frame at %s %g (step %lld): %lld particles drawn, %lld visible, %d x %d pixels\n",
-           vspec, an_run_rev_unit(&r), rev, r.frame_step[t], ndrawn, nseen, w, h);
+           v.spec, an_run_rev_unit(&r), rev, r.frame_step[t], tot.ndrawn, tot.nseen, tot.w, tot.h);
     printf("wrote %s\nwrote %s\n", png, csv);
     if (v.view != AN_VIEW_AXIAL) printf("wrote %s\n", axial);
 
@@ -296,7 +304,6 @@ out:
     free(pos);
     free(col);
     free(keep);
-out_run:
     an_run_close(&r);
     return rc;
 }

@@ -6,6 +6,7 @@
  * each the volume-weighted fraction over its run of successive samples (a
  * run of thousands of samples would otherwise draw sub-pixel facets). */
 #include "analyze.h"
+#include "compute.h"
 #include "products.h"
 
 #include <math.h>
@@ -87,6 +88,99 @@ static void surface_colour_bar(void)
                n_values, values);
 }
 
+/* What the samples give: per picture column the summed volumes. */
+typedef struct {
+    int ncol;                 /* columns of the picture (at most SURFACE_MAX_COLUMNS) */
+    long long present;        /* samples with a time */
+    long long lost, missing;  /* samples without a time; with a time and no values */
+    double *acc_sp, *acc_all; /* ncol x S: the species' and all volumes */
+    double *rev_sum;          /* ncol */
+    int *n;                   /* ncol: samples in each */
+    int nx;                   /* the result: columns with samples, packed */
+    double *rev, *phi;        /* nx; nx x S */
+} surface_result;
+
+/* Read and compute, streaming: each profile read, added to its column,
+ * its CSV rows written. */
+static int read_samples(const an_run *r, int sp, FILE *f, surface_result *res)
+{
+    int K = r->nspecies, S = r->nslices;
+    double L = r->box[2] > 0 ? r->box[2] : S * r->slice_width;
+    double *vol = malloc(sizeof *vol * (size_t)K * (size_t)S);
+    if (!vol) return AN_IO;
+    long long i = 0;
+    int rc = AN_OK;
+    for (long long t = 0; t < r->nprofiles; t++) {
+        if (isnan(r->profile_time[t])) { res->lost++; continue; }   /* its segment file is gone */
+        int got = an_run_profile(r, t, vol);
+        if (got == AN_BAD_INPUT) { rc = got; break; }
+        long long idx = i++;
+        if (got == 1) { res->missing++; continue; }
+        int col = an_surface_column(idx, res->present, res->ncol);
+        double rev = an_run_rev(r, r->profile_time[t]);
+        res->rev_sum[col] += rev;
+        res->n[col]++;
+        for (int k = 0; k < S; k++) {
+            double sum = 0;
+            for (int c = 0; c < K; c++) sum += vol[c * S + k];
+            res->acc_sp[(size_t)col * S + k] += vol[sp * S + k];
+            res->acc_all[(size_t)col * S + k] += sum;
+            double lo, hi;
+            an_axial_slice(L, r->slice_width, S, k, &lo, &hi);
+            fprintf(f, "%.6f,%lld,%.6g,%.6g,", rev, r->profile_step[t], lo, hi);
+            if (sum > 0) fprintf(f, "%.6f", vol[sp * S + k] / sum);
+            fprintf(f, "\n");
+        }
+    }
+    free(vol);
+    return rc;
+}
+
+/* Draw, the picture. */
+static int draw_png(const char *png, const an_run *r, const char *name, const surface_result *res)
+{
+    int S = r->nslices, nx = res->nx, rc;
+    double L = r->box[2] > 0 ? r->box[2] : S * r->slice_width;
+    PLFLT **zrow = malloc(sizeof *zrow * (size_t)nx);
+    PLFLT *zmid = malloc(sizeof *zmid * (size_t)S);
+    if (!zrow || !zmid) {
+        fprintf(stderr, "tumbler-analyze: out of memory\n");
+        free(zrow);
+        free(zmid);
+        return AN_IO;
+    }
+    for (int j = 0; j < nx; j++) zrow[j] = res->phi + (size_t)j * S;
+    for (int k = 0; k < S; k++) {
+        double lo, hi;
+        an_axial_slice(L, r->slice_width, S, k, &lo, &hi);
+        zmid[k] = 0.5 * (lo + hi);
+    }
+    if ((rc = an_plot_begin(png, 1200, 800))) {
+        free(zrow);
+        free(zmid);
+        return rc;
+    }
+    surface_colours();
+    plvpor(0.0, 0.86, 0.02, 0.92);
+    plwind(-1.0, 1.0, -0.7, 1.15);
+    plcol0(1);
+    plw3d(1.0, 1.0, 0.8, res->rev[0], res->rev[nx - 1], 0, L, 0, 1, 35, 30);
+    const char *revlab = r->omega > 0 ? "revolutions" : "time [MD units]";
+    plbox3("bnstu", revlab, 0, 0, "bnstu", "axial position z [d]", 0, 0, "bcdmnstuv", "volume fraction", 0, 0);
+    plsurf3d(res->rev, zmid, (const PLFLT *const *)zrow, nx, S, MAG_COLOR, NULL, 0);
+    char title[160];
+    snprintf(title, sizeof title, "axial distribution of %s against time (%lld samples)", name,
+             res->present - res->missing);
+    plcol0(1);
+    plmtex("t", 1.0, 0.5, 0.5, title);
+    plvpor(0.0, 0.86, 0.1, 0.9);
+    surface_colour_bar();
+    an_plot_end();
+    free(zrow);
+    free(zmid);
+    return AN_OK;
+}
+
 int an_surface_main(int argc, char **argv)
 {
     const char *name;
@@ -106,25 +200,25 @@ int an_surface_main(int argc, char **argv)
 
     an_run r;
     if ((rc = an_run_open(&r, o.input))) return rc;
-    if ((rc = an_run_need_profiles(&r, "surface"))) goto out_run;
-    int sp = species_index(&r, name);
-    if (sp < 0) { rc = AN_BAD_INPUT; goto out_run; }
-
-    int K = r.nspecies, S = r.nslices;
-    long long T = r.nprofiles, present = 0;
-    for (long long t = 0; t < T; t++)
-        if (!isnan(r.profile_time[t])) present++;
-    int ncol = present < SURFACE_MAX_COLUMNS ? (int)present : SURFACE_MAX_COLUMNS;
-    double *vol = malloc(sizeof *vol * (size_t)K * (size_t)S);
-    /* per column: species volume, total volume per slice; revolutions */
-    double *acc_sp = calloc((size_t)(ncol ? ncol : 1) * (size_t)S, sizeof *acc_sp);
-    double *acc_all = calloc((size_t)(ncol ? ncol : 1) * (size_t)S, sizeof *acc_all);
-    double *col_rev = calloc((size_t)(ncol ? ncol : 1), sizeof *col_rev);
-    int *col_n = calloc((size_t)(ncol ? ncol : 1), sizeof *col_n);
-    PLFLT **zrow = malloc(sizeof *zrow * (size_t)(ncol ? ncol : 1));
-    PLFLT *zmid = malloc(sizeof *zmid * (size_t)S);
+    surface_result res = {0};
     FILE *f = NULL;
-    if (!vol || !acc_sp || !acc_all || !col_rev || !col_n || !zrow || !zmid) {
+    if ((rc = an_run_need_profiles(&r, "surface"))) goto out;
+    int sp = species_index(&r, name);
+    if (sp < 0) { rc = AN_BAD_INPUT; goto out; }
+
+    int S = r.nslices;
+    long long T = r.nprofiles;
+    for (long long t = 0; t < T; t++)
+        if (!isnan(r.profile_time[t])) res.present++;
+    res.ncol = res.present < SURFACE_MAX_COLUMNS ? (int)res.present : SURFACE_MAX_COLUMNS;
+    size_t nc = (size_t)(res.ncol ? res.ncol : 1);
+    res.acc_sp = calloc(nc * (size_t)S, sizeof *res.acc_sp);
+    res.acc_all = calloc(nc * (size_t)S, sizeof *res.acc_all);
+    res.rev_sum = calloc(nc, sizeof *res.rev_sum);
+    res.n = calloc(nc, sizeof *res.n);
+    res.rev = malloc(sizeof *res.rev * nc);
+    res.phi = malloc(sizeof *res.phi * nc * (size_t)S);
+    if (!res.acc_sp || !res.acc_all || !res.rev_sum || !res.n || !res.rev || !res.phi) {
         fprintf(stderr, "tumbler-analyze: out of memory\n");
         rc = AN_IO;
         goto out;
@@ -133,90 +227,33 @@ int an_surface_main(int argc, char **argv)
     fprintf(f, "# tumbler-analyze surface: %s\n", r.path);
     fprintf(f, "# species %s: phi = V_%s / sum V per slice and sample (empty: no volume in the slice)\n", name, name);
     fprintf(f, "revolution [%s],step [1],z_lo [d],z_hi [d],phi_%s [1]\n", an_run_rev_unit(&r), name);
-
-    double L = r.box[2] > 0 ? r.box[2] : S * r.slice_width;
-    long long lost = 0, missing = 0, i = 0;
-    for (long long t = 0; t < T; t++) {
-        if (isnan(r.profile_time[t])) { lost++; continue; }   /* its segment file is gone */
-        int got = an_run_profile(&r, t, vol);
-        if (got == AN_BAD_INPUT) { rc = got; goto out; }
-        long long idx = i++;
-        if (got == 1) { missing++; continue; }
-        int col = (int)(idx * ncol / present);
-        double rev = an_run_rev(&r, r.profile_time[t]);
-        col_rev[col] += rev;
-        col_n[col]++;
-        for (int k = 0; k < S; k++) {
-            double sum = 0;
-            for (int c = 0; c < K; c++) sum += vol[c * S + k];
-            acc_sp[(size_t)col * S + k] += vol[sp * S + k];
-            acc_all[(size_t)col * S + k] += sum;
-            double lo = k * r.slice_width, hi = k == S - 1 ? L : (k + 1) * r.slice_width;
-            if (hi > L) hi = L;
-            fprintf(f, "%.6f,%lld,%.6g,%.6g,", rev, r.profile_step[t], lo, hi);
-            if (sum > 0) fprintf(f, "%.6f", vol[sp * S + k] / sum);
-            fprintf(f, "\n");
-        }
-    }
+    if ((rc = read_samples(&r, sp, f, &res))) goto out;
     if (fclose(f) != 0) { f = NULL; perror(csv); rc = AN_IO; goto out; }
     f = NULL;
-    if (lost + missing)
+    if (res.lost + res.missing)
         fprintf(stderr, "tumbler-analyze: warning: %lld of %lld profiles are missing (segment files gone?): left out\n",
-                lost + missing, T);
+                res.lost + res.missing, T);
 
-    /* the columns that hold samples, packed */
-    int nx = 0;
-    for (int c = 0; c < ncol; c++) {
-        if (!col_n[c]) continue;
-        col_rev[nx] = col_rev[c] / col_n[c];
-        zrow[nx] = acc_sp + (size_t)c * S;   /* overwritten in place with phi below */
-        for (int k = 0; k < S; k++) {
-            double all = acc_all[(size_t)c * S + k];
-            zrow[nx][k] = all > 0 ? acc_sp[(size_t)c * S + k] / all : 0;
-        }
-        nx++;
-    }
-    if (nx < 2 || S < 2) {
+    res.nx = an_surface_columns(res.acc_sp, res.acc_all, res.rev_sum, res.n, res.ncol, S, res.rev, res.phi);
+    if (res.nx < 2 || S < 2) {
         fprintf(stderr, "tumbler-analyze: %s: a surface needs at least 2 samples and 2 slices; the file has %d usable sample%s and %d slice%s\n",
-                r.path, nx, nx == 1 ? "" : "s", S, S == 1 ? "" : "s");
+                r.path, res.nx, res.nx == 1 ? "" : "s", S, S == 1 ? "" : "s");
         rc = AN_BAD_INPUT;
         goto out;
     }
-    for (int k = 0; k < S; k++) {
-        double lo = k * r.slice_width, hi = k == S - 1 ? L : (k + 1) * r.slice_width;
-        zmid[k] = 0.5 * (lo + (hi > L ? L : hi));
-    }
-
-    if ((rc = an_plot_begin(png, 1200, 800))) goto out;
-    surface_colours();
-    plvpor(0.0, 0.86, 0.02, 0.92);
-    plwind(-1.0, 1.0, -0.7, 1.15);
-    plcol0(1);
-    plw3d(1.0, 1.0, 0.8, col_rev[0], col_rev[nx - 1], 0, L, 0, 1, 35, 30);
-    const char *revlab = r.omega > 0 ? "revolutions" : "time [MD units]";
-    plbox3("bnstu", revlab, 0, 0, "bnstu", "axial position z [d]", 0, 0, "bcdmnstuv", "volume fraction", 0, 0);
-    plsurf3d(col_rev, zmid, (const PLFLT *const *)zrow, nx, S, MAG_COLOR, NULL, 0);
-    char title[160];
-    snprintf(title, sizeof title, "axial distribution of %s against time (%lld samples)", name, present - missing);
-    plcol0(1);
-    plmtex("t", 1.0, 0.5, 0.5, title);
-    plvpor(0.0, 0.86, 0.1, 0.9);
-    surface_colour_bar();
-    an_plot_end();
+    if ((rc = draw_png(png, &r, name, &res))) goto out;
     printf("surface: species %s, %lld samples (%d columns drawn) x %d slices, %s %g..%g\n", name,
-           present - missing, nx, S, an_run_rev_unit(&r), col_rev[0], col_rev[nx - 1]);
+           res.present - res.missing, res.nx, S, an_run_rev_unit(&r), res.rev[0], res.rev[res.nx - 1]);
     printf("wrote %s\nwrote %s\n", png, csv);
 
 out:
     if (f) fclose(f);
-    free(vol);
-    free(acc_sp);
-    free(acc_all);
-    free(col_rev);
-    free(col_n);
-    free(zrow);
-    free(zmid);
-out_run:
+    free(res.acc_sp);
+    free(res.acc_all);
+    free(res.rev_sum);
+    free(res.n);
+    free(res.rev);
+    free(res.phi);
     an_run_close(&r);
     return rc;
 }
