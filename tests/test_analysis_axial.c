@@ -4,8 +4,12 @@
  * the part of the slice it spans (Simpson's rule is exact for that
  * quadratic, so the two agree to round-off only if the closed form is
  * right), each sphere's volumes summing to 4/3 pi r^3, the end slices open
- * beyond the plates, and the slice count of a drum. */
+ * beyond the plates, and the slice count of a drum; and the engine's own
+ * profile (engine/profile.c, what observables/axial_volume records) of the
+ * same spheres: the same numbers, bit for bit. */
 #include "axial.h"
+#include "profile.h"
+#include "scene_fixture.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -81,6 +85,54 @@ static void random_bed(double L, double width)
     free(ref);
 }
 
+/* The engine's tb_profile_axial and tb_profile_nslices on the same spheres
+ * and drums: identical. */
+static void engine_agreement(void)
+{
+    enum { N = 600, K = 3 };
+    double L = 24, width = 1;
+    tb_scene sc = fixture_scene(L, 16, 0.2, 5, 0.001);
+    sc.nspecies = K;
+    for (int c = 1; c < K; c++) sc.species[c] = sc.species[0];
+    tb_sim sim;
+    if (fixture_sim(&sim, &sc, N, 1.0) != 0) {
+        check(0, "the engine's fixture", 0, 0);
+        return;
+    }
+    double z[N], d[N];
+    int sp[N];
+    for (int p = 0; p < N; p++) {
+        d[p] = 0.9 + 1.5 * uniform();
+        z[p] = -0.3 + (L + 0.6) * uniform();
+        sp[p] = (int)(uniform() * K);
+        sim.pos[p] = (tb_vec3){0, 0, z[p]};
+        sim.diameter[p] = d[p];
+        sim.species[p] = sp[p];
+    }
+    double widths[3] = {1.0, 0.7, 2.5};
+    for (int i = 0; i < 3; i++) {
+        width = widths[i];
+        int S = an_axial_nslices(L, width);
+        check(S == (int)tb_profile_nslices(L, width), "slice count as the engine's", S,
+              (double)tb_profile_nslices(L, width));
+        double *mine = malloc(sizeof *mine * K * (size_t)S), *eng = malloc(sizeof *eng * K * (size_t)S);
+        an_axial_volumes(z, d, sp, N, K, S, width, mine);
+        tb_profile_axial(&sim, S, width, eng);
+        int differ = 0;
+        for (int k = 0; k < K * S; k++) differ += mine[k] != eng[k];
+        check(differ == 0, "volumes bit-identical to the engine's (differing entries)", differ, 0);
+        free(mine);
+        free(eng);
+    }
+    const double lengths[] = {12, 12.5, 0.3, 7.7, 240, 1e-3};
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 3; j++)
+            check(an_axial_nslices(lengths[i], widths[j]) == (int)tb_profile_nslices(lengths[i], widths[j]),
+                  "slice count as the engine's", an_axial_nslices(lengths[i], widths[j]),
+                  (double)tb_profile_nslices(lengths[i], widths[j]));
+    tb_sim_free(&sim);
+}
+
 int main(void)
 {
     /* one sphere: cut in half by a plane, and whole in a slice */
@@ -118,6 +170,7 @@ int main(void)
     random_bed(12.0, 1.0);
     random_bed(24.0, 0.7);
     random_bed(5.3, 2.5);
+    engine_agreement();
     if (fails) {
         fprintf(stderr, "test_analysis_axial: %d of %d checks failed\n", fails, checks);
         return 1;
