@@ -77,12 +77,13 @@ int an_records_only(const char *rundir, char *path, size_t n);
 double an_run_rev(const an_run *r, double t);
 const char *an_run_rev_unit(const an_run *r);
 
-/* Requirements, each with a clear message: AN_OK or AN_BAD_INPUT. */
+/* Requirements, each with a clear message: AN_OK or AN_BAD_INPUT. Profiles
+ * computed from frames are there, with a note on stderr saying so. */
 int an_run_need_profiles(const an_run *r, const char *product);
 int an_run_need_frames(const an_run *r, const char *product);
 
-/* Profile t: vol[c * nslices + k], solid volume of species c in slice k.
- * Returns AN_OK, AN_BAD_INPUT (unreadable), or 1 if the sample is missing
+/* Profile t: vol[c * nslices + k], solid volume of species c in slice k
+ * (recorded, or computed from frame t: profiles_from_frames). Returns AN_OK, AN_BAD_INPUT (unreadable), or 1 if the sample is missing
  * (NaN: its segment file is gone). */
 int an_run_profile(const an_run *r, long long t, double *vol);
 /* Frame t: pos[3p + i] as stored (float32). Same returns. */

@@ -311,7 +311,7 @@ static int profiles_from_frames(an_run *r)
         char why[160];
         snprintf(why, sizeof why, "a drum of length %g gives more than %d slices of %g for the axial profiles", L,
                  AN_AXIAL_MAX_SLICES, AN_FRAME_SLICE_WIDTH);
-        return bad(r, "particles/all/box/edges", why);
+        return bad(r, r->box[2] > 0 ? "particles/all/box/edges" : "particles/all/position/value", why);
     }
     memcpy(r->profile_step, r->frame_step, sizeof *r->profile_step * (size_t)r->nframes);
     memcpy(r->profile_time, r->frame_time, sizeof *r->profile_time * (size_t)r->nframes);
