@@ -5,6 +5,8 @@
 #ifndef AN_ANALYZE_H
 #define AN_ANALYZE_H
 
+#include "axial.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -41,7 +43,16 @@ typedef struct {
      * come from RUNDIR/records.h5, the rest from run.h5 */
     long long records_file;   /* hid_t, -1 if none */
     long long nrecords;
+    /* no observables/axial_volume but frames (another code's H5MD): profile
+     * t is computed from frame t (axial.c) in slices of AN_FRAME_SLICE_WIDTH */
+    int profiles_from_frames;
+    float *frame_buf;         /* 3N, its frame */
+    double *z_buf;            /* N, its axial positions */
 } an_run;
+
+/* The slice width of profiles computed from frames: 1 length unit, the
+ * engine's default [output] slice_width. */
+#define AN_FRAME_SLICE_WIDTH 1.0
 
 /* Opens RUNDIR (-> RUNDIR/output/run.h5) or an H5MD file. Returns AN_OK or
  * AN_BAD_INPUT with a message on stderr naming the file and dataset. */
@@ -66,12 +77,13 @@ int an_records_only(const char *rundir, char *path, size_t n);
 double an_run_rev(const an_run *r, double t);
 const char *an_run_rev_unit(const an_run *r);
 
-/* Requirements, each with a clear message: AN_OK or AN_BAD_INPUT. */
+/* Requirements, each with a clear message: AN_OK or AN_BAD_INPUT. Profiles
+ * computed from frames are there, with a note on stderr saying so. */
 int an_run_need_profiles(const an_run *r, const char *product);
 int an_run_need_frames(const an_run *r, const char *product);
 
-/* Profile t: vol[c * nslices + k], solid volume of species c in slice k.
- * Returns AN_OK, AN_BAD_INPUT (unreadable), or 1 if the sample is missing
+/* Profile t: vol[c * nslices + k], solid volume of species c in slice k
+ * (recorded, or computed from frame t: profiles_from_frames). Returns AN_OK, AN_BAD_INPUT (unreadable), or 1 if the sample is missing
  * (NaN: its segment file is gone). */
 int an_run_profile(const an_run *r, long long t, double *vol);
 /* Frame t: pos[3p + i] as stored (float32). Same returns. */
@@ -85,10 +97,6 @@ long long an_select(const an_run *r, const double *time, long long nsamples,
 
 /* Species colours: b red, m green, s blue (MODEL.md); others by index. */
 void an_species_rgb(const an_run *r, int c, int rgb[3]);
-
-/* Exact volume of the part of a sphere of radius rad, centre at 0, between
- * the planes a < b (clipped to [-rad, rad]). */
-double an_slab_volume(double rad, double a, double b);
 
 /* Plot helpers (plot.c): a PNG page through PLplot's pngcairo device with
  * graphics antialiasing off, so that filled cells keep their exact colour. */
@@ -119,13 +127,6 @@ int an_bands_main(int argc, char **argv);
 int an_merge_main(int argc, char **argv);
 int an_surface_main(int argc, char **argv);
 int an_report_main(int argc, char **argv);
-
-/* The free-surface fit (radial.c), exposed for tests and docs: bins of
- * width bin in x, surface height per bin = max(y + d/2); a line through the
- * bins of the inner 2/3 of the occupied x span. Returns 0 or -1. */
-int an_surface_fit(const float *pos, const double *diam, long long n,
-                   double bin, double *slope, double *intercept,
-                   double *xlo, double *xhi);
 
 /* Command-line options shared by the products (main.c). */
 enum { AN_OPT_AT = 1, AN_OPT_AVERAGE = 2, AN_OPT_SLICE = 4 };
