@@ -64,18 +64,13 @@ static int write_species_names(tb_h5w *w, hid_t loc, const tb_sim *s)
     return tb_h5w_attr_strs(w, loc, "species_names", &names[0][0], TB_NAME_MAX, (hsize_t)ns);
 }
 
-int tb_h5md_write_header(tb_h5w *w, hid_t fid, const tb_sim *s)
+int tb_h5md_compression(const tb_sim *s)
 {
-    char scene_hash[33];
-    tb_scene_physics_hash(&s->scene, scene_hash);
-    int32_t fmt = TB_OUTPUT_FORMAT;
-    tb_h5w_attr(w, fid, "tumbler_output_format", H5T_STD_I32LE, H5T_NATIVE_INT32, 0, &fmt);
-    tb_h5w_attr_f64(w, fid, "dt", s->dt);
-    tb_h5w_attr_f64(w, fid, "omega", s->scene.omega);
-    tb_h5w_attr_str(w, fid, "scene_hash", scene_hash);
-    tb_h5w_attr_str(w, fid, "units", "MD units: length = the diameter unit, mass m = d^3, time "
-                                     "and energy as in MODEL.md");
+    return s->scene.output.compression == TB_COMPRESSION_DEFLATE ? TB_H5_DEFLATE : TB_H5_ZSTD;
+}
 
+int tb_h5md_write_meta(tb_h5w *w, hid_t fid)
+{
     /* H5MD 1.0: /h5md with version, author and creator */
     hid_t h = tb_h5w_group(w, fid, "h5md");
     int32_t version[2] = {1, 0};
@@ -88,34 +83,63 @@ int tb_h5md_write_header(tb_h5w *w, hid_t fid, const tb_sim *s)
     tb_h5w_attr_str(w, g, "version", TB_VERSION);
     if (g >= 0) H5Gclose(g);
     if (h >= 0) H5Gclose(h);
+    return w->rc;
+}
+
+hid_t tb_h5md_box(tb_h5w *w, hid_t all)
+{
+    hid_t box = tb_h5w_group(w, all, "box");
+    int32_t dim = 3;
+    tb_h5w_attr(w, box, "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32, 0, &dim);
+    const char boundary[3][5] = {"none", "none", "none"};
+    tb_h5w_attr_strs(w, box, "boundary", &boundary[0][0], 5, 3);
+    return box;
+}
+
+int tb_h5md_write_static(tb_h5w *w, hid_t all, const tb_sim *s)
+{
+    if (s->n <= 0) return w->rc;
+    const int z = tb_h5md_compression(s);
+    hsize_t n = (hsize_t)s->n;
+    tb_h5w_dataset_c(w, z, all, "species", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, &n, &n, s->species);
+    hid_t sp = w->rc ? -1 : H5Dopen2(all, "species", H5P_DEFAULT);
+    if (!w->rc && sp < 0) tb_h5w_fail(w, "species");
+    write_species_names(w, sp, s);
+    if (sp >= 0) H5Dclose(sp);
+    tb_h5w_dataset_c(w, z, all, "diameter", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &n, &n, s->diameter);
+    tb_h5w_dataset_c(w, z, all, "id", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, &n, &n, s->id);
+    return w->rc;
+}
+
+int tb_h5md_write_header(tb_h5w *w, hid_t fid, const tb_sim *s)
+{
+    const int z = tb_h5md_compression(s);
+    char scene_hash[33];
+    tb_scene_physics_hash(&s->scene, scene_hash);
+    int32_t fmt = TB_OUTPUT_FORMAT;
+    tb_h5w_attr(w, fid, "tumbler_output_format", H5T_STD_I32LE, H5T_NATIVE_INT32, 0, &fmt);
+    tb_h5w_attr_f64(w, fid, "dt", s->dt);
+    tb_h5w_attr_f64(w, fid, "omega", s->scene.omega);
+    tb_h5w_attr_str(w, fid, "scene_hash", scene_hash);
+    tb_h5w_attr_str(w, fid, "units", "MD units: length = the diameter unit, mass m = d^3, time "
+                                     "and energy as in MODEL.md");
+
+    tb_h5md_write_meta(w, fid);
 
     /* /particles/all: the box (the drum's bounding box; the origin of the
      * coordinates is on the axis at the plate z = 0) and what does not
      * change in time */
     hid_t p = tb_h5w_group(w, fid, "particles");
     hid_t all = tb_h5w_group(w, p, "all");
-    hid_t box = tb_h5w_group(w, all, "box");
-    int32_t dim = 3;
-    tb_h5w_attr(w, box, "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32, 0, &dim);
-    const char boundary[3][5] = {"none", "none", "none"};
-    tb_h5w_attr_strs(w, box, "boundary", &boundary[0][0], 5, 3);
+    hid_t box = tb_h5md_box(w, all);
     double edges[3] = {s->scene.diameter, s->scene.diameter, s->scene.length};
     hsize_t three = 3;
-    tb_h5w_dataset(w, box, "edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &three, &three, edges);
+    tb_h5w_dataset_c(w, z, box, "edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &three, &three, edges);
     if (box >= 0) H5Gclose(box);
-    if (s->n > 0) {
-        hsize_t n = (hsize_t)s->n;
-        tb_h5w_dataset(w, all, "species", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, &n, &n, s->species);
-        hid_t sp = w->rc ? -1 : H5Dopen2(all, "species", H5P_DEFAULT);
-        if (!w->rc && sp < 0) tb_h5w_fail(w, "species");
-        write_species_names(w, sp, s);
-        if (sp >= 0) H5Dclose(sp);
-        tb_h5w_dataset(w, all, "diameter", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &n, &n, s->diameter);
-        tb_h5w_dataset(w, all, "id", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, &n, &n, s->id);
-    }
+    tb_h5md_write_static(w, all, s);
     if (all >= 0) H5Gclose(all);
     if (p >= 0) H5Gclose(p);
-    g = tb_h5w_group(w, fid, "observables");
+    hid_t g = tb_h5w_group(w, fid, "observables");
     if (g >= 0) H5Gclose(g);
     return w->rc;
 }

@@ -56,6 +56,21 @@ extern const tb_series_info tb_series[TB_NSERIES];
 hid_t tb_series_ftype(int k);
 hid_t tb_series_mtype(int k);
 
+/* The filter of every chunked dataset of the run output: the scene's
+ * [output] compression (TB_H5_ZSTD or TB_H5_DEFLATE). */
+int tb_h5md_compression(const tb_sim *s);
+
+/* /h5md: version [1, 0], author and creator. */
+int tb_h5md_write_meta(tb_h5w *w, hid_t fid);
+
+/* The box group of a particle group, with dimension = 3 and boundary =
+ * none x 3 (its edges are the caller's); -1 on failure. */
+hid_t tb_h5md_box(tb_h5w *w, hid_t all);
+
+/* The time-independent datasets of a particle group: species (with
+ * species_names), diameter, id. */
+int tb_h5md_write_static(tb_h5w *w, hid_t all, const tb_sim *s);
+
 /* Writes the root attributes, /h5md, /particles/all with its box and
  * time-independent datasets, and an empty /observables. */
 int tb_h5md_write_header(tb_h5w *w, hid_t fid, const tb_sim *s);

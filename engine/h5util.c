@@ -144,6 +144,18 @@ int tb_h5w_attr_strs(tb_h5w *w, hid_t loc, const char *name, const char *data, s
     return w->rc;
 }
 
+int tb_h5w_attr_vstr(tb_h5w *w, hid_t loc, const char *name, const char *s)
+{
+    if (w->rc) return w->rc;
+    hid_t t = H5Tcopy(H5T_C_S1);
+    if (t < 0 || H5Tset_size(t, H5T_VARIABLE) < 0 || H5Tset_cset(t, H5T_CSET_UTF8) < 0)
+        tb_h5w_fail(w, name);
+    else
+        tb_h5w_attr(w, loc, name, t, t, 0, &s);
+    if (t >= 0) H5Tclose(t);
+    return w->rc;
+}
+
 int tb_h5w_attr_str(tb_h5w *w, hid_t loc, const char *name, const char *s)
 {
     return tb_h5w_attr_strs(w, loc, name, s, strlen(s) + 1, 0);
@@ -152,14 +164,26 @@ int tb_h5w_attr_str(tb_h5w *w, hid_t loc, const char *name, const char *s)
 int tb_h5w_dataset(tb_h5w *w, hid_t loc, const char *name, hid_t ftype, hid_t mtype, int rank,
                    const hsize_t *dims, const hsize_t *chunk, const void *data)
 {
+    return tb_h5w_dataset_c(w, TB_H5_ZSTD, loc, name, ftype, mtype, rank, dims, chunk, data);
+}
+
+int tb_h5w_dataset_c(tb_h5w *w, int compression, hid_t loc, const char *name, hid_t ftype,
+                     hid_t mtype, int rank, const hsize_t *dims, const hsize_t *chunk,
+                     const void *data)
+{
     if (w->rc) return w->rc;
     const unsigned level = TB_H5_ZSTD_LEVEL;
     hid_t space = H5Screate_simple(rank, dims, NULL), dcpl = -1, d = -1;
     if (space < 0) return tb_h5w_fail(w, name);
     dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    /* the pipeline in this order: Fletcher32, shuffle (it groups the bytes
+     * of equal significance, which is what lets float data compress at
+     * all), then the compressor */
     if (dcpl < 0 || H5Pset_obj_track_times(dcpl, 0) < 0 || H5Pset_chunk(dcpl, rank, chunk) < 0 ||
         H5Pset_fletcher32(dcpl) < 0 || H5Pset_shuffle(dcpl) < 0 ||
-        H5Pset_filter(dcpl, TB_H5Z_FILTER_ZSTD, H5Z_FLAG_OPTIONAL, 1, &level) < 0 ||
+        (compression == TB_H5_DEFLATE
+             ? H5Pset_deflate(dcpl, TB_H5_DEFLATE_LEVEL)
+             : H5Pset_filter(dcpl, TB_H5Z_FILTER_ZSTD, H5Z_FLAG_OPTIONAL, 1, &level)) < 0 ||
         (d = H5Dcreate2(loc, name, ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT)) < 0 ||
         H5Dwrite(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
         tb_h5w_fail(w, name);

@@ -64,6 +64,8 @@ int tb_h5w_attr_i64(tb_h5w *w, hid_t loc, const char *name, int64_t v);
 int tb_h5w_attr_f64(tb_h5w *w, hid_t loc, const char *name, double v);
 /* one fixed-length, NUL-terminated string */
 int tb_h5w_attr_str(tb_h5w *w, hid_t loc, const char *name, const char *s);
+/* one variable-length string (what h5py reads as str, not bytes) */
+int tb_h5w_attr_vstr(tb_h5w *w, hid_t loc, const char *name, const char *s);
 /* `count` fixed-length strings of `size` bytes each, back to back */
 int tb_h5w_attr_strs(tb_h5w *w, hid_t loc, const char *name, const char *data, size_t size,
                      hsize_t count);
@@ -72,6 +74,16 @@ int tb_h5w_attr_strs(tb_h5w *w, hid_t loc, const char *name, const char *data, s
  * zstd (32015, level 3, optional), written whole from data. dims[k] >= 1. */
 int tb_h5w_dataset(tb_h5w *w, hid_t loc, const char *name, hid_t ftype, hid_t mtype, int rank,
                    const hsize_t *dims, const hsize_t *chunk, const void *data);
+
+/* The same with the compression of the run output's [output] choice:
+ * TB_H5_ZSTD as above, or TB_H5_DEFLATE: Fletcher32, shuffle and deflate
+ * (HDF5's built-in filter 1, level TB_H5_DEFLATE_LEVEL), which every HDF5
+ * reads without a plugin. */
+enum { TB_H5_ZSTD = 0, TB_H5_DEFLATE = 1 };
+#define TB_H5_DEFLATE_LEVEL 6
+int tb_h5w_dataset_c(tb_h5w *w, int compression, hid_t loc, const char *name, hid_t ftype,
+                     hid_t mtype, int rank, const hsize_t *dims, const hsize_t *chunk,
+                     const void *data);
 
 /* Creates `path` for writing exclusively: a stale file or symlink of that
  * name is unlinked first (unlink never follows a symlink), then opened with

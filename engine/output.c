@@ -226,8 +226,9 @@ static int write_series(tb_h5w *w, hid_t fid, const tb_output *o, const tb_sim *
     hid_t g = tb_h5md_series_group(w, fid, k);
     if (k == TB_SERIES_AXIAL_VOLUME) tb_h5md_axial_attrs(w, g, s, o->slice_width, o->nslices);
     hsize_t t = (hsize_t)b->t;
-    tb_h5w_dataset(w, g, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, &t, &t, b->step);
-    tb_h5w_dataset(w, g, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &t, &t, b->time);
+    const int z = tb_h5md_compression(s);
+    tb_h5w_dataset_c(w, z, g, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, &t, &t, b->step);
+    tb_h5w_dataset_c(w, z, g, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &t, &t, b->time);
     hsize_t dims[3] = {t, 1, 1}, chunk[3] = {t, 1, 1};
     if (si->is_frame) {
         dims[1] = (hsize_t)s->n;
@@ -241,8 +242,8 @@ static int write_series(tb_h5w *w, hid_t fid, const tb_output *o, const tb_sim *
         chunk[1] = dims[1];
         chunk[2] = dims[2];
     }
-    tb_h5w_dataset(w, g, "value", tb_series_ftype(k), tb_series_mtype(k), si->rank, dims, chunk,
-                   b->value);
+    tb_h5w_dataset_c(w, z, g, "value", tb_series_ftype(k), tb_series_mtype(k), si->rank, dims,
+                     chunk, b->value);
     if (g >= 0) H5Gclose(g);
     return w->rc;
 }
@@ -363,7 +364,8 @@ static int scan_outdir(const tb_output *o, found **list, int64_t *count, tb_erro
             inner[TB_SEGMENT_NAME_LEN] = '\0';
             tmp_seg = tb_segment_parse_name(inner, &a, &b);
         }
-        if (tmp_seg || !strcmp(nm, ".run.h5.tmp")) {
+        if (tmp_seg || !strcmp(nm, ".run.h5.tmp") || !strcmp(nm, ".frames.h5md.tmp") ||
+            !strcmp(nm, ".frames.xmf.tmp")) {
             char p[TB_PATH_MAX + 300];
             snprintf(p, sizeof p, "%s/%s", o->outdir, nm);
             if (unlink(p) != 0 && errno != ENOENT)

@@ -35,7 +35,8 @@ enum vtype {
     V_DT,      /* auto | a number > 0 */
     V_BOOL,    /* yes | no, stored as 1 | 0 */
     V_DAMPV,   /* predicted | half, stored as 1 | 0 */
-    V_INTEGRATOR /* verlet | arkode, stored as TB_INTEGRATOR_* */
+    V_INTEGRATOR, /* verlet | arkode, stored as TB_INTEGRATOR_* */
+    V_COMPRESSION /* zstd | deflate, stored as TB_COMPRESSION_* */
 };
 
 enum bound { B_NONE, B_POS, B_NONNEG };
@@ -105,7 +106,8 @@ static const key_spec run_keys[] = {
  * unless named _steps. The revolution defaults are resolved in build_output
  * (they are off when the drum does not turn). */
 enum { OUT_PROFILE_EVERY, OUT_SLICE_WIDTH, OUT_FRAME_EVERY, OUT_DENSE_FROM, OUT_DENSE_TO,
-       OUT_DENSE_EVERY, OUT_FRAME_VELOCITIES, OUT_PROFILE_EVERY_STEPS, OUT_FRAME_EVERY_STEPS };
+       OUT_DENSE_EVERY, OUT_FRAME_VELOCITIES, OUT_PROFILE_EVERY_STEPS, OUT_FRAME_EVERY_STEPS,
+       OUT_COMPRESSION };
 static const key_spec output_keys[] = {
     {"profile_every", V_COUNT, B_NONE, 0, 0},
     {"slice_width", V_NUM, B_POS, 0, 1.0},
@@ -116,6 +118,7 @@ static const key_spec output_keys[] = {
     {"frame_velocities", V_BOOL, B_NONE, 0, 0},
     {"profile_every_steps", V_COUNT, B_NONE, 0, 0},
     {"frame_every_steps", V_COUNT, B_NONE, 0, 0},
+    {"compression", V_COMPRESSION, B_NONE, 0, TB_COMPRESSION_ZSTD},
     {NULL, 0, 0, 0, 0}};
 #define OUTPUT_PROFILE_EVERY_DEFAULT 1
 #define OUTPUT_FRAME_EVERY_DEFAULT 10
@@ -412,6 +415,11 @@ static int handle_key(void *user, const char *sect, const char *key, const char 
         else if (!strcmp(value, "arkode")) s->num[k] = TB_INTEGRATOR_ARKODE;
         else bad = "verlet or arkode expected";
         break;
+    case V_COMPRESSION:
+        if (!strcmp(value, "zstd")) s->num[k] = TB_COMPRESSION_ZSTD;
+        else if (!strcmp(value, "deflate")) s->num[k] = TB_COMPRESSION_DEFLATE;
+        else bad = "zstd or deflate expected";
+        break;
     case V_PATH:
         if (strlen(value) >= sizeof c->particles) bad = "path too long";
         else strcpy(c->particles, value);
@@ -577,6 +585,7 @@ static int build_output(ctx *c, const section *o, const section *drum, tb_scene 
     out->frame_velocities = o->num[OUT_FRAME_VELOCITIES] != 0.0;
     out->profile_every_steps = (int64_t)o->uint[OUT_PROFILE_EVERY_STEPS];
     out->frame_every_steps = (int64_t)o->uint[OUT_FRAME_EVERY_STEPS];
+    out->compression = (int)o->num[OUT_COMPRESSION];
 
     /* the dense schedule: all three keys or none */
     int ndense = !!at[OUT_DENSE_FROM] + !!at[OUT_DENSE_TO] + !!at[OUT_DENSE_EVERY];

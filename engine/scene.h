@@ -60,7 +60,13 @@ typedef struct tb_output_spec {
     int frame_velocities;         /* 1: frames also hold the velocities */
     int64_t profile_every_steps;  /* axial profiles every N steps */
     int64_t frame_every_steps;    /* frames every N steps */
+    int compression;              /* TB_COMPRESSION_*: the filter of the output files */
 } tb_output_spec;
+
+/* [output] compression: zstd (filter 32015, needs tumbler's plugin to be
+ * read elsewhere) or deflate (HDF5's built-in gzip filter, readable by any
+ * HDF5). Checkpoints are always zstd. */
+enum { TB_COMPRESSION_ZSTD = 0, TB_COMPRESSION_DEFLATE = 1 };
 
 enum { TB_INTEGRATOR_VERLET = 0, TB_INTEGRATOR_ARKODE = 1 };
 
