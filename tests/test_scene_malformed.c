@@ -147,6 +147,8 @@ static const bad_case bad[] = {
     {"output nan slice_width", 31, 31, "revolutions = 3\n[output]\nslice_width = nan", 33, {"[output] slice_width", "finite"}},
     {"output too many slices", 31, 31, "revolutions = 3\n[output]\nslice_width = 1e-6", 33, {"[output] slice_width", "more than 1000000 slices"}},
     {"output velocities word", 31, 31, "revolutions = 3\n[output]\nframe_velocities = true", 33, {"[output] frame_velocities", "yes or no"}},
+    {"output compression word", 31, 31, "revolutions = 3\n[output]\ncompression = gzip", 33, {"[output] compression", "zstd or deflate expected", "\"gzip\""}},
+    {"output compression case", 31, 31, "revolutions = 3\n[output]\ncompression = Deflate", 33, {"[output] compression", "zstd or deflate expected"}},
     {"output missing value", 31, 31, "revolutions = 3\n[output]\nslice_width =", 33, {"[output] slice_width", "missing value"}},
     {"output duplicate key", 31, 31, "revolutions = 3\n[output]\nprofile_every = 1\nprofile_every = 2", 34, {"[output] profile_every", "duplicate key", "line 33"}},
     {"output duplicate section", 31, 31, "revolutions = 3\n[output]\n[output]", 33, {"[output]", "duplicate section", "line 32"}},
@@ -372,6 +374,7 @@ static void check_output(void)
           (long long)o->profile_every, (long long)o->frame_every, o->slice_width);
     CHECK(o->frame_velocities == 0 && o->profile_every_steps == 0 && o->frame_every_steps == 0 &&
           o->frame_dense_every == 0, "defaults off");
+    CHECK(o->compression == TB_COMPRESSION_ZSTD, "default compression %d", o->compression);
     char h0[33], h1[33];
     tb_scene_physics_hash(&sc, h0);
 
@@ -388,6 +391,14 @@ static void check_output(void)
     CHECK(!strcmp(h0, h1), "[output] changed the physics hash");
     write_case(path, 31, 31, "revolutions = 3\n[output]\nframe_velocities = no\nslice_width = 20");
     CHECK(tb_scene_load(path, &full, &err) == TB_OK && full.output.frame_velocities == 0, "%s", err.msg);
+    write_case(path, 31, 31, "revolutions = 3\n[output]\ncompression = deflate");
+    CHECK(tb_scene_load(path, &full, &err) == TB_OK && full.output.compression == TB_COMPRESSION_DEFLATE,
+          "%s", err.msg);
+    tb_scene_physics_hash(&full, h1);
+    CHECK(!strcmp(h0, h1), "[output] compression changed the physics hash");
+    write_case(path, 31, 31, "revolutions = 3\n[output]\ncompression = zstd");
+    CHECK(tb_scene_load(path, &full, &err) == TB_OK && full.output.compression == TB_COMPRESSION_ZSTD,
+          "%s", err.msg);
 
     /* omega = 0: the revolution keys default to off, and are refused */
     write_case(path, 5, 5, "omega = 0");
