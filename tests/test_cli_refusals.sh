@@ -171,8 +171,9 @@ for sub in ref rb; do
 done
 expect_status 0 "$TUMBLER" advance "$WORK/ref-one" --to-step 400 --checkpoint-every 0 --rebuild-output
 hrb=$(state_hash "$WORK/ref-one")
-# (the 1st image is the rebuilt run index, the 2nd the checkpoint)
-expect_status 137 env TUMBLER_FAULT=image-write:2 "$TUMBLER" advance "$WORK/rb-one" --to-step 400 --checkpoint-every 0 --rebuild-output
+# (the 1st image is the rebuilt run index, the 2nd its MDAnalysis view
+# frames.h5md, the 3rd the checkpoint)
+expect_status 137 env TUMBLER_FAULT=image-write:3 "$TUMBLER" advance "$WORK/rb-one" --to-step 400 --checkpoint-every 0 --rebuild-output
 ok; [ -e "$WORK/rb-one/checkpoints/.ckpt-000000000400.h5.tmp" ] || fail "the kill did not land in the checkpoint's write"
 expect_status 0 "$TUMBLER" advance "$WORK/rb-one" --to-step 400 --checkpoint-every 0 --rebuild-output
 expect_status 0 "$TUMBLER" info "$WORK/rb-one"
