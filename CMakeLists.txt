@@ -98,6 +98,24 @@ set(TUMBLER_HDF5_PLUGIN_DIR "${tb_plugin_dir_default}" CACHE PATH
     "folder libhdf5 searches for filter plugins by default (H5PL_DEFAULT_PLUGINDIR)")
 install(TARGETS h5zstd_tumbler LIBRARY DESTINATION "${TUMBLER_HDF5_PLUGIN_DIR}"
         COMPONENT hdf5-plugin)
+# Debian's MPI builds of libhdf5 sit beside the serial one and each searches
+# its own <flavour>/plugins (ParaView links libhdf5_openmpi: without a copy
+# there it shows every particle at the origin). The plugin reads through
+# either: decoding calls no HDF5 function.
+set(tb_extra_plugin_dirs "")
+if(tb_hdf5_libdir MATCHES "/hdf5/serial$")
+  get_filename_component(tb_hdf5_flavours "${tb_hdf5_libdir}" DIRECTORY)
+  foreach(flavour openmpi mpich)
+    if(IS_DIRECTORY "${tb_hdf5_flavours}/${flavour}")
+      list(APPEND tb_extra_plugin_dirs "${tb_hdf5_flavours}/${flavour}/plugins")
+    endif()
+  endforeach()
+endif()
+set(TUMBLER_HDF5_EXTRA_PLUGIN_DIRS "${tb_extra_plugin_dirs}" CACHE STRING
+    "further folders other libhdf5 builds search (Debian's MPI flavours present at configure time)")
+foreach(dir ${TUMBLER_HDF5_EXTRA_PLUGIN_DIRS})
+  install(TARGETS h5zstd_tumbler LIBRARY DESTINATION "${dir}" COMPONENT hdf5-plugin)
+endforeach()
 
 add_subdirectory(analysis)
 add_subdirectory(bench/accuracy)

@@ -1,7 +1,8 @@
 # The install step scripts/demo runs (as root: `cmake --install BUILD
 # --component hdf5-plugin`) is done for real, into the system's folder, and
 # then h5py and h5dump read a real segment's frame with NO HDF5_PLUGIN_PATH,
-# equal to the float32 of what `tumbler export --csv` prints for that step.
+# equal to the float32 of what `tumbler export --csv` prints for that step,
+# and ParaView (pvpython, libhdf5_openmpi) reads frames.xmf's frames.
 # Heavy, because it writes into /usr (CI is a fresh Debian 12 run as root,
 # which is what the demo does there); not root: skipped.
 # test_h5py_plugin_install.py checks the same step into a DESTDIR.
@@ -38,4 +39,23 @@ if list(steps) != [3000] or not np.array_equal(got[0], want):
 if open(dumped, "rb").read() != want.astype("<f4").tobytes():
     sys.exit("h5dump's frame differs from the exported checkpoint")
 PY
+
+# ParaView (Debian's links libhdf5_openmpi, which searches hdf5/openmpi/plugins)
+# reads the frames through the installed plugin too, with no variable
+if command -v pvpython > /dev/null; then
+    expect_status 0 pvpython --force-offscreen-rendering "$SRC/tests/paraview_xdmf_check.py" \
+        "$run/output/frames.xmf" "$WORK/pv.json" 7
+    expect_status 0 /usr/bin/python3 - "$run/output/run.h5" "$WORK/pv.json" <<'PY'
+import json, os, sys
+import h5py, numpy as np
+assert "HDF5_PLUGIN_PATH" not in os.environ
+with h5py.File(sys.argv[1], "r") as f:
+    want = f["particles/all/position/value"][-1, 7]
+got = np.float32(json.load(open(sys.argv[2]))["frames"][-1]["position"])
+if not np.any(want) or not np.array_equal(got, want):
+    sys.exit("ParaView's particle 7 at %s, run.h5 (h5py) %s: the installed plugin was not found" % (got, want))
+PY
+else
+    fail "pvpython is missing (apt install python3-paraview; scripts/install-deps)"
+fi
 finish heavy_h5py_default_plugin

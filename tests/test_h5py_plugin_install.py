@@ -9,8 +9,9 @@ steps, one frame at step 3000):
   step (the engine's compiled-in filter, an independent reader);
 - `cmake --install BUILD --component hdf5-plugin` into a DESTDIR puts
   exactly the plugin into the folder libhdf5 itself reports as its default
-  plugin path (h5py.h5pl with HDF5_PLUGIN_PATH unset), and that installed
-  copy decodes too. heavy_h5py_default_plugin.sh installs for real.
+  plugin path (h5py.h5pl with HDF5_PLUGIN_PATH unset), and into the
+  plugin folder of each MPI build of libhdf5 beside it (Debian's
+  hdf5/openmpi, which ParaView links), and that installed copy decodes too. heavy_h5py_default_plugin.sh installs for real.
 
 Environment (set by ctest): TUMBLER (build/tumbler: its folder is the
 build), SRC, WORK, HDF5_PLUGIN_PATH (build/hdf5-plugins).
@@ -134,10 +135,18 @@ def main():
     installed = []
     for top, _, files in os.walk(stage):
         installed += [os.path.relpath(os.path.join(top, n), stage) for n in files]
-    expect = os.path.relpath(os.path.join(default_dir, PLUGIN), "/")
-    if installed != [expect]:
-        fail("the install step put %s into DESTDIR, expected only /%s (libhdf5's default "
-             "plugin path)" % (installed, expect))
+    # and into the plugin folder of each of Debian's MPI builds of libhdf5
+    # present beside the serial one (ParaView links libhdf5_openmpi)
+    folders = [default_dir]
+    serial = os.path.dirname(default_dir)
+    if os.path.basename(serial) == "serial":
+        for flavour in ("openmpi", "mpich"):
+            if os.path.isdir(os.path.join(os.path.dirname(serial), flavour)):
+                folders.append(os.path.join(os.path.dirname(serial), flavour, "plugins"))
+    expect = sorted(os.path.relpath(os.path.join(d, PLUGIN), "/") for d in folders)
+    if sorted(installed) != expect:
+        fail("the install step put %s into DESTDIR, expected only %s (libhdf5's default "
+             "plugin path, and the MPI builds' beside it)" % (installed, expect))
     check_folder(os.path.join(stage, os.path.relpath(default_dir, "/")), "the installed plugin")
     print("test_h5py_plugin_install: OK: no plugin -> no read; copied and installed "
           "(into %s) plugin -> h5py and h5dump read the frame as exported" % default_dir)
