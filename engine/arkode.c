@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "contact.h"
+#include "contact_geometry.h"
 #include "energy.h"
 #include "guard.h"
 #include "neighbor.h"
@@ -106,59 +106,31 @@ static void unpack(tb_arkode *a, N_Vector y)
     s->work_wall = a->w_base + acc[1];
 }
 
-/* What one contact adds to the rates: the force and torques from the shared
- * kernel, du/dt = v^s, and the power that leaves the particles' and springs'
- * energy: gamma_n vn^2 - f_t . w - k_g u . v^s. With w in place of v^s: u is a
- * plain vector sum (MODEL.md), so it leaves the tangent plane as n turns and
- * k_g u gets a normal part, whose work (f_t . n) vn is lost too; Verlet's
- * step dissipation (contact.h) counts f_t . v^s only. */
-typedef struct contact_rate {
-    tb_contact_result r;
-    tb_vec3 vs;
-    double power;
-} contact_rate;
-
-static contact_rate contact_rate_eval(const tb_contact_params *cp, double gamma_s, double mu,
+/* What one contact adds to the rates: the force and torques from the
+ * contact law (contact.h) at the state's u, du/dt = v^s, and the power that
+ * leaves the particles' and springs' energy: gamma_n vn^2 - f_t . w -
+ * k_g u . v^s. With w in place of v^s: u is a plain vector sum (MODEL.md),
+ * so it leaves the tangent plane as n turns and k_g u gets a normal part,
+ * whose work (f_t . n) vn is lost too; Verlet's step dissipation
+ * (contact.h) counts f_t . v^s only. */
+static tb_contact_result contact_rate(const tb_contact_params *cp, double gamma_s, double mu,
                                       tb_vec3 n, double delta, double vn, tb_vec3 w,
-                                      const tb_vec3 *u, int transverse)
+                                      const tb_vec3 *u, int transverse, double *power)
 {
-    contact_rate c;
-    /* the kernel with dt = 0 and no reset: u is a state here, not stepped */
     tb_vec3 uc = u ? *u : v3(0.0, 0.0, 0.0);
-    c.r = tb_contact_eval(cp, gamma_s, mu, n, delta, vn, w, w, u ? &uc : NULL, transverse);
-    c.vs = v3_sub(w, v3_scale(n, v3_dot(w, n)));
-    c.power = cp->gamma_n * vn * vn;
+    tb_contact_result r = tb_contact_law(cp, gamma_s, mu, n, delta, vn, w, w, &uc, transverse,
+                                         u != NULL, 0);
+    double pw = cp->gamma_n * vn * vn;
     if (transverse) {
-        c.power -= v3_dot(c.r.ft, w);
-        if (u) c.power -= cp->kg * v3_dot(uc, c.vs);
+        pw -= v3_dot(r.ft, w);
+        if (u) pw -= cp->kg * v3_dot(uc, r.vs);
     }
-    return c;
+    *power += pw;
+    return r;
 }
 
-/* The rates of the whole state; the geometry of pairs and boundaries is that
- * of forces.c and wall.c (tests/test_arkode_forces.c holds them equal). */
-/* Particle p against a boundary moving at vb at the contact (n into the
- * drum, overlap delta): the rates of its force, torque, history (du, when
- * rough) and of the energy terms; the particle's own gamma_s and mu. */
-static void boundary_rate(tb_arkode *a, const tb_contact_params *cp, int64_t p, tb_vec3 vel,
-                          tb_vec3 om, tb_vec3 n, double delta, tb_vec3 vb, int rough,
-                          const tb_vec3 *u, tb_vec3 *du, double *power, double *work)
-{
-    const tb_sim *s = a->s;
-    int c = s->species[p];
-    double ap = 0.5 * s->dcontact[p];
-    tb_vec3 w = v3_sub(v3_sub(vel, v3_scale(v3_cross(om, n), ap)), vb);
-    contact_rate cr = contact_rate_eval(cp, s->scene.gamma_s_pair[c][c], s->scene.mu_pair[c][c], n,
-                                        delta, v3_dot(n, w), w, u, rough);
-    a->f[p] = v3_add(a->f[p], cr.r.f);
-    a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.r.ft), -ap));
-    if (du && rough) *du = cr.vs;
-    *power += cr.power;
-    *work += v3_dot(cr.r.ft, vb);
-    double ov = delta / s->dcontact[p];
-    if (ov > a->overlap[p]) a->overlap[p] = ov;
-}
-
+/* The rates of the whole state, with the geometry of contact_geometry.h
+ * (the force pass's: tests/test_arkode_forces.c holds them equal). */
 static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
 {
     tb_sim *s = a->s;
@@ -171,7 +143,7 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
     cp.kn = sc->kn;
     cp.gamma_n = sc->gamma_n;
     cp.kg = sc->kg;
-    cp.reset2 = INFINITY;
+    cp.reset2 = INFINITY;   /* unused: the resets are root-found (reset_roots) */
     cp.dt = 0.0;
     double power = 0.0, work = 0.0;
     for (int64_t p = 0; p < a->n; p++) {
@@ -185,59 +157,54 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         int32_t i = pl->i[k], j = pl->j[k];
         if (du) du[k] = v3(0.0, 0.0, 0.0);
         tb_vec3 r = v3_sub(pos[i], pos[j]);
-        double r2 = v3_dot(r, r);
-        double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
-        if (r2 >= dij * dij) continue;
-        double rij = sqrt(r2);
-        tb_vec3 n = v3_scale(r, 1.0 / rij);
-        double delta = dij - rij;
+        double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
+        if (!tb_pair_touching(r, dij)) continue;
+        tb_contact_geom g = tb_pair_geometry(r, dij);
         tb_vec3 v = v3_sub(vel[i], vel[j]);
         double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
-        tb_vec3 w = v3_sub(v, v3_cross(v3_add(v3_scale(om[i], ai), v3_scale(om[j], aj)), n));
+        tb_vec3 w = tb_pair_contact_velocity(v, tb_pair_spin(ai, om[i], aj, om[j]), g.n);
         int ci = s->species[i], cj = s->species[j];
-        contact_rate c = contact_rate_eval(&cp, sc->gamma_s_pair[ci][cj], sc->mu_pair[ci][cj], n,
-                                           delta, v3_dot(n, v), s->has_transverse ? w : v,
-                                           u ? &u[k] : NULL, s->has_transverse);
-        a->f[i] = v3_add(a->f[i], c.r.f);
-        a->f[j] = v3_sub(a->f[j], c.r.f);
-        tb_vec3 nxft = v3_cross(n, c.r.ft);
+        tb_contact_result c = contact_rate(&cp, sc->gamma_s_pair[ci][cj], sc->mu_pair[ci][cj], g.n,
+                                           g.delta, v3_dot(g.n, v), s->has_transverse ? w : v,
+                                           u ? &u[k] : NULL, s->has_transverse, &power);
+        a->f[i] = v3_add(a->f[i], c.f);
+        a->f[j] = v3_sub(a->f[j], c.f);
+        tb_vec3 nxft = v3_cross(g.n, c.ft);
         a->tq[i] = v3_sub(a->tq[i], v3_scale(nxft, ai));
         a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));
         if (du) du[k] = c.vs;
-        power += c.power;
-        double ov = delta / dij;
+        double ov = g.delta / dij;
         if (ov > a->overlap[i]) a->overlap[i] = ov;
         if (ov > a->overlap[j]) a->overlap[j] = ov;
     }
 
-    double R = 0.5 * sc->diameter, L = sc->length, omega = sc->omega;
-    const tb_vec3 *uw = s->wall_u ? vecs(y, a->off_wall) : NULL;
-    tb_vec3 *duw = s->wall_u ? vecs(ydot, a->off_wall) : NULL;
+    /* the boundaries, each with the particle's own gamma_s and mu and, when
+     * rough, a history of its own */
+    const tb_vec3 *uw[TB_NWALLS] = {NULL, NULL, NULL};
+    tb_vec3 *duw[TB_NWALLS] = {NULL, NULL, NULL};
+    const tb_vec3 *hist[TB_NWALLS] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
+    int64_t off[TB_NWALLS] = {a->off_wall, a->off_plate[0], a->off_plate[1]};
+    for (int b = 0; b < TB_NWALLS; b++)
+        if (hist[b]) { uw[b] = vecs(y, off[b]); duw[b] = vecs(ydot, off[b]); }
     for (int64_t p = 0; p < a->n; p++) {
         double ap = 0.5 * s->dcontact[p];
-        tb_vec3 rp = pos[p];
-        /* curved wall: n = -rho_hat, moving at omega z x R rho_hat */
-        double rho = sqrt(rp.x * rp.x + rp.y * rp.y);
-        double delta = rho + ap - R;
-        if (duw) duw[p] = v3(0.0, 0.0, 0.0);
-        if (delta > 0.0 && rho > 0.0) {
-            tb_vec3 rhat = v3(rp.x / rho, rp.y / rho, 0.0);
-            tb_vec3 vb = v3(-omega * R * rhat.y, omega * R * rhat.x, 0.0);
-            boundary_rate(a, &cp, p, vel[p], om[p], v3(-rhat.x, -rhat.y, 0.0), delta, vb,
-                          sc->wall_rough && s->has_transverse, uw ? &uw[p] : NULL,
-                          duw ? &duw[p] : NULL, &power, &work);
-        }
-        /* end plates, turning with the drum when rough */
-        tb_vec3 vplate = sc->end_plates_rough ? v3(-omega * rp.y, omega * rp.x, 0.0) : v3(0, 0, 0);
-        for (int side = 0; side < 2; side++) {
-            const tb_vec3 *up = s->plate_u[side] ? vecs(y, a->off_plate[side]) : NULL;
-            tb_vec3 *dup = s->plate_u[side] ? vecs(ydot, a->off_plate[side]) : NULL;
-            if (dup) dup[p] = v3(0.0, 0.0, 0.0);
-            double d = side == 0 ? ap - rp.z : rp.z + ap - L;
-            if (!(d > 0.0)) continue;
-            boundary_rate(a, &cp, p, vel[p], om[p], v3(0.0, 0.0, side == 0 ? 1.0 : -1.0), d, vplate,
-                          sc->end_plates_rough && s->has_transverse, up ? &up[p] : NULL,
-                          dup ? &dup[p] : NULL, &power, &work);
+        int c = s->species[p];
+        for (int b = 0; b < TB_NWALLS; b++) {
+            if (duw[b]) duw[b][p] = v3(0.0, 0.0, 0.0);
+            tb_wall_geom wg = tb_wall_geometry(sc, b, pos[p], ap);
+            if (!wg.touching) continue;
+            tb_vec3 n = wg.g.n;
+            int rough = wg.rough && s->has_transverse;
+            tb_vec3 w = tb_wall_contact_velocity(vel[p], om[p], ap, n, wg.vb);
+            tb_contact_result cr = contact_rate(&cp, sc->gamma_s_pair[c][c], sc->mu_pair[c][c], n,
+                                                wg.g.delta, v3_dot(n, w), w,
+                                                uw[b] ? &uw[b][p] : NULL, rough, &power);
+            a->f[p] = v3_add(a->f[p], cr.f);
+            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));
+            if (duw[b] && rough) duw[b][p] = cr.vs;
+            work += v3_dot(cr.ft, wg.vb);
+            double ov = wg.g.delta / s->dcontact[p];
+            if (ov > a->overlap[p]) a->overlap[p] = ov;
         }
         a->f[p].y -= s->mass[p] * sc->gravity;
     }
@@ -407,15 +374,6 @@ void tb_arkode_free(tb_arkode *a)
     free(a);
 }
 
-/* Drops a history (the spring energy is dissipated); 1 if it changed. */
-static int drop_history(tb_vec3 *u, double kg, double *diss)
-{
-    if (u->x == 0.0 && u->y == 0.0 && u->z == 0.0) return 0;
-    *diss += 0.5 * kg * v3_dot(*u, *u);
-    *u = v3(0.0, 0.0, 0.0);
-    return 1;
-}
-
 /* The history resets of MODEL.md at the interval's end, on the state in s:
  * the contact gone, or |u| > history_reset (both found inside the interval
  * by the root finding already; this catches what it could not, such as a
@@ -429,23 +387,21 @@ static int apply_resets(tb_arkode *a)
     if (a->npairs) {
         const tb_pairlist *pl = &s->pairs;
         for (int64_t k = 0; k < pl->n; k++) {
-            tb_vec3 r = v3_sub(s->pos[pl->i[k]], s->pos[pl->j[k]]);
-            double dij = 0.5 * (s->dcontact[pl->i[k]] + s->dcontact[pl->j[k]]);
-            if (v3_dot(r, r) >= dij * dij || v3_dot(pl->u[k], pl->u[k]) > reset2)
-                changed |= drop_history(&pl->u[k], kg, &s->dissipated);
+            int32_t i = pl->i[k], j = pl->j[k];
+            tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
+            if (!tb_pair_touching(r, tb_pair_dij(s->dcontact[i], s->dcontact[j])) ||
+                tb_history_over(pl->u[k], reset2))
+                changed |= tb_history_separate(&pl->u[k], kg, &s->dissipated);
         }
     }
-    double R = 0.5 * sc->diameter;
+    tb_vec3 *hist[TB_NWALLS] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
     for (int64_t p = 0; p < s->n; p++) {
-        tb_vec3 rp = s->pos[p];
         double ap = 0.5 * s->dcontact[p];
-        double gap[3] = {sqrt(rp.x * rp.x + rp.y * rp.y) + ap - R, ap - rp.z,
-                         rp.z + ap - sc->length};
-        tb_vec3 *u[3] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
-        for (int k = 0; k < 3; k++) {
-            if (!u[k]) continue;
-            tb_vec3 *uk = &u[k][p];
-            if (!(gap[k] > 0.0) || v3_dot(*uk, *uk) > reset2) changed |= drop_history(uk, kg, &s->dissipated);
+        for (int b = 0; b < TB_NWALLS; b++) {
+            if (!hist[b]) continue;
+            tb_vec3 *ub = &hist[b][p];
+            if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching || tb_history_over(*ub, reset2))
+                changed |= tb_history_separate(ub, kg, &s->dissipated);
         }
     }
     return changed;
@@ -493,7 +449,7 @@ int tb_arkode_step(tb_arkode *a, tb_sim *s, tb_error *err)
         int changed = 0, nh = a->nroots / 2;
         for (int k = 0; k < a->nroots; k++)
             if (a->rootsfound[k])
-                changed |= drop_history(history_slot(a, k % nh), s->scene.kg, &s->dissipated);
+                changed |= tb_history_separate(history_slot(a, k % nh), s->scene.kg, &s->dissipated);
         if (changed) {
             pack(a, a->y);
             flag = ERKStepReset(a->mem, tret, a->y);

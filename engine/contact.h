@@ -1,11 +1,22 @@
-/* One contact: the paper's Eq. 1 (normal) and Eq. 2 (transverse) with the
- * history u and its resets, shared by particle pairs and the walls. The
- * caller supplies the geometry (n from partner to particle, overlap delta),
- * and the relative velocity of the contact points (rotation included) twice:
- * w at the half step, which advances the history u (the midpoint rule), and
- * wd, the one that enters the damping terms ([run] damping_velocity: the
- * same half-step velocity, or the full-step velocity predicted from the last
- * forces); vn = n . wd. */
+/* The contact law, written once: MODEL.md's Eq. 1 (normal), Eq. 2
+ * (transverse), the caps mu |f_n| on each of Eq. 2's terms, and the contact
+ * history u with its two resets (|u| > history_reset within a contact, and
+ * separation). Every contact of the engine is evaluated here: particle
+ * pairs on the scalar path (forces.c) and in the lane kernel (pair_lanes.c
+ * calls tb_contact_law lane by lane), the boundaries (wall.c), and ARKODE's
+ * rates (arkode.c). The geometry that feeds it (n, overlap, the velocity of
+ * the contact points) is contact_geometry.h's.
+ *
+ * Inputs: n from the partner to the particle, the overlap delta, the
+ * contact points' relative velocity twice: w, which advances u (at the half
+ * step: the midpoint rule), and wd, the one the damping terms see ([run]
+ * damping_velocity: the same w, or the full-step velocity predicted from
+ * the last forces); vn = n . (the damping's relative velocity).
+ *
+ * Written without branches on the data (selects), so that the lane kernel
+ * vectorises; a select gives the same bits as the branch it replaces. The
+ * flags (transverse, history, advance) are constants at the hot call sites:
+ * the compiler drops what a scene does not need. */
 #ifndef TB_CONTACT_H
 #define TB_CONTACT_H
 
@@ -13,6 +24,8 @@
 #include <stddef.h>
 
 #include "vec3.h"
+
+#define TB_INLINE static inline __attribute__((always_inline))
 
 typedef struct tb_contact_params {
     double kn, gamma_n, kg;
@@ -23,58 +36,103 @@ typedef struct tb_contact_params {
 typedef struct tb_contact_result {
     tb_vec3 f;          /* force on the particle (minus on the partner) */
     tb_vec3 ft;         /* its transverse part (for the torques) */
+    tb_vec3 vs;         /* v^s, the transverse part of w: du/dt */
     double diss;        /* energy dissipated in this step (>= 0 but for the
                            capped spring's sliding term, which can return) */
 } tb_contact_result;
 
-/* Caps the magnitude of t at cap (>= 0); t unchanged when within it. */
-static inline tb_vec3 tb_cap(tb_vec3 t, double cap)
+/* The caps: t scaled to magnitude cap (>= 0) when longer, else unchanged.
+ * The scale is computed either way (0/0 when t = 0 = cap: not selected). */
+TB_INLINE tb_vec3 tb_cap(tb_vec3 t, double cap)
 {
     double t2 = v3_dot(t, t);
-    if (t2 > cap * cap) {
-        double s = cap / sqrt(t2);
-        return v3_scale(t, s);
-    }
-    return t;
+    double s = cap / sqrt(t2);
+    int over = t2 > cap * cap;
+    tb_vec3 ts = v3_scale(t, s);
+    return v3(over ? ts.x : t.x, over ? ts.y : t.y, over ? ts.z : t.z);
 }
 
-/* transverse: evaluate Eq. 2; u: the history (NULL when k_g u is not kept).
- * Order within a step (MODEL.md): u += v^s dt, reset if |u| > 0.1, then the
- * force; the caps never modify u. */
-static inline __attribute__((always_inline)) tb_contact_result tb_contact_eval(const tb_contact_params *cp, double gamma_s,
-                                                double mu, tb_vec3 n, double delta, double vn,
-                                                tb_vec3 w, tb_vec3 wd, tb_vec3 *u, int transverse)
+/* The part of w in the tangent plane of n: v^s = w - (w . n) n. */
+TB_INLINE tb_vec3 tb_tangential(tb_vec3 w, tb_vec3 n) { return v3_sub(w, v3_scale(n, v3_dot(w, n))); }
+
+/* Energy in the normal spring, 1/2 k_n delta^2, and in the transverse one,
+ * 1/2 k_g |u|^2. */
+TB_INLINE double tb_normal_energy(double kn, double delta) { return 0.5 * kn * delta * delta; }
+TB_INLINE double tb_history_energy(double kg, tb_vec3 u) { return 0.5 * kg * v3_dot(u, u); }
+
+/* Whether a history is held (u = 0 between contacts). */
+TB_INLINE int tb_history_held(tb_vec3 u) { return u.x != 0.0 || u.y != 0.0 || u.z != 0.0; }
+
+/* The reset on separation (MODEL.md: u resets "when the pair is no longer in
+ * contact"), the one for pairs, boundaries and ARKODE: u to zero, its spring
+ * energy added to *diss (it is lost). Returns whether there was one. */
+TB_INLINE int tb_history_separate(tb_vec3 *u, double kg, double *diss)
+{
+    if (!tb_history_held(*u)) return 0;
+    *diss += tb_history_energy(kg, *u);
+    *u = v3(0.0, 0.0, 0.0);
+    return 1;
+}
+
+/* The reset within a contact: |u| > history_reset (0.1 in the paper). */
+TB_INLINE int tb_history_over(tb_vec3 u, double reset2) { return v3_dot(u, u) > reset2; }
+
+/* One contact. u: the history (read when history, and stepped when
+ * advance). advance = 1: a Verlet step of length dt, in MODEL.md's order:
+ * u += v^s dt, reset u if |u| > history_reset (its spring energy lost),
+ * then the force; the caps never modify u; diss is the step's dissipation.
+ * advance = 0 (ARKODE's rates): u is a state, the force is evaluated at it
+ * as it is, and diss is 0. */
+TB_INLINE tb_contact_result tb_contact_law(const tb_contact_params *cp, double gamma_s, double mu,
+                                           tb_vec3 n, double delta, double vn, tb_vec3 w,
+                                           tb_vec3 wd, tb_vec3 *u, int transverse, int history,
+                                           int advance)
 {
     tb_contact_result r;
-    /* Eq. 1, unclamped: the damping may make it slightly attractive */
+    /* Eq. 1, unclamped: f_n = k_n (d_ij - r_ij) - gamma_n (n . v_ij); the
+     * damping may make it slightly attractive ([choice], MODEL.md) */
     double fn = cp->kn * delta - cp->gamma_n * vn;
     r.f = v3_scale(n, fn);
-    r.diss = cp->gamma_n * vn * vn * cp->dt;
     r.ft = v3(0.0, 0.0, 0.0);
+    r.vs = v3(0.0, 0.0, 0.0);
+    r.diss = advance ? cp->gamma_n * vn * vn * cp->dt : 0.0;
     if (!transverse) return r;
 
-    tb_vec3 vs = v3_sub(w, v3_scale(n, v3_dot(w, n)));
-    tb_vec3 vsd = v3_sub(wd, v3_scale(n, v3_dot(wd, n)));
+    /* Eq. 2: f_t = -gamma_s v^s - k_g u, each term capped at mu |f_n| */
+    tb_vec3 vs = tb_tangential(w, n);
+    tb_vec3 vsd = tb_tangential(wd, n);
+    r.vs = vs;
     double cap = mu * fabs(fn);
-    /* damping term -gamma_s v^s, capped at mu |f_n| */
-    tb_vec3 fd = tb_cap(v3_scale(vsd, -gamma_s), cap);
-    r.diss -= v3_dot(fd, vsd) * cp->dt;
+    tb_vec3 fd = tb_cap(v3_scale(vsd, -gamma_s), cap);   /* -gamma_s v^s */
+    if (advance) r.diss -= v3_dot(fd, vsd) * cp->dt;
     r.ft = fd;
-    if (u) {
-        tb_vec3 uu = v3_add(*u, v3_scale(vs, cp->dt));
-        if (v3_dot(uu, uu) > cp->reset2) {
-            r.diss += 0.5 * cp->kg * v3_dot(uu, uu);  /* spring energy dropped */
-            uu = v3(0.0, 0.0, 0.0);
+    if (history) {
+        tb_vec3 uu = *u;
+        if (advance) {
+            /* u = sum of v^s dt over the contact; reset past history_reset */
+            uu = v3_add(uu, v3_scale(vs, cp->dt));
+            int reset = tb_history_over(uu, cp->reset2);
+            double diss_reset = r.diss + tb_history_energy(cp->kg, uu);   /* spring energy lost */
+            r.diss = reset ? diss_reset : r.diss;
+            uu = v3(reset ? 0.0 : uu.x, reset ? 0.0 : uu.y, reset ? 0.0 : uu.z);
+            *u = uu;
         }
-        *u = uu;
         tb_vec3 ku = v3_scale(uu, cp->kg);
-        tb_vec3 fs = tb_cap(v3_scale(ku, -1.0), cap);
+        tb_vec3 fs = tb_cap(v3_scale(ku, -1.0), cap);         /* -k_g u */
         /* sliding: what the capped spring does not store */
-        r.diss -= v3_dot(v3_add(fs, ku), vs) * cp->dt;
+        if (advance) r.diss -= v3_dot(v3_add(fs, ku), vs) * cp->dt;
         r.ft = v3_add(r.ft, fs);
     }
     r.f = v3_add(r.f, r.ft);
     return r;
+}
+
+/* One step of a contact (the form the tests call): history when u is given. */
+static inline tb_contact_result tb_contact_eval(const tb_contact_params *cp, double gamma_s,
+                                                double mu, tb_vec3 n, double delta, double vn,
+                                                tb_vec3 w, tb_vec3 wd, tb_vec3 *u, int transverse)
+{
+    return tb_contact_law(cp, gamma_s, mu, n, delta, vn, w, wd, u, transverse, u != NULL, 1);
 }
 
 #endif

@@ -3,8 +3,8 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "contact_geometry.h"
 #include "forces.h"
-#include "vec3.h"
 #include "wall.h"
 
 /* Elastic energy of pair k at the current positions. */
@@ -13,14 +13,10 @@ static double pair_elastic(const tb_sim *s, int64_t k)
     const tb_pairlist *pl = &s->pairs;
     int32_t i = pl->i[k], j = pl->j[k];
     tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
-    double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
-    double r2 = v3_dot(r, r);
+    double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
     double e = 0.0;
-    if (r2 < dij * dij) {
-        double delta = dij - sqrt(r2);
-        e = 0.5 * s->scene.kn * delta * delta;
-    }
-    if (pl->u) e += 0.5 * s->scene.kg * v3_dot(pl->u[k], pl->u[k]);
+    if (tb_pair_touching(r, dij)) e = tb_normal_energy(s->scene.kn, tb_pair_geometry(r, dij).delta);
+    if (pl->u) e += tb_history_energy(s->scene.kg, pl->u[k]);
     return e;
 }
 

@@ -3,6 +3,7 @@
 #include <math.h>
 #include <omp.h>
 
+#include "contact_geometry.h"
 #include "pair_lanes.h"
 #include "wall.h"
 
@@ -17,10 +18,10 @@ tb_contact_params tb_forces_params(const tb_sim *s)
     return cp;
 }
 
-/* Pair k: Eq. 1 and Eq. 2 for particles i < j, result stored in slot k.
- * transverse/history/predicted are constants at each call site, so the
- * compiler drops what a scene does not need. predicted: the damping terms
- * see s->vel_damp/omega_damp (full step, predicted), otherwise the
+/* Pair k: the contact law (contact.h) for particles i < j, result stored
+ * in slot k. transverse/history/predicted are constants at each call site,
+ * so the compiler drops what a scene does not need. predicted: the damping
+ * terms see s->vel_damp/omega_damp (full step, predicted), otherwise the
  * half-step velocities that also advance u. */
 static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
                               int transverse, int history, int predicted)
@@ -28,50 +29,41 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
     tb_pairlist *pl = &s->pairs;
     int32_t i = pl->i[k], j = pl->j[k];
     tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
-    double r2 = v3_dot(r, r);
-    double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
-    if (r2 >= dij * dij) {
+    double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
+    if (!tb_pair_touching(r, dij)) {
         uint8_t state = TB_APART;
-        if (history) {
-            tb_vec3 u = pl->u[k];
-            if (u.x != 0.0 || u.y != 0.0 || u.z != 0.0) {
-                /* history resets on separation; its spring energy is lost */
-                pl->out[k].diss = 0.5 * cp->kg * v3_dot(u, u);
-                pl->u[k] = v3(0.0, 0.0, 0.0);
-                state = TB_SEPARATED;
-            }
+        if (history && tb_history_held(pl->u[k])) {
+            double diss = 0.0;
+            tb_history_separate(&pl->u[k], cp->kg, &diss);
+            pl->out[k].diss = diss;
+            state = TB_SEPARATED;
         }
         pl->contact[k] = state;
         return;
     }
-    double rij = sqrt(r2);
-    tb_vec3 n = v3_scale(r, 1.0 / rij);
-    double delta = dij - rij;
+    tb_contact_geom g = tb_pair_geometry(r, dij);
     tb_vec3 v = v3_sub(s->vel[i], s->vel[j]);
     tb_vec3 vd = predicted ? v3_sub(s->vel_damp[i], s->vel_damp[j]) : v;
-    double vn = v3_dot(n, vd);
+    double vn = v3_dot(g.n, vd);
     tb_vec3 w = v, wd = vd;
     double gs = 0.0, mu = 0.0;
     if (transverse) {
         double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
-        tb_vec3 spin = v3_add(v3_scale(s->omega[i], ai), v3_scale(s->omega[j], aj));
-        w = v3_sub(v, v3_cross(spin, n));
+        w = tb_pair_contact_velocity(v, tb_pair_spin(ai, s->omega[i], aj, s->omega[j]), g.n);
         wd = w;
-        if (predicted) {
-            tb_vec3 spind = v3_add(v3_scale(s->omega_damp[i], ai), v3_scale(s->omega_damp[j], aj));
-            wd = v3_sub(vd, v3_cross(spind, n));
-        }
+        if (predicted)
+            wd = tb_pair_contact_velocity(vd, tb_pair_spin(ai, s->omega_damp[i], aj, s->omega_damp[j]), g.n);
         int ci = s->species[i], cj = s->species[j];
         gs = s->scene.gamma_s_pair[ci][cj];
         mu = s->scene.mu_pair[ci][cj];
     }
-    tb_contact_result res = tb_contact_eval(cp, gs, mu, n, delta, vn, w, wd,
-                                            history ? &pl->u[k] : NULL, transverse);
+    tb_contact_result res = tb_contact_law(cp, gs, mu, g.n, g.delta, vn, w, wd, history ? &pl->u[k] : NULL,
+                                           transverse, history, 1);
     tb_pair_out *o = &pl->out[k];
     o->f = res.f;
-    o->nxft = v3_cross(n, res.ft);
+    o->nxft = v3_cross(g.n, res.ft);
     o->diss = res.diss;
-    o->overlap = delta / dij;
+    o->overlap = g.delta / dij;
     pl->contact[k] = TB_TOUCH;
 }
 

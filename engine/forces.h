@@ -6,6 +6,7 @@
 #define TB_FORCES_H
 
 #include "contact.h"
+#include "sim.h"
 
 tb_contact_params tb_forces_params(const tb_sim *s);
 void tb_forces_compute(tb_sim *s);

@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "contact_geometry.h"
+
 /* Entries per block: the list is cut into blocks whatever the threads; a
  * block's touching pairs go through the lane kernel TB_LANES at a time. */
 #define BLOCK 256
@@ -24,99 +26,55 @@ typedef struct lanes {
     double diss[TB_LANES], overlap[TB_LANES];
 } lanes;
 
-/* Caps (x, y, z) at magnitude cap: tb_cap of contact.h, branch-free. */
-#define CAP(x, y, z, cap)                                  \
-    do {                                                   \
-        double t2_ = x * x + y * y + z * z;                \
-        double s_ = cap / sqrt(t2_);                       \
-        int over_ = t2_ > cap * cap;                       \
-        double xs_ = x * s_, ys_ = y * s_, zs_ = z * s_;   \
-        x = over_ ? xs_ : x;                               \
-        y = over_ ? ys_ : y;                               \
-        z = over_ ? zs_ : z;                               \
-    } while (0)
+/* Lane l's vector q (one of the three-array quantities above). */
+#define LANE_V3(q, l) v3(L->q##x[l], L->q##y[l], L->q##z[l])
 
-/* tb_contact_eval of contact.h, transverse and history on, lane by lane:
- * the same operations in the same order (so the same bits); selects where
- * the scalar code branches. Compiled for the widest vectors the CPU has. */
+/* The pair geometry and the contact law, transverse and history on, lane
+ * by lane: the very functions the scalar path (forces.c) calls, inlined
+ * into a loop over the lanes that the compiler runs side by side in vector
+ * registers (they have no branches on the data). Compiled for the widest
+ * vectors the CPU has. */
 __attribute__((target_clones("avx512f", "avx2", "default")))
 static void lane_kernel(lanes *restrict L, double kn, double gamma_n, double kg,
                         double reset2, double dt)
 {
+    const tb_contact_params cp = {kn, gamma_n, kg, reset2, dt};
     for (int l = 0; l < TB_LANES; l++) {
-        double rx = L->rx[l], ry = L->ry[l], rz = L->rz[l];
-        double r2 = rx * rx + ry * ry + rz * rz;
-        double rij = sqrt(r2);
-        double inv = 1.0 / rij;
-        double nx = rx * inv, ny = ry * inv, nz = rz * inv;
         double dij = L->dij[l];
-        double delta = dij - rij;
-        double vdx = L->vdx[l], vdy = L->vdy[l], vdz = L->vdz[l];
-        double vn = nx * vdx + ny * vdy + nz * vdz;
-        /* w = v - spin x n */
-        double sx = L->sx[l], sy = L->sy[l], sz = L->sz[l];
-        double wx = L->vx[l] - (sy * nz - sz * ny);
-        double wy = L->vy[l] - (sz * nx - sx * nz);
-        double wz = L->vz[l] - (sx * ny - sy * nx);
-        double sdx = L->sdx[l], sdy = L->sdy[l], sdz = L->sdz[l];
-        double wdx = vdx - (sdy * nz - sdz * ny);
-        double wdy = vdy - (sdz * nx - sdx * nz);
-        double wdz = vdz - (sdx * ny - sdy * nx);
-
-        double fn = kn * delta - gamma_n * vn;
-        double fx = nx * fn, fy = ny * fn, fz = nz * fn;
-        double diss = gamma_n * vn * vn * dt;
-
-        double wn = wx * nx + wy * ny + wz * nz;
-        double vsx = wx - nx * wn, vsy = wy - ny * wn, vsz = wz - nz * wn;
-        double wdn = wdx * nx + wdy * ny + wdz * nz;
-        double vsdx = wdx - nx * wdn, vsdy = wdy - ny * wdn, vsdz = wdz - nz * wdn;
-        double cap = L->mu[l] * fabs(fn);
-        double ngs = -L->gs[l];
-        double fdx = vsdx * ngs, fdy = vsdy * ngs, fdz = vsdz * ngs;
-        CAP(fdx, fdy, fdz, cap);
-        diss -= (fdx * vsdx + fdy * vsdy + fdz * vsdz) * dt;
-
-        double ux = L->ux[l] + vsx * dt, uy = L->uy[l] + vsy * dt, uz = L->uz[l] + vsz * dt;
-        double uu = ux * ux + uy * uy + uz * uz;
-        int reset = uu > reset2;
-        double diss_reset = diss + 0.5 * kg * uu;
-        diss = reset ? diss_reset : diss;
-        ux = reset ? 0.0 : ux;
-        uy = reset ? 0.0 : uy;
-        uz = reset ? 0.0 : uz;
-        L->ux[l] = ux; L->uy[l] = uy; L->uz[l] = uz;
-        double kux = ux * kg, kuy = uy * kg, kuz = uz * kg;
-        double fsx = kux * -1.0, fsy = kuy * -1.0, fsz = kuz * -1.0;
-        CAP(fsx, fsy, fsz, cap);
-        diss -= ((fsx + kux) * vsx + (fsy + kuy) * vsy + (fsz + kuz) * vsz) * dt;
-        double ftx = fdx + fsx, fty = fdy + fsy, ftz = fdz + fsz;
-        L->fx[l] = fx + ftx; L->fy[l] = fy + fty; L->fz[l] = fz + ftz;
-        L->tx[l] = ny * ftz - nz * fty;
-        L->ty[l] = nz * ftx - nx * ftz;
-        L->tz[l] = nx * fty - ny * ftx;
-        L->diss[l] = diss;
-        L->overlap[l] = delta / dij;
+        tb_contact_geom g = tb_pair_geometry(LANE_V3(r, l), dij);
+        tb_vec3 vd = LANE_V3(vd, l);
+        double vn = v3_dot(g.n, vd);
+        tb_vec3 w = tb_pair_contact_velocity(LANE_V3(v, l), LANE_V3(s, l), g.n);
+        tb_vec3 wd = tb_pair_contact_velocity(vd, LANE_V3(sd, l), g.n);
+        tb_vec3 u = LANE_V3(u, l);
+        tb_contact_result res = tb_contact_law(&cp, L->gs[l], L->mu[l], g.n, g.delta, vn, w, wd,
+                                               &u, 1, 1, 1);
+        L->ux[l] = u.x; L->uy[l] = u.y; L->uz[l] = u.z;
+        L->fx[l] = res.f.x; L->fy[l] = res.f.y; L->fz[l] = res.f.z;
+        tb_vec3 t = v3_cross(g.n, res.ft);
+        L->tx[l] = t.x; L->ty[l] = t.y; L->tz[l] = t.z;
+        L->diss[l] = res.diss;
+        L->overlap[l] = g.delta / dij;
     }
 }
 
-/* Loads pair k into lane l: the differences and sums computed exactly as
- * forces.c's pair_force does. */
+/* Loads pair k into lane l: the differences and sums computed with the
+ * helpers forces.c's pair_force uses. */
 static inline void load_lane(const tb_sim *s, lanes *L, int l, int64_t k, int predicted)
 {
     const tb_pairlist *pl = &s->pairs;
     int32_t i = pl->i[k], j = pl->j[k];
     tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
     L->rx[l] = r.x; L->ry[l] = r.y; L->rz[l] = r.z;
-    L->dij[l] = 0.5 * (s->dcontact[i] + s->dcontact[j]);
+    L->dij[l] = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
     tb_vec3 v = v3_sub(s->vel[i], s->vel[j]);
     L->vx[l] = v.x; L->vy[l] = v.y; L->vz[l] = v.z;
     double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
-    tb_vec3 spin = v3_add(v3_scale(s->omega[i], ai), v3_scale(s->omega[j], aj));
+    tb_vec3 spin = tb_pair_spin(ai, s->omega[i], aj, s->omega[j]);
     L->sx[l] = spin.x; L->sy[l] = spin.y; L->sz[l] = spin.z;
     if (predicted) {
         tb_vec3 vd = v3_sub(s->vel_damp[i], s->vel_damp[j]);
-        tb_vec3 sd = v3_add(v3_scale(s->omega_damp[i], ai), v3_scale(s->omega_damp[j], aj));
+        tb_vec3 sd = tb_pair_spin(ai, s->omega_damp[i], aj, s->omega_damp[j]);
         L->vdx[l] = vd.x; L->vdy[l] = vd.y; L->vdz[l] = vd.z;
         L->sdx[l] = sd.x; L->sdy[l] = sd.y; L->sdz[l] = sd.z;
     } else {
@@ -161,7 +119,6 @@ void tb_pair_lanes_pass(tb_sim *s, const tb_contact_params *cp)
     tb_pairlist *pl = &s->pairs;
     int64_t m = pl->n, nblocks = (m + BLOCK - 1) / BLOCK;
     int predicted = s->vel_damp != NULL;
-    double half_kg = 0.5 * cp->kg;
 #pragma omp for schedule(static)
     for (int64_t b = 0; b < nblocks; b++) {
         int64_t lo = b * BLOCK, hi = lo + BLOCK < m ? lo + BLOCK : m;
@@ -171,18 +128,15 @@ void tb_pair_lanes_pass(tb_sim *s, const tb_contact_params *cp)
          * for the rare step at which a contact ends */
         for (int64_t k = lo; k < hi; k++) {
             int32_t i = pl->i[k], j = pl->j[k];
-            tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
-            double r2 = v3_dot(r, r);
-            double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
-            int touching = r2 < dij * dij;
+            int touching = tb_pair_touching(v3_sub(s->pos[i], s->pos[j]),
+                                            tb_pair_dij(s->dcontact[i], s->dcontact[j]));
             touch[nt] = (int32_t)(k - lo);
             nt += touching;
             pl->contact[k] = touching ? TB_TOUCH : TB_APART;
-            tb_vec3 u = pl->u[k];
-            if (!touching && (u.x != 0.0 || u.y != 0.0 || u.z != 0.0)) {
-                /* history resets on separation; its spring energy is lost */
-                pl->out[k].diss = half_kg * v3_dot(u, u);
-                pl->u[k] = v3(0.0, 0.0, 0.0);
+            if (!touching && tb_history_held(pl->u[k])) {
+                double diss = 0.0;
+                tb_history_separate(&pl->u[k], cp->kg, &diss);
+                pl->out[k].diss = diss;
                 pl->contact[k] = TB_SEPARATED;
             }
         }

@@ -8,8 +8,7 @@
 #include <stdint.h>
 
 #include "scene.h"
-
-typedef struct { double x, y, z; } tb_vec3;
+#include "vec3.h"
 
 /* Loops over fewer particles than this run on one thread: for a handful of
  * particles the threads cost more than they bring. Results do not depend on

@@ -1,8 +1,9 @@
-/* Small vector helpers for the hot loops (inline, no FMA: -ffp-contract=off). */
+/* The 3-vector and its helpers for the hot loops (inline, no FMA:
+ * -ffp-contract=off). Needs nothing of the simulation state. */
 #ifndef TB_VEC3_H
 #define TB_VEC3_H
 
-#include "sim.h"
+typedef struct { double x, y, z; } tb_vec3;
 
 static inline tb_vec3 v3(double x, double y, double z) { tb_vec3 r = {x, y, z}; return r; }
 static inline tb_vec3 v3_add(tb_vec3 a, tb_vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }

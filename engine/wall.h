@@ -6,6 +6,7 @@
 #define TB_WALL_H
 
 #include "contact.h"
+#include "sim.h"
 
 typedef struct tb_wall_result {
     tb_vec3 f, torque;
