@@ -139,12 +139,8 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
     const tb_vec3 *om = vecs(y, a->off_omega);
     const tb_vec3 *u = a->npairs ? vecs(y, a->off_u) : NULL;
     tb_vec3 *du = a->npairs ? vecs(ydot, a->off_u) : NULL;
-    tb_contact_params cp;
-    cp.kn = sc->kn;
-    cp.gamma_n = sc->gamma_n;
-    cp.kg = sc->kg;
-    cp.reset2 = INFINITY;   /* unused: the resets are root-found (reset_roots) */
-    cp.dt = 0.0;
+    /* no step: the resets are root-found (reset_roots) */
+    tb_contact_params cp = tb_contact_params_of(sc, 0.0);
     double power = 0.0, work = 0.0;
     for (int64_t p = 0; p < a->n; p++) {
         a->f[p] = v3(0.0, 0.0, 0.0);
@@ -261,11 +257,13 @@ static int reset_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user_dat
     int64_t nh = a->nroots / 2;
     const tb_vec3 *u = vecs(y, a->off_u), *pos = vecs(y, a->off_pos);
     for (int64_t k = 0; k < nh; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
+    /* the gaps: continuous in the state (no shortcut), zero where
+     * contact_geometry.h's overlaps are */
     double *gap = g + nh;
     for (int64_t k = 0; k < a->npairs; k++) {
         int32_t i = s->pairs.i[k], j = s->pairs.j[k];
         tb_vec3 r = v3_sub(pos[i], pos[j]);
-        double dij = 0.5 * (s->dcontact[i] + s->dcontact[j]);
+        double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
         gap[k] = v3_dot(r, r) - dij * dij;
     }
     int64_t k = a->npairs;

@@ -23,6 +23,7 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "scene.h"
 #include "vec3.h"
 
 #define TB_INLINE static inline __attribute__((always_inline))
@@ -32,6 +33,18 @@ typedef struct tb_contact_params {
     double reset2;      /* history_reset^2 */
     double dt;
 } tb_contact_params;
+
+/* The scene's [contact] values for a step of dt (0 for ARKODE's rates). */
+static inline tb_contact_params tb_contact_params_of(const tb_scene *sc, double dt)
+{
+    tb_contact_params cp;
+    cp.kn = sc->kn;
+    cp.gamma_n = sc->gamma_n;
+    cp.kg = sc->kg;
+    cp.reset2 = sc->history_reset * sc->history_reset;
+    cp.dt = dt;
+    return cp;
+}
 
 typedef struct tb_contact_result {
     tb_vec3 f;          /* force on the particle (minus on the partner) */

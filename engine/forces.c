@@ -7,16 +7,7 @@
 #include "pair_lanes.h"
 #include "wall.h"
 
-tb_contact_params tb_forces_params(const tb_sim *s)
-{
-    tb_contact_params cp;
-    cp.kn = s->scene.kn;
-    cp.gamma_n = s->scene.gamma_n;
-    cp.kg = s->scene.kg;
-    cp.reset2 = s->scene.history_reset * s->scene.history_reset;
-    cp.dt = s->dt;
-    return cp;
-}
+tb_contact_params tb_forces_params(const tb_sim *s) { return tb_contact_params_of(&s->scene, s->dt); }
 
 /* Pair k: the contact law (contact.h) for particles i < j, result stored
  * in slot k. transverse/history/predicted are constants at each call site,
