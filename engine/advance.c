@@ -13,10 +13,6 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static double energy_total(tb_energy e)
-{
-    return e.kinetic + e.rotational + e.potential + e.elastic;
-}
 
 tb_advance_opts tb_advance_to(int64_t to_step)
 {
@@ -85,8 +81,8 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     rep->work_growth = s->work_growth - g0;
     rep->dissipated = s->dissipated - d0;
     rep->scale = tb_energy_scale(s);
-    rep->residual = (energy_total(rep->e1) - energy_total(rep->e0) - rep->work_wall -
-                     rep->work_growth + rep->dissipated) / rep->scale;
+    rep->residual = tb_energy_residual(tb_energy_total(rep->e1) - tb_energy_total(rep->e0),
+                                       rep->work_wall, rep->work_growth, rep->dissipated, rep->scale);
     rep->threads = s->nthreads_used;
     rep->builds = s->builds - builds0;
     return rc;

@@ -108,11 +108,7 @@ static void unpack(tb_arkode *a, N_Vector y)
 
 /* What one contact adds to the rates: the force and torques from the
  * contact law (contact.h) at the state's u, du/dt = v^s, and the power that
- * leaves the particles' and springs' energy: gamma_n vn^2 - f_t . w -
- * k_g u . v^s. With w in place of v^s: u is a plain vector sum (MODEL.md),
- * so it leaves the tangent plane as n turns and k_g u gets a normal part,
- * whose work (f_t . n) vn is lost too; Verlet's step dissipation
- * (contact.h) counts f_t . v^s only. */
+ * leaves the particles' and springs' energy (the law's diss in rate form). */
 static tb_contact_result contact_rate(const tb_contact_params *cp, double gamma_s, double mu,
                                       tb_vec3 n, double delta, double vn, tb_vec3 w,
                                       const tb_vec3 *u, int transverse, double *power)
@@ -120,12 +116,7 @@ static tb_contact_result contact_rate(const tb_contact_params *cp, double gamma_
     tb_vec3 uc = u ? *u : v3(0.0, 0.0, 0.0);
     tb_contact_result r = tb_contact_law(cp, gamma_s, mu, n, delta, vn, w, w, &uc, transverse,
                                          u != NULL, 0);
-    double pw = cp->gamma_n * vn * vn;
-    if (transverse) {
-        pw -= v3_dot(r.ft, w);
-        if (u) pw -= cp->kg * v3_dot(uc, r.vs);
-    }
-    *power += pw;
+    *power += r.diss;
     return r;
 }
 

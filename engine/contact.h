@@ -50,8 +50,8 @@ typedef struct tb_contact_result {
     tb_vec3 f;          /* force on the particle (minus on the partner) */
     tb_vec3 ft;         /* its transverse part (for the torques) */
     tb_vec3 vs;         /* v^s, the transverse part of w: du/dt */
-    double diss;        /* energy dissipated in this step (>= 0 but for the
-                           capped spring's sliding term, which can return) */
+    double diss;        /* energy the contact dissipates in this step (the
+                           rate, for ARKODE): see tb_contact_law */
 } tb_contact_result;
 
 /* The caps: t scaled to magnitude cap (>= 0) when longer, else unchanged.
@@ -92,10 +92,21 @@ TB_INLINE int tb_history_over(tb_vec3 u, double reset2) { return v3_dot(u, u) > 
 
 /* One contact. u: the history (read when history, and stepped when
  * advance). advance = 1: a Verlet step of length dt, in MODEL.md's order:
- * u += v^s dt, reset u if |u| > history_reset (its spring energy lost),
- * then the force; the caps never modify u; diss is the step's dissipation.
- * advance = 0 (ARKODE's rates): u is a state, the force is evaluated at it
- * as it is, and diss is 0. */
+ * u += v^s dt, reset u if |u| > history_reset, then the force; the caps
+ * never modify u. advance = 0 (ARKODE's rates): u is a state, the force is
+ * evaluated at it as it is.
+ *
+ * diss, the energy balance's share of the contact: what it takes from the
+ * particles, the power of its force on the relative motion of the contact
+ * points, less what its transverse spring stores (the normal spring is
+ * conservative: its energy is in the balance's E):
+ *     D = gamma_n vn^2 - f_t . w - d/dt (1/2 k_g |u|^2)
+ * (f_t . w, not f_t . v^s: u is a plain vector sum, so k_g u has a normal
+ * part as n turns). advance = 0: that rate, with d/dt 1/2 k_g |u|^2 =
+ * k_g u . v^s. advance = 1: over the step, the powers at the damping's
+ * velocity wd times dt and the spring's change of energy exact, resets
+ * included (a reset's spring energy is lost), so that the balance closes to
+ * second order in dt (docs/accuracy.md). */
 TB_INLINE tb_contact_result tb_contact_law(const tb_contact_params *cp, double gamma_s, double mu,
                                            tb_vec3 n, double delta, double vn, tb_vec3 w,
                                            tb_vec3 wd, tb_vec3 *u, int transverse, int history,
@@ -105,38 +116,40 @@ TB_INLINE tb_contact_result tb_contact_law(const tb_contact_params *cp, double g
     /* Eq. 1, unclamped: f_n = k_n (d_ij - r_ij) - gamma_n (n . v_ij); the
      * damping may make it slightly attractive ([choice], MODEL.md) */
     double fn = cp->kn * delta - cp->gamma_n * vn;
+    double pn = cp->gamma_n * vn * vn;                   /* Eq. 1's damping power */
     r.f = v3_scale(n, fn);
     r.ft = v3(0.0, 0.0, 0.0);
     r.vs = v3(0.0, 0.0, 0.0);
-    r.diss = advance ? cp->gamma_n * vn * vn * cp->dt : 0.0;
-    if (!transverse) return r;
+    if (!transverse) {
+        r.diss = advance ? pn * cp->dt : pn;
+        return r;
+    }
 
     /* Eq. 2: f_t = -gamma_s v^s - k_g u, each term capped at mu |f_n| */
     tb_vec3 vs = tb_tangential(w, n);
     tb_vec3 vsd = tb_tangential(wd, n);
     r.vs = vs;
     double cap = mu * fabs(fn);
-    tb_vec3 fd = tb_cap(v3_scale(vsd, -gamma_s), cap);   /* -gamma_s v^s */
-    if (advance) r.diss -= v3_dot(fd, vsd) * cp->dt;
-    r.ft = fd;
+    r.ft = tb_cap(v3_scale(vsd, -gamma_s), cap);         /* -gamma_s v^s */
+    double de = 0.0;          /* the spring's energy: its rate, or its change */
     if (history) {
         tb_vec3 uu = *u;
         if (advance) {
+            double e0 = tb_history_energy(cp->kg, uu);
             /* u = sum of v^s dt over the contact; reset past history_reset */
             uu = v3_add(uu, v3_scale(vs, cp->dt));
             int reset = tb_history_over(uu, cp->reset2);
-            double diss_reset = r.diss + tb_history_energy(cp->kg, uu);   /* spring energy lost */
-            r.diss = reset ? diss_reset : r.diss;
             uu = v3(reset ? 0.0 : uu.x, reset ? 0.0 : uu.y, reset ? 0.0 : uu.z);
             *u = uu;
+            de = tb_history_energy(cp->kg, uu) - e0;
+        } else {
+            de = cp->kg * v3_dot(uu, vs);
         }
-        tb_vec3 ku = v3_scale(uu, cp->kg);
-        tb_vec3 fs = tb_cap(v3_scale(ku, -1.0), cap);         /* -k_g u */
-        /* sliding: what the capped spring does not store */
-        if (advance) r.diss -= v3_dot(v3_add(fs, ku), vs) * cp->dt;
+        tb_vec3 fs = tb_cap(v3_scale(v3_scale(uu, cp->kg), -1.0), cap);   /* -k_g u */
         r.ft = v3_add(r.ft, fs);
     }
     r.f = v3_add(r.f, r.ft);
+    r.diss = advance ? (pn - v3_dot(r.ft, wd)) * cp->dt - de : pn - v3_dot(r.ft, w) - de;
     return r;
 }
 

@@ -57,3 +57,11 @@ double tb_energy_scale(const tb_sim *s)
     /* N m_mean g D = M g D; without gravity, take g = 1 so the scale stays > 0 */
     return msum * g * s->scene.diameter;
 }
+
+double tb_energy_total(tb_energy e) { return e.kinetic + e.rotational + e.potential + e.elastic; }
+
+double tb_energy_residual(double d_energy, double d_work_wall, double d_work_growth,
+                          double d_dissipated, double scale)
+{
+    return (d_energy - d_work_wall - d_work_growth + d_dissipated) / scale;
+}

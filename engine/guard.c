@@ -60,17 +60,17 @@ static int check_energy(tb_sim *s, tb_error *err)
 {
     if (s->step % TB_GUARD_ENERGY_EVERY != 0 || s->n == 0) return TB_OK;
     tb_energy e = tb_energy_compute(s);
-    struct tb_guard_ref now = {s->step, e.kinetic + e.rotational + e.potential + e.elastic,
-                               s->work_wall, s->work_growth, s->dissipated};
+    struct tb_guard_ref now = {s->step, tb_energy_total(e), s->work_wall, s->work_growth,
+                               s->dissipated};
     int rc = TB_OK;
     if (s->guard_nref > 0) {
         /* the oldest check of the window */
         int64_t oldest = s->guard_nref < TB_GUARD_WINDOW ? 0 : s->guard_nref % TB_GUARD_WINDOW;
         const struct tb_guard_ref *r = &s->guard_ref[oldest];
         double scale = tb_energy_scale(s);
-        double residual = (now.energy - r->energy - (now.work_wall - r->work_wall) -
-                           (now.work_growth - r->work_growth) +
-                           (now.dissipated - r->dissipated)) / scale;
+        double residual = tb_energy_residual(now.energy - r->energy, now.work_wall - r->work_wall,
+                                             now.work_growth - r->work_growth,
+                                             now.dissipated - r->dissipated, scale);
         if (!(fabs(residual) <= TB_GUARD_RESIDUAL)) {
             double ek;
             int64_t p = most_energetic(s, &ek);

@@ -1,5 +1,5 @@
 /* The transverse history u_ij: a plain sum of v^s dt that resets to zero
- * when |u| exceeds 0.1 (the reset's spring energy counted as dissipated),
+ * when |u| exceeds 0.1 (the spring energy it held counted as dissipated),
  * and when the pair separates; kept across neighbour-list rebuilds. */
 #include "check.h"
 #include "contact.h"
@@ -19,9 +19,10 @@ int main(void)
         if (u.x == 0.0) {
             resets++;
             if (first_reset < 0) first_reset = k;
-            double dropped = before + 0.003;
-            /* damping power plus the dropped spring energy */
-            double expect = 0.5 * cp.kg * dropped * dropped - v3_dot(r.ft, w) * cp.dt;
+            /* the damping's work plus the spring energy held before the
+             * step: the step's increment is never stored (u resets before
+             * the force, which has no spring term in this step) */
+            double expect = 0.5 * cp.kg * before * before - v3_dot(r.ft, w) * cp.dt;
             CHECK_REL(r.diss, expect, 1e-9);
         } else {
             CHECK_ABS(u.x, before + 0.003, 1e-15);
