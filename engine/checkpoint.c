@@ -32,6 +32,7 @@
 #include "h5util.h"
 #include "h5zstd.h"
 #include "pairlist.h"
+#include "state_fields.h"
 #include "state_hash.h"
 
 #ifndef TB_VERSION
@@ -61,12 +62,35 @@ static void h5_close(hid_t *id, herr_t (*closer)(hid_t))
     *id = -1;
 }
 
-/* A history entry is kept when any component's bits differ from +0.0's
- * (-0.0 is kept), the same test as the state hash (state_hash.c). */
-static int history_kept(const tb_vec3 *u)
+/* HDF5's types for the state table's element types (state_fields.h):
+ * little-endian in the file, native in memory. */
+static hid_t file_type(tb_sf_type t)
 {
-    static const tb_vec3 zero = {0.0, 0.0, 0.0};
-    return memcmp(u, &zero, sizeof zero) != 0;
+    switch (t) {
+    case TB_SF_I32: return H5T_STD_I32LE;
+    case TB_SF_I64: return H5T_STD_I64LE;
+    case TB_SF_U64: return H5T_STD_U64LE;
+    case TB_SF_F64: break;
+    }
+    return H5T_IEEE_F64LE;
+}
+
+static hid_t mem_type(tb_sf_type t)
+{
+    switch (t) {
+    case TB_SF_I32: return H5T_NATIVE_INT32;
+    case TB_SF_I64: return H5T_NATIVE_INT64;
+    case TB_SF_U64: return H5T_NATIVE_UINT64;
+    case TB_SF_F64: break;
+    }
+    return H5T_NATIVE_DOUBLE;
+}
+
+/* Whether path lies in group g ("/walls/wall_u" in "/walls"). */
+static int in_group(const char *path, const char *g)
+{
+    size_t n = strlen(g);
+    return strncmp(path, g, n) == 0 && path[n] == '/' && !strchr(path + n + 1, '/');
 }
 
 /* --------------------------------------------------------------- file names */
@@ -236,30 +260,34 @@ static int write_attr_str(const wctx *w, hid_t loc, const char *name, const char
     return rc;
 }
 
+/* The root attributes: the format version, the state table's attributes
+ * in its order, then what describes the state (not read back) and the
+ * state hash. */
 static int write_root_attrs(const wctx *w, hid_t fid, const tb_sim *s)
 {
     const tb_scene *sc = &s->scene;
     int version = TB_CHECKPOINT_FORMAT;
-    int64_t step = s->step, n = s->n, grow_steps = s->grow_steps;
+    int rc = write_attr(w, fid, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, 0, &version);
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind == TB_SF_COUNT || f->kind == TB_SF_SCALAR) {
+            rc = write_attr(w, fid, f->path, file_type(f->type), mem_type(f->type),
+                            (hsize_t)f->count, tb_sf_data(s, f));
+        } else if (f->kind == TB_SF_SCENE) {
+            char scene_hash[33];
+            tb_scene_physics_hash(sc, scene_hash);
+            rc = write_attr_str(w, fid, f->path, scene_hash, 33, 0);
+        }
+    }
+    if (rc) return rc;
+
     double time = tb_sim_time(s);
     double angle = fmod(sc->omega * time, 2.0 * M_PI);
-    char scene_hash[33], state_hash[33];
-    tb_scene_physics_hash(sc, scene_hash);
+    char state_hash[33];
     tb_state_hash(s, state_hash);
     const char *build = tb_build_string();
-
-    int rc;
-    if ((rc = write_attr(w, fid, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, 0, &version)) ||
-        (rc = write_attr(w, fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, &step)) ||
-        (rc = write_attr(w, fid, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &time)) ||
+    if ((rc = write_attr(w, fid, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &time)) ||
         (rc = write_attr(w, fid, "drum_angle", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &angle)) ||
-        (rc = write_attr(w, fid, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &s->dt)) ||
-        (rc = write_attr(w, fid, "grow_scale0", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0,
-                         &s->grow_scale0)) ||
-        (rc = write_attr(w, fid, "grow_steps", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, &grow_steps)) ||
-        (rc = write_attr(w, fid, "rng", H5T_STD_U64LE, H5T_NATIVE_UINT64, 4, s->rng)) ||
-        (rc = write_attr(w, fid, "n_particles", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, &n)) ||
-        (rc = write_attr_str(w, fid, "scene_hash", scene_hash, 33, 0)) ||
         (rc = write_attr_str(w, fid, "state_hash", state_hash, 33, 0)) ||
         (rc = write_attr_str(w, fid, "build", build, strlen(build) + 1, 0)))
         return rc;
@@ -277,12 +305,14 @@ static int write_root_attrs(const wctx *w, hid_t fid, const tb_sim *s)
     return write_attr_str(w, fid, "species_names", &names[0][0], TB_NAME_MAX, (hsize_t)ns);
 }
 
-static int write_history(const wctx *w, hid_t fid, const tb_sim *s)
+/* A TB_SF_PAIRS row into group g: the kept entries of s->pairs in
+ * pair-list order, as (id_i, id_j) and u. */
+static int write_pairs(const wctx *w, hid_t g, const tb_sim *s, const tb_state_field *f)
 {
     const tb_pairlist *pl = &s->pairs;
     int64_t m = 0;
     if (pl->u)
-        for (int64_t k = 0; k < pl->n; k++) m += history_kept(&pl->u[k]);
+        for (int64_t k = 0; k < pl->n; k++) m += tb_state_pair_kept(&pl->u[k]);
     int32_t *ids = malloc((size_t)(m ? m : 1) * 2 * sizeof *ids);
     tb_vec3 *u = malloc((size_t)(m ? m : 1) * sizeof *u);
     int rc = TB_OK;
@@ -294,17 +324,14 @@ static int write_history(const wctx *w, hid_t fid, const tb_sim *s)
     int64_t r = 0;
     if (pl->u)
         for (int64_t k = 0; k < pl->n; k++) {
-            if (!history_kept(&pl->u[k])) continue;
+            if (!tb_state_pair_kept(&pl->u[k])) continue;
             ids[2 * r] = s->id[pl->i[k]];
             ids[2 * r + 1] = s->id[pl->j[k]];
             u[r++] = pl->u[k];
         }
-    int rc2 = TB_OK;
-    hid_t g = create_group(w, fid, "/contacts", &rc2);
-    if (g < 0) { rc = rc2; goto done; }
-    if (!(rc = write_table(w, g, "pair_id", H5T_STD_I32LE, H5T_NATIVE_INT32, m, 2, ids)))
-        rc = write_table(w, g, "u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m, 3, u);
-    H5Gclose(g);
+    if (!(rc = write_table(w, g, tb_sf_basename(f->path), H5T_STD_I32LE, H5T_NATIVE_INT32, m, 2,
+                           ids)))
+        rc = write_table(w, g, tb_sf_basename(f->path2), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m, 3, u);
 done:
     free(ids);
     free(u);
@@ -350,33 +377,27 @@ static int write_file(const tb_sim *s, const char *path, tb_error *err)
     fid = tb_h5_create_file(path, &img);
     if (fid < 0) { rc = wfail(&w, "create"); goto done; }
 
-    int64_t n = s->n;
-    g = create_group(&w, fid, "/particles", &rc);
-    if (g < 0) goto done;
-    if ((rc = write_table(&w, g, "id", H5T_STD_I32LE, H5T_NATIVE_INT32, n, 0, s->id)) ||
-        (rc = write_table(&w, g, "species", H5T_STD_I32LE, H5T_NATIVE_INT32, n, 0, s->species)) ||
-        (rc = write_table(&w, g, "diameter", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 0, s->diameter)) ||
-        (rc = write_table(&w, g, "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->pos)) ||
-        (rc = write_table(&w, g, "velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->vel)) ||
-        (rc = write_table(&w, g, "angular_velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3,
-                          s->omega)) ||
-        (rc = write_table(&w, g, "force", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->force)) ||
-        (rc = write_table(&w, g, "torque", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->torque)))
-        goto done;
-    h5_close(&g, H5Gclose);
-
-    if (s->has_history && (rc = write_history(&w, fid, s))) goto done;
-
-    if (s->wall_u || s->plate_u[0] || s->plate_u[1]) {
-        g = create_group(&w, fid, "/walls", &rc);
+    /* the state table's datasets, group by group in the layout's order,
+     * each group's in the table's; a group none of whose rows the state
+     * has is left out */
+    for (size_t gi = 0; gi < tb_state_ngroups; gi++) {
+        const char *gname = tb_state_groups[gi];
+        int any = 0;
+        for (size_t k = 0; k < tb_state_nfields; k++)
+            any |= in_group(tb_state_fields[k].path, gname) && tb_sf_present(s, &tb_state_fields[k]);
+        if (!any) continue;
+        g = create_group(&w, fid, gname, &rc);
         if (g < 0) goto done;
-        if ((s->wall_u &&
-             (rc = write_table(&w, g, "wall_u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 3, s->wall_u))) ||
-            (s->plate_u[0] && (rc = write_table(&w, g, "plate0_u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                                                n, 3, s->plate_u[0]))) ||
-            (s->plate_u[1] && (rc = write_table(&w, g, "plate1_u", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                                                n, 3, s->plate_u[1]))))
-            goto done;
+        for (size_t k = 0; k < tb_state_nfields; k++) {
+            const tb_state_field *f = &tb_state_fields[k];
+            if (!in_group(f->path, gname) || !tb_sf_present(s, f)) continue;
+            if (f->kind == TB_SF_PAIRS)
+                rc = write_pairs(&w, g, s, f);
+            else
+                rc = write_table(&w, g, tb_sf_basename(f->path), file_type(f->type),
+                                 mem_type(f->type), s->n, f->count, tb_sf_data(s, f));
+            if (rc) goto done;
+        }
         h5_close(&g, H5Gclose);
     }
 
@@ -576,12 +597,37 @@ static int read_attr_str(rctx *r, const char *name, char *out, size_t cap)
 }
 
 /* A table the reader expects: its rows and columns (cols 0: a vector) and
- * its element kind. */
+ * its element type. */
 typedef struct table {
     const char *name;   /* full path in the file */
     int cols;
-    H5T_class_t cls;    /* H5T_FLOAT: float64; H5T_INTEGER: int32 */
+    tb_sf_type type;
 } table;
+
+static H5T_class_t type_class(tb_sf_type t)
+{
+    return t == TB_SF_F64 ? H5T_FLOAT : H5T_INTEGER;
+}
+
+static const char *type_name(tb_sf_type t)
+{
+    switch (t) {
+    case TB_SF_I32: return "int32";
+    case TB_SF_I64: return "int64";
+    case TB_SF_U64: return "uint64";
+    case TB_SF_F64: break;
+    }
+    return "float64";
+}
+
+/* the datasets of a state-table row: a particle table's, or the history
+ * table's ids (k = 0) and u (k = 1) */
+static table table_of(const tb_state_field *f, int k)
+{
+    if (f->kind == TB_SF_PAIRS)
+        return k == 0 ? (table){f->path, 2, TB_SF_I32} : (table){f->path2, 3, TB_SF_F64};
+    return (table){f->path, f->count, f->type};
+}
 
 /* A chunk is decompressed whole: its dims (from the file) may not exceed
  * the dataset's (an empty table has chunks of one row), so that reading
@@ -648,11 +694,12 @@ static int check_table(rctx *r, const table *t, int64_t rows, int64_t *rows_out)
         goto done;
     }
     size_t size = H5Tget_size(ty);
-    int ok = H5Tget_class(ty) == t->cls &&
-             (t->cls == H5T_FLOAT ? size == 8 : size == 4 && H5Tget_sign(ty) == H5T_SGN_2);
+    int ok = H5Tget_class(ty) == type_class(t->type) && size == tb_sf_type_size(t->type) &&
+             (t->type == TB_SF_F64 ||
+              H5Tget_sign(ty) == (t->type == TB_SF_U64 ? H5T_SGN_NONE : H5T_SGN_2));
     if (!ok) {
         rc = refuse(r, "dataset %s has the wrong element type (expected %s)", t->name,
-                    t->cls == H5T_FLOAT ? "float64" : "int32");
+                    type_name(t->type));
         goto done;
     }
     if (dims[0] > r->file_size) {
@@ -676,9 +723,8 @@ static int read_table(rctx *r, const table *t, int64_t rows, void *buf)
     if (rows == 0) return TB_OK;
     hid_t d = H5Dopen2(r->fid, t->name, H5P_DEFAULT);
     if (d < 0) return refuse_h5(r, t->name);
-    hid_t mtype = t->cls == H5T_FLOAT ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
     int rc = TB_OK;
-    if (H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
+    if (H5Dread(d, mem_type(t->type), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
         char h5[400];
         tb_h5_error(h5, sizeof h5);
         rc = refuse(r, "dataset %s does not read back (corrupted?): %s", t->name, h5);
@@ -709,20 +755,6 @@ static int cmp_hentry(const void *a, const void *b)
     return (x->j > y->j) - (x->j < y->j);
 }
 
-static const table T_ID = {"/particles/id", 0, H5T_INTEGER};
-static const table T_SPECIES = {"/particles/species", 0, H5T_INTEGER};
-static const table T_DIAMETER = {"/particles/diameter", 0, H5T_FLOAT};
-static const table T_POS = {"/particles/position", 3, H5T_FLOAT};
-static const table T_VEL = {"/particles/velocity", 3, H5T_FLOAT};
-static const table T_OMEGA = {"/particles/angular_velocity", 3, H5T_FLOAT};
-static const table T_FORCE = {"/particles/force", 3, H5T_FLOAT};
-static const table T_TORQUE = {"/particles/torque", 3, H5T_FLOAT};
-static const table T_PAIR_ID = {"/contacts/pair_id", 2, H5T_INTEGER};
-static const table T_U = {"/contacts/u", 3, H5T_FLOAT};
-static const table T_WALL_U = {"/walls/wall_u", 3, H5T_FLOAT};
-static const table T_PLATE0_U = {"/walls/plate0_u", 3, H5T_FLOAT};
-static const table T_PLATE1_U = {"/walls/plate1_u", 3, H5T_FLOAT};
-
 /* The optional tables must be there exactly when the scene keeps them
  * (which the scene hash already fixes). */
 static int check_optional(rctx *r, const table *t, int want, int64_t rows, int64_t *rows_out)
@@ -734,15 +766,23 @@ static int check_optional(rctx *r, const table *t, int want, int64_t rows, int64
     return TB_OK;
 }
 
-/* The history table: ids to indices, i < j, sorted by (i, j), no pair twice. */
-static int read_history(rctx *r, tb_sim *s, int64_t m, const int32_t *index_of)
+/* A TB_SF_PAIRS row of m entries (shapes checked) into s->pairs: ids to
+ * indices (s->id is a permutation by now), i < j, sorted by (i, j), no pair
+ * twice. */
+static int read_pairs(rctx *r, tb_sim *s, const tb_state_field *f, int64_t m)
 {
     int32_t *ids = malloc((size_t)(m ? m : 1) * 2 * sizeof *ids);
     tb_vec3 *u = malloc((size_t)(m ? m : 1) * sizeof *u);
     hentry *e = malloc((size_t)(m ? m : 1) * sizeof *e);
+    int32_t *index_of = malloc((size_t)(s->n ? s->n : 1) * sizeof *index_of);
     int rc = TB_OK;
-    if (!ids || !u || !e) { rc = refuse(r, "out of memory for %lld contacts", (long long)m); goto done; }
-    if ((rc = read_table(r, &T_PAIR_ID, m, ids)) || (rc = read_table(r, &T_U, m, u))) goto done;
+    if (!ids || !u || !e || !index_of) {
+        rc = refuse(r, "out of memory for %lld contacts", (long long)m);
+        goto done;
+    }
+    for (int64_t p = 0; p < s->n; p++) index_of[s->id[p]] = (int32_t)p;
+    table tid = table_of(f, 0), tu = table_of(f, 1);
+    if ((rc = read_table(r, &tid, m, ids)) || (rc = read_table(r, &tu, m, u))) goto done;
     for (int64_t k = 0; k < m; k++) {
         int32_t a = ids[2 * k], b = ids[2 * k + 1];
         if (a < 0 || a >= s->n || b < 0 || b >= s->n) {
@@ -783,6 +823,7 @@ done:
     free(ids);
     free(u);
     free(e);
+    free(index_of);
     return rc;
 }
 
@@ -818,13 +859,12 @@ static int check_segments_size(rctx *r)
 static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t buildlen)
 {
     int rc = TB_OK, created = 0;
-    int32_t *index_of = NULL;
     memset(s, 0, sizeof *s);
     hsize_t fsize = 0;
     if (H5Fget_filesize(r->fid, &fsize) < 0) { rc = refuse_h5(r, "file size"); goto done; }
     r->file_size = (uint64_t)fsize;
 
-    int64_t version, n, m = 0;
+    int64_t version, n = 0;
     if ((rc = read_attr_i64(r, "format_version", &version))) goto done;
     if (version != TB_CHECKPOINT_FORMAT) {
         rc = refuse(r, "format version %lld, this build reads version %d", (long long)version,
@@ -841,26 +881,44 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
         goto done;
     }
     sc = scx;
-    char want_hash[33], got_hash[64];
-    tb_scene_physics_hash(sc, want_hash);
-    if ((rc = read_attr_str(r, "scene_hash", got_hash, sizeof got_hash))) goto done;
-    if (strcmp(got_hash, want_hash) != 0) {
-        rc = refuse(r, "the scene's physics changed since this run started (scene hash %s in the "
-                       "checkpoint, %s for %s)", got_hash, want_hash, sc->path);
-        goto done;
+
+    /* The state table's rows (state_fields.c), pass by pass: the scene and
+     * the count, every shape before anything is allocated, the tables, their
+     * values, the scalars. rows[k]: the history table's length. */
+    int64_t rows[TB_STATE_NFIELDS_MAX] = {0};
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind == TB_SF_SCENE) {
+            char want_hash[33], got_hash[64];
+            tb_scene_physics_hash(sc, want_hash);
+            if ((rc = read_attr_str(r, f->path, got_hash, sizeof got_hash))) goto done;
+            if (strcmp(got_hash, want_hash) != 0) {
+                rc = refuse(r, "the scene's physics changed since this run started (scene hash %s in "
+                               "the checkpoint, %s for %s)", got_hash, want_hash, sc->path);
+                goto done;
+            }
+        }
     }
-    if ((rc = read_attr_i64(r, "n_particles", &n))) goto done;
-    if (n < 0 || n > INT32_MAX || (uint64_t)n > r->file_size) {
-        rc = refuse(r, "n_particles = %lld is out of range (0..%lld for a %llu-byte file)",
-                    (long long)n, (long long)(r->file_size < INT32_MAX ? r->file_size : INT32_MAX),
-                    (unsigned long long)r->file_size);
-        goto done;
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_COUNT) continue;
+        if ((rc = read_attr_i64(r, f->path, &n))) goto done;
+        if (n < 0 || n > INT32_MAX || (uint64_t)n > r->file_size) {
+            rc = refuse(r, "%s = %lld is out of range (0..%lld for a %llu-byte file)", f->path,
+                        (long long)n, (long long)(r->file_size < INT32_MAX ? r->file_size : INT32_MAX),
+                        (unsigned long long)r->file_size);
+            goto done;
+        }
     }
 
     /* every particle table has n rows, before anything is allocated */
-    const table *ptabs[] = {&T_ID, &T_SPECIES, &T_DIAMETER, &T_POS, &T_VEL, &T_OMEGA, &T_FORCE, &T_TORQUE};
-    for (size_t k = 0; k < sizeof ptabs / sizeof *ptabs; k++)
-        if ((rc = check_table(r, ptabs[k], n, NULL))) goto done;
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        table t = table_of(f, 0);
+        if (f->kind == TB_SF_PARTICLES && !(f->flags & TB_SF_OPTIONAL) &&
+            (rc = check_table(r, &t, n, NULL)))
+            goto done;
+    }
 
     tb_error cerr;
     if (tb_sim_create(s, sc, n, &cerr) != TB_OK) {
@@ -869,84 +927,53 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
     }
     created = 1;
 
-    if ((rc = check_optional(r, &T_PAIR_ID, s->has_history, -1, &m))) goto done;
-    if ((rc = check_optional(r, &T_U, s->has_history, s->has_history ? m : -1, NULL))) goto done;
-    if ((rc = check_optional(r, &T_WALL_U, s->wall_u != NULL, n, NULL)) ||
-        (rc = check_optional(r, &T_PLATE0_U, s->plate_u[0] != NULL, n, NULL)) ||
-        (rc = check_optional(r, &T_PLATE1_U, s->plate_u[1] != NULL, n, NULL)))
-        goto done;
+    /* the optional tables: exactly those the scene implies */
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        int want = tb_sf_present(s, f);
+        table t0 = table_of(f, 0), t1 = table_of(f, 1);
+        if (f->kind == TB_SF_PAIRS) {
+            if ((rc = check_optional(r, &t0, want, -1, &rows[k])) ||
+                (rc = check_optional(r, &t1, want, want ? rows[k] : -1, NULL)))
+                goto done;
+        } else if (f->kind == TB_SF_PARTICLES && (f->flags & TB_SF_OPTIONAL)) {
+            if ((rc = check_optional(r, &t0, want, n, NULL))) goto done;
+        }
+    }
 
-    if ((rc = read_table(r, &T_ID, n, s->id)) || (rc = read_table(r, &T_SPECIES, n, s->species)) ||
-        (rc = read_table(r, &T_DIAMETER, n, s->diameter)) || (rc = read_table(r, &T_POS, n, s->pos)) ||
-        (rc = read_table(r, &T_VEL, n, s->vel)) || (rc = read_table(r, &T_OMEGA, n, s->omega)) ||
-        (rc = read_table(r, &T_FORCE, n, s->force)) || (rc = read_table(r, &T_TORQUE, n, s->torque)) ||
-        (s->wall_u && (rc = read_table(r, &T_WALL_U, n, s->wall_u))) ||
-        (s->plate_u[0] && (rc = read_table(r, &T_PLATE0_U, n, s->plate_u[0]))) ||
-        (s->plate_u[1] && (rc = read_table(r, &T_PLATE1_U, n, s->plate_u[1]))))
-        goto done;
-
-    /* ids: a permutation of 0..n-1 (today id[p] == p) */
-    index_of = malloc((size_t)(n ? n : 1) * sizeof *index_of);
-    if (!index_of) { rc = refuse(r, "out of memory"); goto done; }
-    for (int64_t p = 0; p < n; p++) index_of[p] = -1;
-    for (int64_t p = 0; p < n; p++) {
-        int32_t id = s->id[p];
-        if (id < 0 || id >= n) {
-            rc = refuse(r, "particle %lld has id %d, outside 0..%lld", (long long)p, id, (long long)n - 1);
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        table t = table_of(f, 0);
+        if (f->kind == TB_SF_PARTICLES && tb_sf_present(s, f) &&
+            (rc = read_table(r, &t, n, tb_sf_data_mut(s, f))))
             goto done;
-        }
-        if (index_of[id] >= 0) {
-            rc = refuse(r, "particle id %d appears twice (particles %d and %lld)", id, index_of[id],
-                        (long long)p);
-            goto done;
-        }
-        index_of[id] = (int32_t)p;
     }
-    for (int64_t p = 0; p < n; p++) {
-        if (s->species[p] < 0 || s->species[p] >= sc->nspecies) {
-            rc = refuse(r, "particle %d has species %d, outside 0..%d", s->id[p], s->species[p],
-                        sc->nspecies - 1);
-            goto done;
-        }
-        if (!isfinite(s->diameter[p]) || !(s->diameter[p] > 0.0)) {
-            rc = refuse(r, "particle %d has diameter %g", s->id[p], s->diameter[p]);
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind == TB_SF_PARTICLES && tb_sf_present(s, f) && f->check &&
+            f->check(s, f, r->why, r->whylen)) {
+            rc = TB_EINVAL;
             goto done;
         }
     }
-    struct { const char *name; const tb_vec3 *v; } vecs[] = {
-        {"position", s->pos}, {"velocity", s->vel}, {"angular_velocity", s->omega},
-        {"force", s->force}, {"torque", s->torque}, {"wall_u", s->wall_u},
-        {"plate0_u", s->plate_u[0]}, {"plate1_u", s->plate_u[1]}};
-    for (size_t k = 0; k < sizeof vecs / sizeof *vecs; k++) {
-        int64_t bad;
-        if (vecs[k].v && !finite_vec(vecs[k].v, n, &bad)) {
-            rc = refuse(r, "particle %d has a non-finite %s", s->id[bad], vecs[k].name);
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind == TB_SF_PAIRS && tb_sf_present(s, f) && (rc = read_pairs(r, s, f, rows[k])))
             goto done;
-        }
     }
-    if (s->has_history && (rc = read_history(r, s, m, index_of))) goto done;
 
     /* the clock, the growth schedule and the generator */
-    int64_t step, grow_steps;
-    double dt, grow_scale0;
-    if ((rc = read_attr_i64(r, "step", &step)) || (rc = read_attr_f64(r, "dt", &dt)) ||
-        (rc = read_attr_f64(r, "grow_scale0", &grow_scale0)) ||
-        (rc = read_attr_i64(r, "grow_steps", &grow_steps)) ||
-        (rc = read_attr(r, "rng", H5T_INTEGER, H5T_NATIVE_UINT64, 4, s->rng)))
-        goto done;
-    if (step < 0 || grow_steps < 0 || !isfinite(grow_scale0) || !(grow_scale0 > 0.0)) {
-        rc = refuse(r, "bad clock: step %lld, grow_steps %lld, grow_scale0 %g", (long long)step,
-                    (long long)grow_steps, grow_scale0);
-        goto done;
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_SCALAR) continue;
+        if ((rc = read_attr(r, f->path, type_class(f->type), mem_type(f->type), f->count,
+                            tb_sf_data_mut(s, f))))
+            goto done;
+        if (f->check && f->check(s, f, r->why, r->whylen)) {
+            rc = TB_EINVAL;
+            goto done;
+        }
     }
-    if (memcmp(&dt, &sc->dt, sizeof dt) != 0) {
-        rc = refuse(r, "dt = %.17g, but the scene's is %.17g", dt, sc->dt);
-        goto done;
-    }
-    s->step = step;
-    s->dt = dt;
-    s->grow_scale0 = grow_scale0;
-    s->grow_steps = grow_steps;
     for (int64_t p = 0; p < n; p++) s->dcontact[p] = s->diameter[p];  /* the integrator rescales */
     tb_sim_set_masses(s);
 
@@ -960,9 +987,9 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
     }
     /* after the state hash: a consistent file under another step's name
      * (a copy, a rename) would otherwise be taken as that step */
-    if (r->name_step >= 0 && step != r->name_step) {
+    if (r->name_step >= 0 && s->step != r->name_step) {
         rc = refuse(r, "it records step %lld, but its file name says step %lld (renamed or copied?)",
-                    (long long)step, r->name_step);
+                    (long long)s->step, r->name_step);
         goto done;
     }
     if ((rc = read_attr_str(r, "build", build, buildlen))) goto done;
@@ -970,7 +997,6 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
     if ((rc = tb_ckpt_output_read(r->fid, s, r->why, r->whylen))) goto done;
 
 done:
-    free(index_of);
     if (rc && created) tb_sim_free(s);
     return rc;
 }

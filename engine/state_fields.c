@@ -137,6 +137,8 @@ const tb_state_field tb_state_fields[] = {
      offsetof(tb_sim, pairs), 0, NULL},
 };
 const size_t tb_state_nfields = sizeof tb_state_fields / sizeof tb_state_fields[0];
+_Static_assert(sizeof tb_state_fields / sizeof tb_state_fields[0] <= TB_STATE_NFIELDS_MAX,
+               "raise TB_STATE_NFIELDS_MAX");
 
 const char *const tb_state_groups[] = {"/particles", "/contacts", "/walls"};
 const size_t tb_state_ngroups = sizeof tb_state_groups / sizeof tb_state_groups[0];

@@ -60,7 +60,8 @@ struct tb_state_field {
     tb_sf_check check;   /* NULL: any value is valid */
 };
 
-/* The table, in state-hash order. */
+/* The table, in state-hash order (at most TB_STATE_NFIELDS_MAX rows). */
+#define TB_STATE_NFIELDS_MAX 64
 extern const tb_state_field tb_state_fields[];
 extern const size_t tb_state_nfields;
 
