@@ -827,6 +827,97 @@ done:
     return rc;
 }
 
+/* The state table's scene row (the scene's physics must match) and its
+ * count row: n, bounded by the file's size. */
+static int read_scene_count(rctx *r, const tb_scene *sc, int64_t *n)
+{
+    int rc = TB_OK;
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_SCENE) continue;
+        char want_hash[33], got_hash[64];
+        tb_scene_physics_hash(sc, want_hash);
+        if ((rc = read_attr_str(r, f->path, got_hash, sizeof got_hash))) break;
+        if (strcmp(got_hash, want_hash) != 0)
+            rc = refuse(r, "the scene's physics changed since this run started (scene hash %s in "
+                           "the checkpoint, %s for %s)", got_hash, want_hash, sc->path);
+    }
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_COUNT) continue;
+        if ((rc = read_attr_i64(r, f->path, n))) break;
+        if (*n < 0 || *n > INT32_MAX || (uint64_t)*n > r->file_size)
+            rc = refuse(r, "%s = %lld is out of range (0..%lld for a %llu-byte file)", f->path,
+                        (long long)*n, (long long)(r->file_size < INT32_MAX ? r->file_size : INT32_MAX),
+                        (unsigned long long)r->file_size);
+    }
+    return rc;
+}
+
+/* Every particle table that every state has: n rows, before anything is
+ * allocated. */
+static int check_shapes(rctx *r, int64_t n)
+{
+    int rc = TB_OK;
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        table t = table_of(f, 0);
+        if (f->kind == TB_SF_PARTICLES && !(f->flags & TB_SF_OPTIONAL)) rc = check_table(r, &t, n, NULL);
+    }
+    return rc;
+}
+
+/* The optional tables: exactly those the scene implies for s (just
+ * created); rows[k] gets the history table's length. */
+static int check_implied(rctx *r, const tb_sim *s, int64_t *rows)
+{
+    int rc = TB_OK;
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        int want = tb_sf_present(s, f);
+        table t0 = table_of(f, 0), t1 = table_of(f, 1);
+        if (f->kind == TB_SF_PAIRS) {
+            if (!(rc = check_optional(r, &t0, want, -1, &rows[k])))
+                rc = check_optional(r, &t1, want, want ? rows[k] : -1, NULL);
+        } else if (f->kind == TB_SF_PARTICLES && (f->flags & TB_SF_OPTIONAL)) {
+            rc = check_optional(r, &t0, want, s->n, NULL);
+        }
+    }
+    return rc;
+}
+
+/* The rows' values into s, each checked by its row: the particle tables,
+ * then the history (which maps ids, checked by then), then the clock, the
+ * growth schedule and the generator. */
+static int read_rows(rctx *r, tb_sim *s, const int64_t *rows)
+{
+    int rc = TB_OK;
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        table t = table_of(f, 0);
+        if (f->kind == TB_SF_PARTICLES && tb_sf_present(s, f))
+            rc = read_table(r, &t, s->n, tb_sf_data_mut(s, f));
+    }
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind == TB_SF_PARTICLES && tb_sf_present(s, f) && f->check &&
+            f->check(s, f, r->why, r->whylen))
+            rc = TB_EINVAL;
+    }
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind == TB_SF_PAIRS && tb_sf_present(s, f)) rc = read_pairs(r, s, f, rows[k]);
+    }
+    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_SCALAR) continue;
+        rc = read_attr(r, f->path, type_class(f->type), mem_type(f->type), f->count,
+                       tb_sf_data_mut(s, f));
+        if (!rc && f->check && f->check(s, f, r->why, r->whylen)) rc = TB_EINVAL;
+    }
+    return rc;
+}
+
 /* The output records' table is read by ckpt_output.c: bound its length by
  * the file's size before that allocates it. */
 static int check_segments_size(rctx *r)
@@ -882,98 +973,16 @@ static int read_fid(tb_sim *s, rctx *r, const tb_scene *sc, char *build, size_t 
     }
     sc = scx;
 
-    /* The state table's rows (state_fields.c), pass by pass: the scene and
-     * the count, every shape before anything is allocated, the tables, their
-     * values, the scalars. rows[k]: the history table's length. */
+    /* the state table's rows (state_fields.c), pass by pass */
     int64_t rows[TB_STATE_NFIELDS_MAX] = {0};
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        if (f->kind == TB_SF_SCENE) {
-            char want_hash[33], got_hash[64];
-            tb_scene_physics_hash(sc, want_hash);
-            if ((rc = read_attr_str(r, f->path, got_hash, sizeof got_hash))) goto done;
-            if (strcmp(got_hash, want_hash) != 0) {
-                rc = refuse(r, "the scene's physics changed since this run started (scene hash %s in "
-                               "the checkpoint, %s for %s)", got_hash, want_hash, sc->path);
-                goto done;
-            }
-        }
-    }
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        if (f->kind != TB_SF_COUNT) continue;
-        if ((rc = read_attr_i64(r, f->path, &n))) goto done;
-        if (n < 0 || n > INT32_MAX || (uint64_t)n > r->file_size) {
-            rc = refuse(r, "%s = %lld is out of range (0..%lld for a %llu-byte file)", f->path,
-                        (long long)n, (long long)(r->file_size < INT32_MAX ? r->file_size : INT32_MAX),
-                        (unsigned long long)r->file_size);
-            goto done;
-        }
-    }
-
-    /* every particle table has n rows, before anything is allocated */
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        table t = table_of(f, 0);
-        if (f->kind == TB_SF_PARTICLES && !(f->flags & TB_SF_OPTIONAL) &&
-            (rc = check_table(r, &t, n, NULL)))
-            goto done;
-    }
-
+    if ((rc = read_scene_count(r, sc, &n)) || (rc = check_shapes(r, n))) goto done;
     tb_error cerr;
     if (tb_sim_create(s, sc, n, &cerr) != TB_OK) {
         rc = refuse(r, "%s", cerr.msg);
         goto done;
     }
     created = 1;
-
-    /* the optional tables: exactly those the scene implies */
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        int want = tb_sf_present(s, f);
-        table t0 = table_of(f, 0), t1 = table_of(f, 1);
-        if (f->kind == TB_SF_PAIRS) {
-            if ((rc = check_optional(r, &t0, want, -1, &rows[k])) ||
-                (rc = check_optional(r, &t1, want, want ? rows[k] : -1, NULL)))
-                goto done;
-        } else if (f->kind == TB_SF_PARTICLES && (f->flags & TB_SF_OPTIONAL)) {
-            if ((rc = check_optional(r, &t0, want, n, NULL))) goto done;
-        }
-    }
-
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        table t = table_of(f, 0);
-        if (f->kind == TB_SF_PARTICLES && tb_sf_present(s, f) &&
-            (rc = read_table(r, &t, n, tb_sf_data_mut(s, f))))
-            goto done;
-    }
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        if (f->kind == TB_SF_PARTICLES && tb_sf_present(s, f) && f->check &&
-            f->check(s, f, r->why, r->whylen)) {
-            rc = TB_EINVAL;
-            goto done;
-        }
-    }
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        if (f->kind == TB_SF_PAIRS && tb_sf_present(s, f) && (rc = read_pairs(r, s, f, rows[k])))
-            goto done;
-    }
-
-    /* the clock, the growth schedule and the generator */
-    for (size_t k = 0; k < tb_state_nfields; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        if (f->kind != TB_SF_SCALAR) continue;
-        if ((rc = read_attr(r, f->path, type_class(f->type), mem_type(f->type), f->count,
-                            tb_sf_data_mut(s, f))))
-            goto done;
-        if (f->check && f->check(s, f, r->why, r->whylen)) {
-            rc = TB_EINVAL;
-            goto done;
-        }
-    }
+    if ((rc = check_implied(r, s, rows)) || (rc = read_rows(r, s, rows))) goto done;
     for (int64_t p = 0; p < n; p++) s->dcontact[p] = s->diameter[p];  /* the integrator rescales */
     tb_sim_set_masses(s);
 
