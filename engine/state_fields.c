@@ -194,3 +194,51 @@ int tb_state_pair_kept(const tb_vec3 *u)
     static const tb_vec3 zero = {0.0, 0.0, 0.0};
     return memcmp(u, &zero, sizeof zero) != 0;
 }
+
+/* ------------------------------------------------------------ comparison */
+
+/* the kept entries of a's and b's pair lists, in order */
+static int pairs_equal(const tb_sim *a, const tb_sim *b)
+{
+    const tb_pairlist *pa = &a->pairs, *pb = &b->pairs;
+    int64_t ka = 0, kb = 0, na = pa->u ? pa->n : 0, nb = pb->u ? pb->n : 0;
+    for (;;) {
+        while (ka < na && !tb_state_pair_kept(&pa->u[ka])) ka++;
+        while (kb < nb && !tb_state_pair_kept(&pb->u[kb])) kb++;
+        if (ka == na || kb == nb) return ka == na && kb == nb;
+        if (a->id[pa->i[ka]] != b->id[pb->i[kb]] || a->id[pa->j[ka]] != b->id[pb->j[kb]] ||
+            memcmp(&pa->u[ka], &pb->u[kb], sizeof(tb_vec3)) != 0)
+            return 0;
+        ka++;
+        kb++;
+    }
+}
+
+int tb_state_field_equal(const tb_sim *a, const tb_sim *b, const tb_state_field *f)
+{
+    switch (f->kind) {
+    case TB_SF_COUNT:
+    case TB_SF_SCALAR:
+        return memcmp(tb_sf_data(a, f), tb_sf_data(b, f), tb_sf_bytes(a, f)) == 0;
+    case TB_SF_PARTICLES:
+        if (a->n != b->n || tb_sf_present(a, f) != tb_sf_present(b, f)) return 0;
+        return !tb_sf_present(a, f) || memcmp(tb_sf_data(a, f), tb_sf_data(b, f), tb_sf_bytes(a, f)) == 0;
+    case TB_SF_SCENE: {
+        char ha[33], hb[33];
+        tb_scene_physics_hash(&a->scene, ha);
+        tb_scene_physics_hash(&b->scene, hb);
+        return strcmp(ha, hb) == 0;
+    }
+    case TB_SF_PAIRS:
+        return pairs_equal(a, b);
+    }
+    return 0;
+}
+
+const char *tb_state_diff(const tb_sim *a, const tb_sim *b)
+{
+    if (a->n != b->n) return "n";   /* before any row compares tables of different lengths */
+    for (size_t k = 0; k < tb_state_nfields; k++)
+        if (!tb_state_field_equal(a, b, &tb_state_fields[k])) return tb_state_fields[k].tag;
+    return NULL;
+}

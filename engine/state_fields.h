@@ -53,6 +53,9 @@ struct tb_state_field {
     const char *path;    /* root attribute name, or dataset path */
     const char *path2;   /* TB_SF_PAIRS: the dataset of u */
     tb_sf_kind kind;
+    /* type, count, offset: what TB_SF_COUNT, TB_SF_SCALAR and
+     * TB_SF_PARTICLES rows hold; the other two kinds' layouts are their
+     * kind's (the offset names the member for the reader of the table) */
     tb_sf_type type;
     int count;           /* TB_SF_SCALAR: elements (0 scalar); TB_SF_PARTICLES: columns (0 vector) */
     size_t offset;       /* offsetof(tb_sim, ...) */
@@ -85,6 +88,13 @@ size_t tb_sf_bytes(const tb_sim *s, const tb_state_field *f);
 int tb_sf_present(const tb_sim *s, const tb_state_field *f);
 /* The part of a path after its last '/' (a dataset's name in messages). */
 const char *tb_sf_basename(const char *path);
+
+/* Whether a and b hold the same bits in row f (the history: the same kept
+ * entries in the same order; the scene: the same physics hash). */
+int tb_state_field_equal(const tb_sim *a, const tb_sim *b, const tb_state_field *f);
+/* The tag of the first row in which a and b differ, or NULL: the states
+ * are the same, as a checkpoint and the state hash see them. */
+const char *tb_state_diff(const tb_sim *a, const tb_sim *b);
 
 /* A history entry is kept (written, hashed) when any component's bits
  * differ from +0.0's: -0.0 counts as non-zero, so the kept table

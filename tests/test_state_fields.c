@@ -205,43 +205,6 @@ static int round_trip(const tb_sim *s, const tb_scene *sc, const char *name, tb_
     return rc;
 }
 
-/* The kept entries of a's history equal b's entries, in order. */
-static int pairs_equal(const tb_sim *a, const tb_sim *b)
-{
-    int64_t k2 = 0;
-    for (int64_t k = 0; a->pairs.u && k < a->pairs.n; k++) {
-        if (!tb_state_pair_kept(&a->pairs.u[k])) continue;
-        if (k2 >= b->pairs.n || a->pairs.i[k] != b->pairs.i[k2] || a->pairs.j[k] != b->pairs.j[k2] ||
-            memcmp(&a->pairs.u[k], &b->pairs.u[k2], sizeof(tb_vec3)))
-            return 0;
-        k2++;
-    }
-    return k2 == b->pairs.n;
-}
-
-/* Whether row f holds the same bits in a and b. */
-static int field_equal(const tb_sim *a, const tb_sim *b, const tb_state_field *f)
-{
-    switch (f->kind) {
-    case TB_SF_COUNT:
-    case TB_SF_SCALAR:
-        return memcmp(tb_sf_data(a, f), tb_sf_data(b, f), tb_sf_bytes(a, f)) == 0;
-    case TB_SF_PARTICLES:
-        if (tb_sf_present(a, f) != tb_sf_present(b, f) || a->n != b->n) return 0;
-        return !tb_sf_present(a, f) ||
-               memcmp(tb_sf_data(a, f), tb_sf_data(b, f), tb_sf_bytes(a, f)) == 0;
-    case TB_SF_SCENE: {
-        char ha[33], hb[33];
-        tb_scene_physics_hash(&a->scene, ha);
-        tb_scene_physics_hash(&b->scene, hb);
-        return strcmp(ha, hb) == 0;
-    }
-    case TB_SF_PAIRS:
-        return pairs_equal(a, b);
-    }
-    return 0;
-}
-
 /* The index of the first kept history entry (-1: none). */
 static int64_t first_kept(const tb_sim *s)
 {
@@ -356,32 +319,31 @@ static void test_table(void)
  * (a row's default, what tb_sim_create leaves, cannot equal both). */
 static void test_round_trips(const tb_scene *sc, tb_sim *s, const char *label)
 {
-    tb_sim r;
+    tb_sim r, r0;
     tb_error err;
     char name[64];
     snprintf(name, sizeof name, "%s-base", label);
-    int rc = round_trip(s, sc, name, &r, &err);
+    int rc = round_trip(s, sc, name, &r0, &err);
     CHECK(rc == TB_OK, "%s: the checkpoint does not read back: %s", label, rc ? err.msg : "");
-    if (rc == TB_OK) {
-        for (size_t k = 0; k < tb_state_nfields; k++)
-            CHECK(field_equal(s, &r, &tb_state_fields[k]), "%s: row %s does not round-trip", label,
-                  tb_state_fields[k].tag);
-        tb_sim_free(&r);
-    }
+    if (rc) return;
+    const char *diff0 = tb_state_diff(s, &r0);
+    CHECK(diff0 == NULL, "%s: row %s does not round-trip", label, diff0);
     int trips = 0, refusals = 0;
     for (size_t k = 0; k < tb_state_nfields; k++) {
         const tb_state_field *f = &tb_state_fields[k];
         undo_t u;
         int how = perturb(s, f, &u);
         if (!how) continue;
+        /* the comparison sees the change (it is not blind to this row) */
+        CHECK(!tb_state_field_equal(s, &r0, f) && tb_state_diff(s, &r0) == f->tag,
+              "%s: row %s perturbed compares equal to the unperturbed state", label, f->tag);
         snprintf(name, sizeof name, "%s-%s", label, f->tag);
         rc = round_trip(s, sc, name, &r, &err);
         if (rc == TB_OK) {
             trips++;
-            CHECK(field_equal(s, &r, f), "%s: row %s perturbed does not round-trip", label, f->tag);
-            for (size_t j = 0; j < tb_state_nfields; j++)
-                CHECK(field_equal(s, &r, &tb_state_fields[j]), "%s: row %s perturbed: row %s read "
-                      "back differs", label, f->tag, tb_state_fields[j].tag);
+            CHECK(tb_state_field_equal(s, &r, f), "%s: row %s perturbed does not round-trip", label, f->tag);
+            const char *diff = tb_state_diff(s, &r);
+            CHECK(diff == NULL, "%s: row %s perturbed: row %s read back differs", label, f->tag, diff);
             tb_sim_free(&r);
         } else {
             /* a value the reader checks against the scene: the writer
@@ -394,6 +356,7 @@ static void test_round_trips(const tb_scene *sc, tb_sim *s, const char *label)
         }
         unperturb(s, f, &u, how);
     }
+    tb_sim_free(&r0);
     printf("%s: %d rows perturbed round-trip, %d refused by name\n", label, trips, refusals);
     CHECK(trips > 0, "%s: no row round-tripped", label);
 }
