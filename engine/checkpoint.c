@@ -260,35 +260,40 @@ static int write_attr_str(const wctx *w, hid_t loc, const char *name, const char
     return rc;
 }
 
-/* The root attributes: the format version, the state table's attributes
- * in its order, then what describes the state (not read back) and the
- * state hash. */
+/* The root attributes: the format version, the state table's scalars and
+ * derived values in its order, its count, its scene hash, then the state
+ * hash and what describes the build and the species. (By kind, not in the
+ * table's order: the order of the header's messages that checkpoints had
+ * before the table, so the same state still gives the same bytes.) */
 static int write_root_attrs(const wctx *w, hid_t fid, const tb_sim *s)
 {
     const tb_scene *sc = &s->scene;
     int version = TB_CHECKPOINT_FORMAT;
     int rc = write_attr(w, fid, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, 0, &version);
-    for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
-        const tb_state_field *f = &tb_state_fields[k];
-        if (f->kind == TB_SF_COUNT || f->kind == TB_SF_SCALAR) {
-            rc = write_attr(w, fid, f->path, file_type(f->type), mem_type(f->type),
-                            (hsize_t)f->count, tb_sf_data(s, f));
-        } else if (f->kind == TB_SF_SCENE) {
-            char scene_hash[33];
-            tb_scene_physics_hash(sc, scene_hash);
-            rc = write_attr_str(w, fid, f->path, scene_hash, 33, 0);
+    static const tb_sf_kind order[] = {TB_SF_SCALAR, TB_SF_COUNT, TB_SF_SCENE};
+    for (size_t o = 0; o < sizeof order / sizeof *order; o++)
+        for (size_t k = 0; k < tb_state_nfields && !rc; k++) {
+            const tb_state_field *f = &tb_state_fields[k];
+            int kind = f->kind == TB_SF_DERIVED ? TB_SF_SCALAR : (int)f->kind;
+            if (kind != (int)order[o]) continue;
+            if (f->kind == TB_SF_DERIVED) {
+                double v = f->derive(s);
+                rc = write_attr(w, fid, f->path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &v);
+            } else if (f->kind == TB_SF_SCENE) {
+                char scene_hash[33];
+                tb_scene_physics_hash(sc, scene_hash);
+                rc = write_attr_str(w, fid, f->path, scene_hash, 33, 0);
+            } else {
+                rc = write_attr(w, fid, f->path, file_type(f->type), mem_type(f->type),
+                                (hsize_t)f->count, tb_sf_data(s, f));
+            }
         }
-    }
     if (rc) return rc;
 
-    double time = tb_sim_time(s);
-    double angle = fmod(sc->omega * time, 2.0 * M_PI);
     char state_hash[33];
     tb_state_hash(s, state_hash);
     const char *build = tb_build_string();
-    if ((rc = write_attr(w, fid, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &time)) ||
-        (rc = write_attr(w, fid, "drum_angle", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, &angle)) ||
-        (rc = write_attr_str(w, fid, "state_hash", state_hash, 33, 0)) ||
+    if ((rc = write_attr_str(w, fid, "state_hash", state_hash, 33, 0)) ||
         (rc = write_attr_str(w, fid, "build", build, strlen(build) + 1, 0)))
         return rc;
 

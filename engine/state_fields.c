@@ -105,23 +105,39 @@ static int check_scene_dt(const tb_sim *s, const tb_state_field *f, char *why, s
     return 1;
 }
 
+/* ------------------------------------------------------- derived values */
+
+static double derive_time(const tb_sim *s)
+{
+    return tb_sim_time(s);
+}
+
+/* the drum's angle, in [0, 2 pi) */
+static double derive_drum_angle(const tb_sim *s)
+{
+    return fmod(s->scene.omega * tb_sim_time(s), 2.0 * M_PI);
+}
+
 /* ----------------------------------------------------------------- table */
 
 #define SCALAR(tag, path, type, count, member, check) \
-    {tag, path, NULL, TB_SF_SCALAR, type, count, offsetof(tb_sim, member), 0, check}
+    {tag, path, NULL, TB_SF_SCALAR, type, count, offsetof(tb_sim, member), 0, check, NULL}
 #define PARTICLES(tag, path, type, cols, member, flags, check) \
-    {tag, path, NULL, TB_SF_PARTICLES, type, cols, offsetof(tb_sim, member), flags, check}
+    {tag, path, NULL, TB_SF_PARTICLES, type, cols, offsetof(tb_sim, member), flags, check, NULL}
+#define DERIVED(name, derive) {name, name, NULL, TB_SF_DERIVED, TB_SF_F64, 0, 0, 0, NULL, derive}
 
 /* In state-hash order (docs/checkpoint.md, "State hash"): reordering rows
  * changes every state hash. */
 const tb_state_field tb_state_fields[] = {
-    {"n", "n_particles", NULL, TB_SF_COUNT, TB_SF_I64, 0, offsetof(tb_sim, n), 0, NULL},
+    {"n", "n_particles", NULL, TB_SF_COUNT, TB_SF_I64, 0, offsetof(tb_sim, n), 0, NULL, NULL},
     SCALAR("step", "step", TB_SF_I64, 0, step, check_nonnegative),
+    DERIVED("time", derive_time),
+    DERIVED("drum_angle", derive_drum_angle),
     SCALAR("dt", "dt", TB_SF_F64, 0, dt, check_scene_dt),
     SCALAR("grow_scale0", "grow_scale0", TB_SF_F64, 0, grow_scale0, check_positive_scalar),
     SCALAR("grow_steps", "grow_steps", TB_SF_I64, 0, grow_steps, check_nonnegative),
     SCALAR("rng", "rng", TB_SF_U64, 4, rng, NULL),
-    {"scene", "scene_hash", NULL, TB_SF_SCENE, TB_SF_I32, 0, offsetof(tb_sim, scene), 0, NULL},
+    {"scene", "scene_hash", NULL, TB_SF_SCENE, TB_SF_I32, 0, offsetof(tb_sim, scene), 0, NULL, NULL},
     PARTICLES("id", "/particles/id", TB_SF_I32, 0, id, 0, check_ids),
     PARTICLES("species", "/particles/species", TB_SF_I32, 0, species, 0, check_species),
     PARTICLES("diameter", "/particles/diameter", TB_SF_F64, 0, diameter, 0, check_positive),
@@ -134,7 +150,7 @@ const tb_state_field tb_state_fields[] = {
     PARTICLES("plate0_u", "/walls/plate0_u", TB_SF_F64, 3, plate_u[0], TB_SF_OPTIONAL, check_finite),
     PARTICLES("plate1_u", "/walls/plate1_u", TB_SF_F64, 3, plate_u[1], TB_SF_OPTIONAL, check_finite),
     {"history", "/contacts/pair_id", "/contacts/u", TB_SF_PAIRS, TB_SF_F64, 3,
-     offsetof(tb_sim, pairs), 0, NULL},
+     offsetof(tb_sim, pairs), 0, NULL, NULL},
 };
 const size_t tb_state_nfields = sizeof tb_state_fields / sizeof tb_state_fields[0];
 _Static_assert(sizeof tb_state_fields / sizeof tb_state_fields[0] <= TB_STATE_NFIELDS_MAX,
@@ -231,6 +247,10 @@ int tb_state_field_equal(const tb_sim *a, const tb_sim *b, const tb_state_field 
     }
     case TB_SF_PAIRS:
         return pairs_equal(a, b);
+    case TB_SF_DERIVED: {
+        double x = f->derive(a), y = f->derive(b);
+        return memcmp(&x, &y, sizeof x) == 0;
+    }
     }
     return 0;
 }
@@ -238,7 +258,9 @@ int tb_state_field_equal(const tb_sim *a, const tb_sim *b, const tb_state_field 
 const char *tb_state_diff(const tb_sim *a, const tb_sim *b)
 {
     if (a->n != b->n) return "n";   /* before any row compares tables of different lengths */
-    for (size_t k = 0; k < tb_state_nfields; k++)
-        if (!tb_state_field_equal(a, b, &tb_state_fields[k])) return tb_state_fields[k].tag;
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_DERIVED && !tb_state_field_equal(a, b, f)) return f->tag;
+    }
     return NULL;
 }

@@ -36,7 +36,10 @@ typedef enum {
     /* the contact history table: the pairs of s->pairs with kept u
      * (tb_state_pair_kept), as (id_i, id_j) in `path` and u in `path2`;
      * present exactly when s->has_history */
-    TB_SF_PAIRS
+    TB_SF_PAIRS,
+    /* float64 root attribute that `derive` computes from the state, for
+     * readers of the file: written, not read back, not hashed */
+    TB_SF_DERIVED
 } tb_sf_kind;
 
 enum { TB_SF_OPTIONAL = 1 };
@@ -61,9 +64,11 @@ struct tb_state_field {
     size_t offset;       /* offsetof(tb_sim, ...) */
     unsigned flags;      /* TB_SF_OPTIONAL */
     tb_sf_check check;   /* NULL: any value is valid */
+    double (*derive)(const tb_sim *s);   /* TB_SF_DERIVED */
 };
 
-/* The table, in state-hash order (at most TB_STATE_NFIELDS_MAX rows). */
+/* The table, in state-hash order (at most TB_STATE_NFIELDS_MAX rows; the
+ * TB_SF_DERIVED ones are not hashed). */
 #define TB_STATE_NFIELDS_MAX 64
 extern const tb_state_field tb_state_fields[];
 extern const size_t tb_state_nfields;
@@ -92,8 +97,8 @@ const char *tb_sf_basename(const char *path);
 /* Whether a and b hold the same bits in row f (the history: the same kept
  * entries in the same order; the scene: the same physics hash). */
 int tb_state_field_equal(const tb_sim *a, const tb_sim *b, const tb_state_field *f);
-/* The tag of the first row in which a and b differ, or NULL: the states
- * are the same, as a checkpoint and the state hash see them. */
+/* The tag of the first row (not derived) in which a and b differ, or NULL:
+ * the states are the same, as a checkpoint and the state hash see them. */
 const char *tb_state_diff(const tb_sim *a, const tb_sim *b);
 
 /* A history entry is kept (written, hashed) when any component's bits

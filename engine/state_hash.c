@@ -76,6 +76,8 @@ void tb_state_hash(const tb_sim *s, char hex[33])
         case TB_SF_PAIRS:
             put_pairs(h, f->tag, s);
             break;
+        case TB_SF_DERIVED:   /* a function of what is hashed */
+            break;
         }
     }
 

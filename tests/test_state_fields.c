@@ -372,6 +372,7 @@ static void test_hash(tb_sim *s, const char *label)
         const tb_state_field *f = &tb_state_fields[k];
         undo_t u;
         int how = 0;
+        if (f->kind == TB_SF_DERIVED) continue;   /* a function of the rows hashed */
         if (f->kind == TB_SF_COUNT) {
             s->n--;   /* fewer rows: every table shorter, nothing read beyond */
         } else if (f->kind == TB_SF_SCENE) {
@@ -443,8 +444,8 @@ static int has(const nameset *ns, const char *name)
 
 /* The root attributes that describe the state or check it, outside the
  * table (docs/checkpoint.md, root attributes). */
-static const char *const descriptive[] = {"format_version", "time", "drum_angle", "state_hash",
-                                          "build", "species_names"};
+static const char *const descriptive[] = {"format_version", "state_hash", "build",
+                                          "species_names"};
 
 static int in_table(const char *name, int datasets, const tb_sim *s)
 {
@@ -471,6 +472,16 @@ static void test_names(const tb_sim *s, const char *label)
     nameset ds = {.n = 0}, at = {.n = 0};
     H5Ovisit2(fid, H5_INDEX_NAME, H5_ITER_NATIVE, visit_dataset, &ds, H5O_INFO_BASIC);
     H5Aiterate2(fid, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, visit_attr, &at);
+    /* the derived values, as the row computes them */
+    for (size_t k = 0; k < tb_state_nfields; k++) {
+        const tb_state_field *f = &tb_state_fields[k];
+        if (f->kind != TB_SF_DERIVED) continue;
+        double v = -1.0, want = f->derive(s);
+        hid_t a = H5Aopen(fid, f->path, H5P_DEFAULT);
+        CHECK(a >= 0 && H5Aread(a, H5T_NATIVE_DOUBLE, &v) >= 0 && !memcmp(&v, &want, sizeof v),
+              "%s: attribute %s holds %.17g, its row gives %.17g", label, f->path, v, want);
+        if (a >= 0) H5Aclose(a);
+    }
     H5Fclose(fid);
 
     /* every dataset is a row's (or ckpt_output.c's), every present row's
