@@ -2,6 +2,7 @@
 #include "products.h"
 
 #include "analyze.h"
+#include "health.h"
 #include "report_plan.h"
 
 #include <string.h>
@@ -57,6 +58,15 @@ const an_product an_products[AN_NPRODUCTS] = {
         "surface-NAME.png) and OUT.csv, one row per sample and slice: revolution, step,\n"
         "slice bounds, phi_NAME. The picture bins time into at most 300 columns.\n",
         an_surface_main, {4, 0, rp_section_surface}},
+    [AN_P_HEALTH] = {
+        "health", "INPUT", "energy residual, largest overlap, contacts per revolution;\nprints a verdict",
+        "usage: tumbler-analyze health INPUT [-o OUT]\n"
+        "The run's per-revolution scalars (observables/energy_residual, max_overlap,\n"
+        "pair_contacts, wall_contacts): OUT.csv with every sample, OUT.png with the three\n"
+        "against revolutions (default health.*), and a verdict: the largest |residual| against\n"
+        "0.2 (the stress matrix's stable runs) and the blow-up guard's 1, the largest overlap\n"
+        "against 0.45 d (half the guard) and the guard's 0.9 d.\n",
+        an_health_main, {8, 0, rp_section_health}},
     /* the report itself (report.c): in no report */
     [AN_P_REPORT] = {
         "report", "RUNDIR [-o DIR]",

@@ -27,7 +27,7 @@ typedef struct {
 } an_product;
 
 /* The rows, in the main usage's order; AN_P_* index them. */
-enum { AN_P_SPACETIME, AN_P_PROFILES, AN_P_RADIAL, AN_P_RENDER, AN_P_BANDS, AN_P_MERGE, AN_P_SURFACE, AN_P_REPORT,
+enum { AN_P_SPACETIME, AN_P_PROFILES, AN_P_RADIAL, AN_P_RENDER, AN_P_BANDS, AN_P_MERGE, AN_P_SURFACE, AN_P_HEALTH, AN_P_REPORT,
        AN_NPRODUCTS };
 extern const an_product an_products[AN_NPRODUCTS];
 

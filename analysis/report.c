@@ -26,7 +26,7 @@ static const char usage[] =
     "  spacetime; profiles --at LAST --average 10; radial --at LAST --average 10;\n"
     "  surface --species X for every species; render --at LAST --view top, bottom,\n"
     "  species:X for each species, slices:L/4,L/2,3L/4; bands; merge --event 1 if\n"
-    "  bands found a merge event.\n"
+    "  bands found a merge event; health.\n"
     "A product that fails is shown failed, with its message; the exit status is 0\n"
     "whenever the page is written (the failed products are listed on stdout), 3 if\n"
     "it cannot be, 2 if RUNDIR is not a folder.\n";

@@ -193,6 +193,20 @@ static void numbers(FILE *f, const rp_product *ps, int n, int merge_events)
     } else {
         fputs(p && p->skipped ? "no merge event to track" : "not measured (<a href=\"#merge\">merge</a> did not succeed)", f);
     }
+    fputs("</td></tr>\n<tr><th>run health</th><td>", f);
+    p = find(ps, n, "health");
+    const char *h = p && rp_product_ok(p) && p->out ? strstr(p->out, "health: ") : NULL;
+    if (h) {
+        size_t len = strcspn(h + 8, "\n");
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line - 1 ? len : sizeof line - 1), h + 8);
+        if (strncmp(line, "ok", 2)) fputs("<strong>", f);
+        esc(f, line);
+        if (strncmp(line, "ok", 2)) fputs("</strong>", f);
+        fputs(" (<a href=\"#health\">health</a>)", f);
+    } else {
+        fputs("not measured (<a href=\"#health\">health</a> did not succeed)", f);
+    }
     fputs("</td></tr>\n</table></section>\n", f);
 }
 

@@ -212,3 +212,14 @@ void rp_section_merge(rp_plan *plan)
         p->skipped = 1;
     }
 }
+
+void rp_section_health(rp_plan *plan)
+{
+    rp_product *p = rp_plan_add(plan, "health", "Run health: energy residual, overlap, contacts",
+                                "The run's own per-revolution record: energy residual (of N m g D), largest "
+                                "overlap (of d) and pair and wall contact counts against revolutions; dashed: "
+                                "the verdict's limits.");
+    if (!p) return;
+    product_args(p, "health", plan->rundir, NULL);
+    if (plan->id->rev_reached < 0) p->not_run = "not run: the run has recorded no revolution yet";
+}

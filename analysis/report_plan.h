@@ -32,5 +32,6 @@ void rp_section_surface(rp_plan *plan);
 void rp_section_render(rp_plan *plan);
 void rp_section_bands(rp_plan *plan);
 void rp_section_merge(rp_plan *plan);
+void rp_section_health(rp_plan *plan);
 
 #endif
