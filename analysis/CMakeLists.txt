@@ -11,8 +11,8 @@ add_library(tumbler_analysis_compute STATIC axial.c compute_profiles.c compute_r
 target_include_directories(tumbler_analysis_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tumbler_analysis_compute PUBLIC m)
 
-add_executable(tumbler-analyze main.c products.c report_plan.c frames.c h5_probe.c record_join.c plot.c spacetime.c profiles.c radial.c
-               render.c render_cmd.c band_track.c bands.c merge.c
+add_executable(tumbler-analyze main.c products.c report_plan.c frames.c h5_probe.c record_join.c palette.c plot.c spacetime.c profiles.c radial.c
+               render.c render_ruler.c render_cmd.c band_track.c bands.c merge.c
                surface.c health.c report.c report_run.c report_html.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}

@@ -95,7 +95,8 @@ int an_run_frame(const an_run *r, long long t, float *pos);
 long long an_select(const an_run *r, const double *time, long long nsamples,
                     double at_rev, int n, long long *last, const char *what);
 
-/* Species colours: b red, m green, s blue (MODEL.md); others by index. */
+/* Species colours (palette.c, palette.h: Okabe-Ito; b vermillion, m bluish
+ * green, s blue); others by index. */
 void an_species_rgb(const an_run *r, int c, int rgb[3]);
 
 /* Plot helpers (plot.c): a PNG page through PLplot's pngcairo device with

@@ -595,18 +595,6 @@ long long an_select(const an_run *r, const double *time, long long nsamples,
     return first < 0 ? 0 : first;
 }
 
-void an_species_rgb(const an_run *r, int c, int rgb[3])
-{
-    static const int other[][3] = {{160, 32, 240}, {255, 165, 0}, {0, 200, 200}, {120, 120, 120}};
-    const char *nm = r->species[c];
-    int v[3];
-    if (!strcmp(nm, "b")) { v[0] = 255; v[1] = 0; v[2] = 0; }
-    else if (!strcmp(nm, "m")) { v[0] = 0; v[1] = 255; v[2] = 0; }
-    else if (!strcmp(nm, "s")) { v[0] = 0; v[1] = 0; v[2] = 255; }
-    else { v[0] = other[c % 4][0]; v[1] = other[c % 4][1]; v[2] = other[c % 4][2]; }
-    rgb[0] = v[0]; rgb[1] = v[1]; rgb[2] = v[2];
-}
-
 int an_out_paths(const char *prefix, char *png, char *csv, size_t n)
 {
     if ((size_t)snprintf(png, n, "%s.png", prefix) >= n || (size_t)snprintf(csv, n, "%s.csv", prefix) >= n) {

@@ -2,6 +2,7 @@
  * off so that a filled cell has exactly its species' colour (the space-time
  * test decodes the pixels); text stays antialiased. */
 #include "analyze.h"
+#include "palette.h"
 
 #include <plplot.h>
 #include <stdio.h>
@@ -40,7 +41,8 @@ void an_plot_species_colours(const an_run *r)
         an_species_rgb(r, c, rgb);
         plscol0(2 + c, rgb[0], rgb[1], rgb[2]);
     }
-    plscol0(15, 200, 200, 200);    /* no data */
+    static const int nodata[3] = AN_PALETTE_NODATA;
+    plscol0(15, nodata[0], nodata[1], nodata[2]);   /* no data */
 }
 
 /* A legend outside the plot, on the right: coloured boxes (spacetime) or

@@ -32,14 +32,15 @@ const an_product an_products[AN_NPRODUCTS] = {
         "Prints the fitted dynamic angle of repose. Writes OUT.png, OUT.csv (default radial.*).\n",
         an_radial_main, {3, 0, rp_section_radial}},
     [AN_P_RENDER] = {
-        "render", "INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours paper|rgb]",
+        "render", "INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours palette|paper|rgb]",
         "shaded, depth-correct sphere images of one frame",
-        "usage: tumbler-analyze render INPUT --at REV --view VIEW [--colours paper|rgb] [-o OUT]\n"
+        "usage: tumbler-analyze render INPUT --at REV --view VIEW [--colours palette|paper|rgb] [-o OUT]\n"
         "Shaded, depth-correct sphere images of the last frame at or before revolution REV.\n"
         "VIEW: top (looking down, along -y), bottom (looking up, along +y), species:NAME (that\n"
         "species alone, from above), slices:Z1,Z2,... (slabs one largest diameter thick centred\n"
-        "at each z, seen along the axis, side by side). Colours: paper (b copper, m silver,\n"
-        "s gold; the default) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
+        "at each z, seen along the axis, side by side). Colours: palette (the plots' colour-\n"
+        "blind-safe Okabe-Ito: b vermillion, m bluish green, s blue; the default), paper (b\n"
+        "copper, m silver, s gold, Fig. 8) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
         "(visible particles per species; default render.*); top, bottom and species views\n"
         "also OUT-axial.csv (the seen composition per 1 d of the axis).\n",
         an_render_main, {5, 0, rp_section_render}},

@@ -97,7 +97,7 @@ void an_camera_image_size(an_view view, double L, double D, double scale, int ma
         *height = d + 2 * margin;
     } else {
         *width = (int)ceil(L * scale) + 2 * margin;
-        *height = d + 2 * margin;
+        *height = d + 2 * margin + AN_RULER_HEIGHT;   /* the z ruler below (render_ruler.c) */
     }
 }
 
@@ -233,27 +233,31 @@ void an_render_spheres(an_image *im, const an_camera *cam, const float *pos, con
     }
 }
 
-void an_render_species_rgb(const an_run *r, int c, int paper, unsigned char rgb[3])
+void an_render_species_rgb(const an_run *r, int c, an_colours scheme, unsigned char rgb[3])
 {
     /* the paper's Fig. 8: big copper, small gold, medium silver */
     static const struct { const char *name; unsigned char rgb[3]; } metal[] = {
         {"b", {184, 115, 51}}, {"m", {192, 192, 200}}, {"s", {230, 180, 40}},
     };
-    if (paper)
-        for (size_t i = 0; i < sizeof metal / sizeof metal[0]; i++)
-            if (!strcmp(r->species[c], metal[i].name)) {
-                memcpy(rgb, metal[i].rgb, 3);
+    /* the paper's Figs. 1, 5: pure red, green, blue */
+    static const struct { const char *name; unsigned char rgb[3]; } primary[] = {
+        {"b", {255, 0, 0}}, {"m", {0, 255, 0}}, {"s", {0, 0, 255}},
+    };
+    if (scheme == AN_COLOURS_PAPER || scheme == AN_COLOURS_RGB)
+        for (size_t i = 0; i < 3; i++)
+            if (!strcmp(r->species[c], scheme == AN_COLOURS_PAPER ? metal[i].name : primary[i].name)) {
+                memcpy(rgb, scheme == AN_COLOURS_PAPER ? metal[i].rgb : primary[i].rgb, 3);
                 return;
             }
     int v[3];
-    an_species_rgb(r, c, v);
+    an_species_rgb(r, c, v);   /* the plots' palette (palette.h) */
     for (int i = 0; i < 3; i++) rgb[i] = (unsigned char)v[i];
 }
 
-void an_render_colours(const an_run *r, int paper, unsigned char *col)
+void an_render_colours(const an_run *r, an_colours scheme, unsigned char *col)
 {
     unsigned char table[AN_MAX_SPECIES][3];
-    for (int c = 0; c < r->nspecies; c++) an_render_species_rgb(r, c, paper, table[c]);
+    for (int c = 0; c < r->nspecies; c++) an_render_species_rgb(r, c, scheme, table[c]);
     for (long long p = 0; p < r->nparticles; p++) memcpy(col + 3 * p, table[r->species_of[p]], 3);
 }
 
@@ -310,6 +314,7 @@ int an_render_drum_png(const char *png, const an_run *r, const float *pos, an_vi
     an_render_spheres(&im, &cam, pos, r->diameter, r->nparticles, keep, col);
     an_render_outline(&im, &cam, L, D);
     an_render_zmarks(&im, &cam, D, zmarks, nmarks);
+    an_render_zruler(&im, &cam, L);
     rc = an_image_write_png(&im, png);
     an_image_free(&im);
     return rc;

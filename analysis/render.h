@@ -76,11 +76,15 @@ void an_render_outline(an_image *im, const an_camera *cam, double L, double D);
 void an_render_spheres(an_image *im, const an_camera *cam, const float *pos, const double *diam,
                        long long n, const unsigned char *keep, const unsigned char *col);
 
-/* Per-particle colours from species: paper = 1: b copper, m silver, s gold
- * (the paper's Fig. 8); 0: red, green, blue (an_species_rgb); other
- * species get an_species_rgb's colours either way. col: 3 per particle. */
-void an_render_colours(const an_run *r, int paper, unsigned char *col);
-void an_render_species_rgb(const an_run *r, int c, int paper, unsigned char rgb[3]);
+/* Per-particle colours from species. AN_COLOURS_PALETTE (the default, and
+ * what merge's 1 means): the plots' colour-blind-safe palette (palette.h,
+ * an_species_rgb), so a render and a plot show a species alike;
+ * AN_COLOURS_PAPER: b copper, m silver, s gold (the paper's Fig. 8);
+ * AN_COLOURS_RGB: pure red, green, blue (the paper's Figs. 1, 5). Other
+ * species get the palette either way. col: 3 per particle. */
+typedef enum { AN_COLOURS_RGB = 0, AN_COLOURS_PALETTE = 1, AN_COLOURS_PAPER = 2 } an_colours;
+void an_render_colours(const an_run *r, an_colours scheme, unsigned char *col);
+void an_render_species_rgb(const an_run *r, int c, an_colours scheme, unsigned char rgb[3]);
 
 /* Drum length and diameter: box/edges when present, else the particles'
  * extent (the axis at the origin). */
@@ -94,6 +98,17 @@ double an_render_slice_scale(double D);
 /* Marks the axial positions z[0..n-1] (top and bottom views): one-pixel
  * lines across the drum, behind the spheres (band edges in `merge`). */
 void an_render_zmarks(an_image *im, const an_camera *cam, double D, const double *z, int n);
+
+/* The z ruler (render_ruler.c) in a strip of AN_RULER_HEIGHT pixels under
+ * the drum in the top and bottom views (an_camera_image_size leaves room for
+ * it): a base line along the drum, a major tick (AN_RULER_TICK pixels) every
+ * an_ruler_step(scale) d labelled with its z, minor ticks between, and
+ * "z [d]" centred below, in light grey (200, 200, 200). */
+#define AN_RULER_HEIGHT 48
+#define AN_RULER_TICK 8
+#define AN_RULER_MIN_SPACING 60  /* pixels between labelled ticks at least */
+double an_ruler_step(double scale);   /* the smallest of 1, 2, 5, 10, 20, ... d that many pixels apart */
+void an_render_zruler(an_image *im, const an_camera *cam, double L);
 
 /* One complete image of the drum seen along `view` (top or bottom) with the
  * kept particles and the marks (n may be 0), written to png: what `merge`

@@ -116,11 +116,11 @@ static int write_axial(const char *path, const an_run *r, const an_image *im, co
 }
 
 /* Removes --view and --colours from argv (the shared parser takes the rest). */
-static int take_own(int argc, char **argv, char **rest, int *nrest, const char **view, int *paper)
+static int take_own(int argc, char **argv, char **rest, int *nrest, const char **view, an_colours *paper)
 {
     *nrest = 0;
     *view = NULL;
-    *paper = 1;
+    *paper = AN_COLOURS_PALETTE;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--view") || !strcmp(argv[i], "--colours") || !strcmp(argv[i], "--colors")) {
             if (i + 1 >= argc) {
@@ -128,10 +128,11 @@ static int take_own(int argc, char **argv, char **rest, int *nrest, const char *
                 return AN_USAGE;
             }
             if (!strcmp(argv[i], "--view")) *view = argv[i + 1];
-            else if (!strcmp(argv[i + 1], "paper")) *paper = 1;
-            else if (!strcmp(argv[i + 1], "rgb")) *paper = 0;
+            else if (!strcmp(argv[i + 1], "palette")) *paper = AN_COLOURS_PALETTE;
+            else if (!strcmp(argv[i + 1], "paper")) *paper = AN_COLOURS_PAPER;
+            else if (!strcmp(argv[i + 1], "rgb")) *paper = AN_COLOURS_RGB;
             else {
-                fprintf(stderr, "tumbler-analyze: bad value for %s: %s (paper or rgb)\n%s", argv[i], argv[i + 1], usage());
+                fprintf(stderr, "tumbler-analyze: bad value for %s: %s (palette, paper or rgb)\n%s", argv[i], argv[i + 1], usage());
                 return AN_USAGE;
             }
             i++;
@@ -143,7 +144,7 @@ static int take_own(int argc, char **argv, char **rest, int *nrest, const char *
 }
 
 /* The command line: the shared options, --view and --colours. */
-static int parse_args(int argc, char **argv, an_opts *o, view_opts *v, int *paper)
+static int parse_args(int argc, char **argv, an_opts *o, view_opts *v, an_colours *paper)
 {
     char **rest = malloc(sizeof *rest * (size_t)(argc + 1));
     if (!rest) return AN_IO;
@@ -235,6 +236,7 @@ static int draw_drum(an_image *im, FILE *f, const char *axial, const an_run *r, 
     an_camera_drum(&cam, v->view, L, D, scale, margin);
     an_render_spheres(im, &cam, pos, r->diameter, r->nparticles, keep, col);
     an_render_outline(im, &cam, L, D);
+    an_render_zruler(im, &cam, L);
     long long drawn[AN_MAX_SPECIES], seen[AN_MAX_SPECIES], pix[AN_MAX_SPECIES];
     an_visible_counts(im, &cam, r->species_of, r->nparticles, keep, drawn, seen, pix);
     csv_panel(f, r, v->view == AN_VIEW_BOTTOM ? "bottom" : v->only < 0 ? "top" : v->spec, 0, L, drawn, seen, pix);
@@ -246,7 +248,8 @@ int an_render_main(int argc, char **argv)
 {
     an_opts o;
     view_opts v;
-    int paper, rc = parse_args(argc, argv, &o, &v, &paper);
+    an_colours paper;
+    int rc = parse_args(argc, argv, &o, &v, &paper);
     if (rc) return rc < 0 ? AN_OK : rc;
     char png[4200], csv[4200], axial[4200];
     if ((rc = an_out_paths(o.out, png, csv, sizeof png))) return rc;
@@ -284,7 +287,7 @@ int an_render_main(int argc, char **argv)
     fprintf(f, "# tumbler-analyze render: %s\n", r.path);
     fprintf(f, "# view %s, frame at %s %.6g (step %lld), colours %s; drawn: particles in the view, "
                "visible: own at least one pixel, pixel_fraction: share of the covered pixels\n",
-            v.spec, an_run_rev_unit(&r), rev, r.frame_step[t], paper ? "paper" : "rgb");
+            v.spec, an_run_rev_unit(&r), rev, r.frame_step[t], paper == AN_COLOURS_PALETTE ? "palette" : paper == AN_COLOURS_PAPER ? "paper" : "rgb");
     fprintf(f, "panel,z_lo [d],z_hi [d],species,drawn [1],visible [1],pixels [1],pixel_fraction [1]\n");
     render_totals tot = {0};
     rc = v.view == AN_VIEW_AXIAL ? draw_slices(&im, f, &r, &v, pos, keep, col, L, D, &tot)

@@ -299,6 +299,34 @@ static void summary(FILE *f, rp_product *ps, int n)
     fputs("</table></section>\n", f);
 }
 
+/* What distinguishes image fp among the several a product wrote, from its
+ * name after the product's prefix: merge's OUT-{before,after}-{all,X}.png
+ * (docs/analysis.md, merge), else the name's own tail. Empty if the product
+ * wrote one image: its caption is the section's. */
+static void image_part(const rp_product *p, const char *fp, char *buf, size_t n)
+{
+    buf[0] = 0;
+    int pngs = 0;
+    for (int i = 0; i < p->nfiles; i++) pngs += has_suffix(p->files[i], ".png");
+    if (pngs < 2) return;
+    const char *base = strrchr(fp, '/') ? strrchr(fp, '/') + 1 : fp;
+    size_t len = strlen(p->name);
+    const char *tail = !strncmp(base, p->name, len) ? base + len : base;
+    if (*tail == '-') tail++;
+    char t[256];
+    snprintf(t, sizeof t, "%.*s", (int)(strlen(tail) > 4 ? strlen(tail) - 4 : 0), tail);
+    const char *when = !strncmp(t, "before-", 7) ? "before the event" : !strncmp(t, "after-", 6) ? "after the event" : NULL;
+    if (when) {
+        const char *set = strchr(t, '-') + 1;
+        if (!strcmp(set, "all"))
+            rp_format(buf, n, "This image: every particle %s, the band edges marked.", when);
+        else
+            rp_format(buf, n, "This image: the tracked %s particles alone, %s.", set, when);
+    } else {
+        rp_format(buf, n, "This image: %s.", t[0] ? t : base);
+    }
+}
+
 static void product(FILE *f, const char *exe, const char *dir, const rp_product *p)
 {
     int ok = rp_product_ok(p);
@@ -332,6 +360,12 @@ static void product(FILE *f, const char *exe, const char *dir, const rp_product 
         esc(f, p->title);
         fputs("\"><figcaption>", f);
         esc(f, p->caption);
+        char part[512];
+        image_part(p, fp, part, sizeof part);
+        if (part[0]) {
+            fputc(' ', f);
+            esc(f, part);
+        }
         fputs(" <code>", f);
         esc(f, fp);
         fputs("</code></figcaption></figure>\n", f);

@@ -61,8 +61,8 @@ static const char *no_samples(const rp_plan *plan)
 void rp_section_spacetime(rp_plan *plan)
 {
     rp_product *p = rp_plan_add(plan, "spacetime", "Axial space-time plot (Figs. 1, 5)",
-                                "Majority species by volume in each axial slice against time: b red, m green, "
-                                "s blue; grey: no data.");
+                                "Majority species by volume in each axial slice against time, in the colour-blind-"
+                                "safe palette of every figure: b vermillion, m bluish green, s blue; grey: no data.");
     if (p) product_args(p, "spacetime", plan->rundir, NULL);
 }
 
@@ -108,25 +108,33 @@ void rp_section_surface(rp_plan *plan)
 }
 
 /* The configuration at LAST: from above, from below, each species alone,
- * three cross-sections. */
+ * three cross-sections; each image with its own caption. */
 void rp_section_render(rp_plan *plan)
 {
     enum { MAX_VIEWS = 24 };
     const rp_identity *id = plan->id;
-    char views[MAX_VIEWS][96], vnames[MAX_VIEWS][64], vtitles[MAX_VIEWS][128];
+    char views[MAX_VIEWS][96], vnames[MAX_VIEWS][64], vtitles[MAX_VIEWS][128], vcaps[MAX_VIEWS][320];
+    const char *at = plan->last[0] ? plan->last : "LAST";
     int nv = 0;
     snprintf(views[nv], sizeof views[0], "top");
     snprintf(vnames[nv], sizeof vnames[0], "render-top");
-    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from above (Figs. 7, 10)");
+    snprintf(vtitles[nv], sizeof vtitles[0], "The bed seen from above (Figs. 7, 10)");
+    rp_format(vcaps[nv++], sizeof vcaps[0], "The free surface at revolution %s, looking down (along -y): the "
+              "axis z runs left to right.", at);
     snprintf(views[nv], sizeof views[0], "bottom");
     snprintf(vnames[nv], sizeof vnames[0], "render-bottom");
-    snprintf(vtitles[nv++], sizeof vtitles[0], "The bed seen from below, through the wall (Fig. 8)");
+    snprintf(vtitles[nv], sizeof vtitles[0], "The bed seen from below, through the wall (Fig. 8)");
+    rp_format(vcaps[nv++], sizeof vcaps[0], "The particles against the curved wall at revolution %s, looking up "
+              "(along +y) through a transparent drum: not a mirror image of the view from above.", at);
     for (int c = 0; c < id->nspecies && nv < 20; c++) {
         char safe[40];
         file_safe(id->species[c], safe, sizeof safe);
         snprintf(views[nv], sizeof views[0], "species:%s", id->species[c]);
         snprintf(vnames[nv], sizeof vnames[0], "render-species-%s", safe);
-        snprintf(vtitles[nv++], sizeof vtitles[0], "Species %s alone", id->species[c]);
+        snprintf(vtitles[nv], sizeof vtitles[0], "Species %s alone", id->species[c]);
+        rp_format(vcaps[nv++], sizeof vcaps[0], "Only the %s particles at revolution %s, from above, the other "
+                  "species transparent: where %s lies along the axis inside the bed.", id->species[c], at,
+                  id->species[c]);
     }
     {
         char a[32], b[32], c3[32];
@@ -135,12 +143,14 @@ void rp_section_render(rp_plan *plan)
         snprintf(c3, sizeof c3, "%.6g", 3 * id->length / 4);
         rp_format(views[nv], sizeof views[0], "slices:%s,%s,%s", a, b, c3);
         snprintf(vnames[nv], sizeof vnames[0], "render-slices");
-        snprintf(vtitles[nv++], sizeof vtitles[0], "Cross-sections at z = L/4, L/2, 3L/4");
+        snprintf(vtitles[nv], sizeof vtitles[0], "Cross-sections at z = L/4, L/2, 3L/4");
+        rp_format(vcaps[nv++], sizeof vcaps[0], "Slabs one largest diameter thick centred at z = %s, %s and %s d "
+                  "at revolution %s, seen along the axis: the radial core.", a, b, c3, at);
     }
     for (int v = 0; v < nv; v++) {
-        char cap[256];
-        rp_format(cap, sizeof cap, "Rendered configuration at revolution %s, view %s: shaded spheres, b copper, "
-                 "m silver, s gold.", plan->last[0] ? plan->last : "LAST", views[v]);
+        char cap[768];
+        rp_format(cap, sizeof cap, "%s Shaded spheres in the palette of the plots: b vermillion, m bluish "
+                  "green, s blue.", vcaps[v]);
         rp_product *p = rp_plan_add(plan, vnames[v], vtitles[v], cap);
         if (!p) break;
         if (plan->last[0])

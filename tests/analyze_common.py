@@ -130,7 +130,11 @@ def write_frames(path, frames, species, diam, radius, length, with_diameter=True
         a["position/time"] = np.arange(1, len(frames) + 1, dtype=np.float64)
 
 
-RGB = {"b": (255, 0, 0), "m": (0, 255, 0), "s": (0, 0, 255)}
+# Okabe & Ito's colour-blind-safe palette (jfly.uni-koeln.de/color, 2002),
+# written out here from the source, not from analysis/palette.h: b
+# vermillion, m bluish green, s blue; the species colours of every plot and
+# of the renders' default.
+PALETTE = {"b": (213, 94, 0), "m": (0, 158, 115), "s": (0, 114, 178)}
 
 
 def write_profiles(path, vol, width, length, missing=()):

@@ -5,7 +5,7 @@ analysis binary ($(dirname $TUMBLER)/analysis/tumbler-analyze) and checks:
 - spacetime: the CSV's majority per slice and sample is the one built in,
   its fractions sum to one; the PNG, decoded here (zlib + the PNG filters,
   no extra package), has in the centre of every cell exactly the majority
-  species' colour (b red, m green, s blue) and grey for a missing sample;
+  species' colour (the palette: b vermillion, m bluish green, s blue) and grey for a missing sample;
 - profiles --at --average: the volume-weighted fractions over the chosen
   samples equal the ones computed here, sum to one; a missing sample is left
   out; --at before the first sample is refused;
@@ -26,7 +26,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import analyze_common  # noqa: E402
-from analyze_common import (ANALYZE, NAMES, RGB, TUMBLER, WORK, analyze, check, fail,  # noqa: E402,F401
+from analyze_common import (ANALYZE, NAMES, PALETTE, TUMBLER, WORK, analyze, check, fail,  # noqa: E402,F401
                             names_attr, read_csv, read_png, write_frames, write_profiles)
 
 
@@ -70,7 +70,7 @@ def test_spacetime_profiles():
         for k in range(S):
             x = int((0.10 + 0.72 * (t + 0.5) / T) * w)
             y = int((1 - (0.14 + 0.76 * (k + 0.5) * width / length)) * h)
-            want = (200, 200, 200) if t in missing else RGB[NAMES[major[t, k]]]
+            want = (200, 200, 200) if t in missing else PALETTE[NAMES[major[t, k]]]
             check(px[y][x] == want, "spacetime pixel (%d,%d) of cell rev %d slice %d is %s, expected %s"
                   % (x, y, t + 1, k, px[y][x], want))
 
@@ -175,7 +175,7 @@ def test_radial():
 def test_sparse_slices():
     """Five slices of 60 d^3 (b 20%) and an end slice of 0.01 d^3 of b alone,
     four samples: the end slice (0.04 d^3 over the window, under 100) is marked
-    sparse and not drawn: b's line stays at 0.2, no red pixel in the upper half
+    sparse and not drawn: b's line stays at 0.2, no pixel of b's colour in the upper half
     of the plot box (phi_b = 1 would be there)."""
     S = 6
     vol = np.zeros((4, 3, S))
@@ -192,8 +192,10 @@ def test_sparse_slices():
     w, h, px = read_png(out + ".png")
     top, bottom = int((1 - 0.90) * h), int((1 - 0.14) * h)
     left, right = int(0.10 * w) + 2, int(0.82 * w) - 2
-    red = [(x, y) for y in range(top + 2, (top + bottom) // 2) for x in range(left, right) if px[y][x] == (255, 0, 0)]
-    check(red == [], "the sparse slice is drawn: red pixels at %s" % red[:5])
+    red = [(x, y) for y in range(top + 2, (top + bottom) // 2) for x in range(left, right) if px[y][x] == PALETTE["b"]]
+    check(red == [], "the sparse slice is drawn: b-coloured pixels at %s" % red[:5])
+    check(any(px[y][x] == PALETTE["b"] for y in range((top + bottom) // 2, bottom) for x in range(left, right)),
+          "b's line at 0.2 is not drawn in the palette's b colour")
 
 
 def test_bad_input():

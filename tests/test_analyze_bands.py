@@ -243,11 +243,12 @@ def test_merge():
             check("wrote " + png in r.stdout and os.path.getsize(png) > 1000, "%s: no %s" % (tag, png))
         check("wrote %s.csv" % out in r.stdout, "merge wrote line for the CSV: %r" % r.stdout)
     # the set images draw only the set: 20 pixels per d along the drum (1200 / 60),
-    # 10 of margin; spheres of radius 10 pixels; marks and outline are not spheres
+    # 10 of margin; spheres of radius 10 pixels; marks and outline are not spheres,
+    # nor is the z ruler under the drum (from 2 rows below it: the last 48 + 10 rows)
     flat = {(24, 24, 28), (110, 110, 120), (70, 110, 160)}
     for name, ranges in (("before-s", [(22, 32)]), ("before-m", [(19, 22), (32, 35)])):
         w, h, px = read_png("%s-%s.png" % (out, name))
-        cols = sorted({x for row in px for x, c in enumerate(row) if c not in flat})
+        cols = sorted({x for row in px[:h - 58] for x, c in enumerate(row) if c not in flat})
         inside = [any(10 + (lo - 0.5) * 20 <= x <= 10 + (hi + 0.5) * 20 for lo, hi in ranges) for x in cols]
         check(cols and all(inside), "%s: sphere pixels outside z %s: columns %s..%s"
               % (name, ranges, cols[:1], cols[-1:]))

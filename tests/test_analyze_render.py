@@ -16,7 +16,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from analyze_common import analyze, check, fail, read_csv, read_png, write_frames, WORK, np  # noqa: E402
+from analyze_common import PALETTE, analyze, check, fail, read_csv, read_png, write_frames, WORK, np  # noqa: E402
 
 RGB = {"b": (255, 0, 0), "m": (0, 255, 0), "s": (0, 0, 255)}
 PAPER = {"b": (184, 115, 51), "m": (192, 192, 200), "s": (230, 180, 40)}
@@ -98,7 +98,7 @@ def main():
     r = analyze("render", path, "--at", 1, "--view", "top", "--colours", "rgb", "-o", out)
     check("wrote %s.png" % out in r.stdout and "wrote %s.csv" % out in r.stdout, "wrote lines: %r" % r.stdout)
     w, h, px = read_png(out + ".png")
-    check((w, h) == (1220, 620), "top view size %dx%d, expected 1220x620" % (w, h))
+    check((w, h) == (1220, 668), "top view size %dx%d, expected 1220x668 (600 + 2 x 10 margin + the 48-pixel z ruler)" % (w, h))
     check_centre(px, 10 + 5 * 60, 10 + 600 - 5 * 60, RGB["b"], 60, "P's centre from above")
     x, y = top_pixel(5.5, 0)                 # Q's centre: hidden by P
     check(px[y][x][0] > 100 and px[y][x][2] < 40, "from above, P should hide Q's centre: %s" % (px[y][x],))
@@ -132,9 +132,9 @@ def main():
     check_centre(px, 10 + 12 * 60, 10 + 600 - 3 * 60, RGB["m"], 45, "R's centre from below")
 
     out = os.path.join(WORK, "only_s")
-    analyze("render", path, "--at", 1, "--view", "species:s", "-o", out)      # paper colours
+    analyze("render", path, "--at", 1, "--view", "species:s", "-o", out)      # default: the palette
     w, h, px = read_png(out + ".png")
-    check_centre(px, 10 + 5.5 * 60, 10 + 600 - 5 * 60, PAPER["s"], 60, "species:s alone: Q's centre, gold")
+    check_centre(px, 10 + 5.5 * 60, 10 + 600 - 5 * 60, PALETTE["s"], 60, "species:s alone: Q's centre, the palette's blue")
     x, y = top_pixel(12, 2)
     check(px[y][x] == BG, "species:s does not draw m: %s" % (px[y][x],))
     comments, head, rows = read_csv(out + ".csv")

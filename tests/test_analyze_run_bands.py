@@ -92,7 +92,7 @@ def main():
         check(int(row[4]) == int(np.sum(species == c)), "top view: %s drawn %s, the run has %d"
               % (row[3], row[4], np.sum(species == c)))
         check(0 < int(row[5]) <= int(row[4]), "top view: %s visible %s of %s" % (row[3], row[5], row[4]))
-    check(png_size(out + ".png") == (740, 980), "top view size %s" % (png_size(out + ".png"),))
+    check(png_size(out + ".png") == (740, 980 + 48), "top view size %s (with the 48-pixel z ruler)" % (png_size(out + ".png"),))
     out = os.path.join(WORK, "slices")
     analyze("render", rd, "--at", 3, "--view", "slices:3,9", "-o", out)
     comments, head, rows = read_csv(out + ".csv")
