@@ -13,7 +13,7 @@ target_link_libraries(tumbler_analysis_compute PUBLIC m)
 
 add_executable(tumbler-analyze main.c products.c report_plan.c frames.c h5_probe.c record_join.c palette.c plot.c spacetime.c profiles.c radial.c
                render.c render_ruler.c render_cmd.c band_track.c bands.c merge.c
-               surface.c health.c report.c report_run.c report_html.c
+               surface.c health.c report.c report_run.c report_html.c report_units.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})

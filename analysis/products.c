@@ -70,7 +70,7 @@ const an_product an_products[AN_NPRODUCTS] = {
         an_health_main, {8, 0, rp_section_health}},
     /* the report itself (report.c): in no report */
     [AN_P_REPORT] = {
-        "report", "RUNDIR [-o DIR]",
+        "report", "RUNDIR [-o DIR] [--length-mm X]",
         "every product into one HTML page, DIR/index.html\n(default RUNDIR/report); a failing product is shown as such",
         NULL, an_report_main, {0, 0, NULL}},
 };

@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 static const char usage[] =
-    "usage: tumbler-analyze report RUNDIR [-o DIR]\n"
+    "usage: tumbler-analyze report RUNDIR [-o DIR] [--length-mm X]\n"
     "Runs every product on the run and gathers them into DIR/index.html (default\n"
     "RUNDIR/report/), with the figures, their data, the numbers and for each product\n"
     "the command that makes it again. LAST below is the last revolution with a frame:\n"
@@ -27,6 +27,8 @@ static const char usage[] =
     "  surface --species X for every species; render --at LAST --view top, bottom,\n"
     "  species:X for each species, slices:L/4,L/2,3L/4; bands; merge --event 1 if\n"
     "  bands found a merge event; health.\n"
+    "--length-mm X: the MD length unit d is X mm; the page gives mm, s and rpm beside\n"
+    "the MD units (the paper's conversion through g).\n"
     "A product that fails is shown failed, with its message; the exit status is 0\n"
     "whenever the page is written (the failed products are listed on stdout), 3 if\n"
     "it cannot be, 2 if RUNDIR is not a folder.\n";
@@ -185,6 +187,7 @@ static void rev_arg(double rev, char *buf, size_t n)
 int an_report_main(int argc, char **argv)
 {
     const char *rundir_arg = NULL, *dir_arg = NULL;
+    double length_mm = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(usage, stdout);
@@ -195,6 +198,14 @@ int an_report_main(int argc, char **argv)
                 return AN_USAGE;
             }
             dir_arg = argv[++i];
+        } else if (!strcmp(argv[i], "--length-mm")) {
+            char *end = NULL;
+            length_mm = i + 1 < argc ? strtod(argv[i + 1], &end) : 0;
+            if (i + 1 >= argc || !end || *end || end == argv[i + 1] || !(length_mm > 0) || !isfinite(length_mm)) {
+                fprintf(stderr, "tumbler-analyze: --length-mm needs a length > 0 in mm\n%s", usage);
+                return AN_USAGE;
+            }
+            i++;
         } else if (argv[i][0] == '-' && argv[i][1]) {
             fprintf(stderr, "tumbler-analyze: unknown option %s\n%s", argv[i], usage);
             return AN_USAGE;
@@ -233,6 +244,7 @@ int an_report_main(int argc, char **argv)
 
     rp_identity id;
     identity_read(&id, rundir);
+    id.length_mm = length_mm;
     char last[64] = "", lastp[64] = "";
     if (id.last_frame_rev >= 0) rev_arg(id.last_frame_rev, last, sizeof last);
     /* profiles at LAST; a run without frames: at the newest revolution */

@@ -50,6 +50,7 @@ typedef struct {
     long long step_reached;
     long long nprofiles, nframes;
     double last_frame_rev;      /* < 0: no frame */
+    double length_mm;           /* the MD length unit in mm (report --length-mm); 0: MD units only */
 } rp_identity;
 
 /* The page; merge_events < 0: unknown. Returns 0 or -1 (errno set) if it cannot be written. */

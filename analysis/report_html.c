@@ -2,6 +2,7 @@
  * linked by paths relative to the page, so the folder can be copied and
  * opened offline in any browser. */
 #include "report.h"
+#include "report_units.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -248,8 +249,20 @@ static void identity(FILE *f, const rp_identity *id, const char *last)
         esc(f, id->readerr);
         fputs("</td></tr>\n", f);
     } else {
-        fprintf(f, "<tr><th>drum</th><td>length L = %.6g d, diameter D = %.6g d, &omega; = %.6g</td></tr>\n",
-                id->length, id->diameter, id->omega);
+        double mm = id->length_mm, g = rp_scene_gravity(id->scene_text), tu = mm > 0 ? rp_time_unit_s(mm, g) : 0;
+        double period = id->omega > 0 ? 2 * M_PI / id->omega : 0;   /* MD time units */
+        if (mm > 0 && period > 0)
+            fprintf(f, "<tr><th>drum</th><td>length L = %.6g d (%.4g mm), diameter D = %.6g d (%.4g mm), "
+                       "&omega; = %.6g (%.4g rpm, a revolution in %.4g s)</td></tr>\n",
+                    id->length, id->length * mm, id->diameter, id->diameter * mm, id->omega, 60 / (period * tu),
+                    period * tu);
+        else
+            fprintf(f, "<tr><th>drum</th><td>length L = %.6g d, diameter D = %.6g d, &omega; = %.6g</td></tr>\n",
+                    id->length, id->diameter, id->omega);
+        if (mm > 0)
+            fprintf(f, "<tr><th>physical units</th><td>d = %.4g mm (given with --length-mm), g = %.4g: the time "
+                       "unit T<sub>MD</sub> = &radic;(g d / 9806.65 mm s<sup>&minus;2</sup>) = %.4g s (the paper: "
+                       "&asymp; 10<sup>&minus;2</sup> &radic;(5 L<sub>MD</sub>) s)</td></tr>\n", mm, g, tu);
         fprintf(f, "<tr><th>particles</th><td>N = %lld:", id->nparticles);
         for (int c = 0; c < id->nspecies; c++) {
             fputs(c ? ", " : " ", f);
@@ -257,7 +270,11 @@ static void identity(FILE *f, const rp_identity *id, const char *last)
             fprintf(f, " %lld", id->count[c]);
         }
         fputs("</td></tr>\n<tr><th>revolutions reached</th><td>", f);
-        if (id->rev_reached >= 0) fprintf(f, "%.4g (step %lld)", id->rev_reached, id->step_reached);
+        if (id->rev_reached >= 0) {
+            fprintf(f, "%.4g (step %lld", id->rev_reached, id->step_reached);
+            if (mm > 0 && period > 0) fprintf(f, "; %.4g s", id->rev_reached * period * tu);
+            fputc(')', f);
+        }
         else fputs("none recorded", f);
         if (id->target_revs >= 0) fprintf(f, " of the scene's %.6g", id->target_revs);
         fprintf(f, "</td></tr>\n<tr><th>samples</th><td>%lld profiles, %lld frames; "
