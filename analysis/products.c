@@ -2,6 +2,7 @@
 #include "products.h"
 
 #include "analyze.h"
+#include "health.h"
 #include "report_plan.h"
 
 #include <string.h>
@@ -31,14 +32,15 @@ const an_product an_products[AN_NPRODUCTS] = {
         "Prints the fitted dynamic angle of repose. Writes OUT.png, OUT.csv (default radial.*).\n",
         an_radial_main, {3, 0, rp_section_radial}},
     [AN_P_RENDER] = {
-        "render", "INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours paper|rgb]",
+        "render", "INPUT --at REV --view top|bottom|species:NAME|slices:Z1,Z2,... [--colours palette|paper|rgb]",
         "shaded, depth-correct sphere images of one frame",
-        "usage: tumbler-analyze render INPUT --at REV --view VIEW [--colours paper|rgb] [-o OUT]\n"
+        "usage: tumbler-analyze render INPUT --at REV --view VIEW [--colours palette|paper|rgb] [-o OUT]\n"
         "Shaded, depth-correct sphere images of the last frame at or before revolution REV.\n"
         "VIEW: top (looking down, along -y), bottom (looking up, along +y), species:NAME (that\n"
         "species alone, from above), slices:Z1,Z2,... (slabs one largest diameter thick centred\n"
-        "at each z, seen along the axis, side by side). Colours: paper (b copper, m silver,\n"
-        "s gold; the default) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
+        "at each z, seen along the axis, side by side). Colours: palette (the plots' colour-\n"
+        "blind-safe Okabe-Ito: b vermillion, m bluish green, s blue; the default), paper (b\n"
+        "copper, m silver, s gold, Fig. 8) or rgb (b red, m green, s blue). Writes OUT.png and OUT.csv\n"
         "(visible particles per species; default render.*); top, bottom and species views\n"
         "also OUT-axial.csv (the seen composition per 1 d of the axis).\n",
         an_render_main, {5, 0, rp_section_render}},
@@ -57,9 +59,18 @@ const an_product an_products[AN_NPRODUCTS] = {
         "surface-NAME.png) and OUT.csv, one row per sample and slice: revolution, step,\n"
         "slice bounds, phi_NAME. The picture bins time into at most 300 columns.\n",
         an_surface_main, {4, 0, rp_section_surface}},
+    [AN_P_HEALTH] = {
+        "health", "INPUT", "energy residual, largest overlap, contacts per revolution;\nprints a verdict",
+        "usage: tumbler-analyze health INPUT [-o OUT]\n"
+        "The run's per-revolution scalars (observables/energy_residual, max_overlap,\n"
+        "pair_contacts, wall_contacts): OUT.csv with every sample, OUT.png with the three\n"
+        "against revolutions (default health.*), and a verdict: the largest |residual| against\n"
+        "0.2 (the stress matrix's stable runs) and the blow-up guard's 1, the largest overlap\n"
+        "against 0.45 d (half the guard) and the guard's 0.9 d.\n",
+        an_health_main, {8, 0, rp_section_health}},
     /* the report itself (report.c): in no report */
     [AN_P_REPORT] = {
-        "report", "RUNDIR [-o DIR]",
+        "report", "RUNDIR [-o DIR] [--length-mm X]",
         "every product into one HTML page, DIR/index.html\n(default RUNDIR/report); a failing product is shown as such",
         NULL, an_report_main, {0, 0, NULL}},
 };

@@ -2,6 +2,7 @@
  * linked by paths relative to the page, so the folder can be copied and
  * opened offline in any browser. */
 #include "report.h"
+#include "report_units.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -193,6 +194,20 @@ static void numbers(FILE *f, const rp_product *ps, int n, int merge_events)
     } else {
         fputs(p && p->skipped ? "no merge event to track" : "not measured (<a href=\"#merge\">merge</a> did not succeed)", f);
     }
+    fputs("</td></tr>\n<tr><th>run health</th><td>", f);
+    p = find(ps, n, "health");
+    const char *h = p && rp_product_ok(p) && p->out ? strstr(p->out, "health: ") : NULL;
+    if (h) {
+        size_t len = strcspn(h + 8, "\n");
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line - 1 ? len : sizeof line - 1), h + 8);
+        if (strncmp(line, "ok", 2)) fputs("<strong>", f);
+        esc(f, line);
+        if (strncmp(line, "ok", 2)) fputs("</strong>", f);
+        fputs(" (<a href=\"#health\">health</a>)", f);
+    } else {
+        fputs("not measured (<a href=\"#health\">health</a> did not succeed)", f);
+    }
     fputs("</td></tr>\n</table></section>\n", f);
 }
 
@@ -234,8 +249,20 @@ static void identity(FILE *f, const rp_identity *id, const char *last)
         esc(f, id->readerr);
         fputs("</td></tr>\n", f);
     } else {
-        fprintf(f, "<tr><th>drum</th><td>length L = %.6g d, diameter D = %.6g d, &omega; = %.6g</td></tr>\n",
-                id->length, id->diameter, id->omega);
+        double mm = id->length_mm, g = rp_scene_gravity(id->scene_text), tu = mm > 0 ? rp_time_unit_s(mm, g) : 0;
+        double period = id->omega > 0 ? 2 * M_PI / id->omega : 0;   /* MD time units */
+        if (mm > 0 && period > 0)
+            fprintf(f, "<tr><th>drum</th><td>length L = %.6g d (%.4g mm), diameter D = %.6g d (%.4g mm), "
+                       "&omega; = %.6g (%.4g rpm, a revolution in %.4g s)</td></tr>\n",
+                    id->length, id->length * mm, id->diameter, id->diameter * mm, id->omega, 60 / (period * tu),
+                    period * tu);
+        else
+            fprintf(f, "<tr><th>drum</th><td>length L = %.6g d, diameter D = %.6g d, &omega; = %.6g</td></tr>\n",
+                    id->length, id->diameter, id->omega);
+        if (mm > 0)
+            fprintf(f, "<tr><th>physical units</th><td>d = %.4g mm (given with --length-mm), g = %.4g: the time "
+                       "unit T<sub>MD</sub> = &radic;(g d / 9806.65 mm s<sup>&minus;2</sup>) = %.4g s (the paper: "
+                       "&asymp; 10<sup>&minus;2</sup> &radic;(5 L<sub>MD</sub>) s)</td></tr>\n", mm, g, tu);
         fprintf(f, "<tr><th>particles</th><td>N = %lld:", id->nparticles);
         for (int c = 0; c < id->nspecies; c++) {
             fputs(c ? ", " : " ", f);
@@ -243,7 +270,11 @@ static void identity(FILE *f, const rp_identity *id, const char *last)
             fprintf(f, " %lld", id->count[c]);
         }
         fputs("</td></tr>\n<tr><th>revolutions reached</th><td>", f);
-        if (id->rev_reached >= 0) fprintf(f, "%.4g (step %lld)", id->rev_reached, id->step_reached);
+        if (id->rev_reached >= 0) {
+            fprintf(f, "%.4g (step %lld", id->rev_reached, id->step_reached);
+            if (mm > 0 && period > 0) fprintf(f, "; %.4g s", id->rev_reached * period * tu);
+            fputc(')', f);
+        }
         else fputs("none recorded", f);
         if (id->target_revs >= 0) fprintf(f, " of the scene's %.6g", id->target_revs);
         fprintf(f, "</td></tr>\n<tr><th>samples</th><td>%lld profiles, %lld frames; "
@@ -285,6 +316,34 @@ static void summary(FILE *f, rp_product *ps, int n)
     fputs("</table></section>\n", f);
 }
 
+/* What distinguishes image fp among the several a product wrote, from its
+ * name after the product's prefix: merge's OUT-{before,after}-{all,X}.png
+ * (docs/analysis.md, merge), else the name's own tail. Empty if the product
+ * wrote one image: its caption is the section's. */
+static void image_part(const rp_product *p, const char *fp, char *buf, size_t n)
+{
+    buf[0] = 0;
+    int pngs = 0;
+    for (int i = 0; i < p->nfiles; i++) pngs += has_suffix(p->files[i], ".png");
+    if (pngs < 2) return;
+    const char *base = strrchr(fp, '/') ? strrchr(fp, '/') + 1 : fp;
+    size_t len = strlen(p->name);
+    const char *tail = !strncmp(base, p->name, len) ? base + len : base;
+    if (*tail == '-') tail++;
+    char t[256];
+    snprintf(t, sizeof t, "%.*s", (int)(strlen(tail) > 4 ? strlen(tail) - 4 : 0), tail);
+    const char *when = !strncmp(t, "before-", 7) ? "before the event" : !strncmp(t, "after-", 6) ? "after the event" : NULL;
+    if (when) {
+        const char *set = strchr(t, '-') + 1;
+        if (!strcmp(set, "all"))
+            rp_format(buf, n, "This image: every particle %s, the band edges marked.", when);
+        else
+            rp_format(buf, n, "This image: the tracked %s particles alone, %s.", set, when);
+    } else {
+        rp_format(buf, n, "This image: %s.", t[0] ? t : base);
+    }
+}
+
 static void product(FILE *f, const char *exe, const char *dir, const rp_product *p)
 {
     int ok = rp_product_ok(p);
@@ -318,6 +377,12 @@ static void product(FILE *f, const char *exe, const char *dir, const rp_product 
         esc(f, p->title);
         fputs("\"><figcaption>", f);
         esc(f, p->caption);
+        char part[512];
+        image_part(p, fp, part, sizeof part);
+        if (part[0]) {
+            fputc(' ', f);
+            esc(f, part);
+        }
         fputs(" <code>", f);
         esc(f, fp);
         fputs("</code></figcaption></figure>\n", f);
