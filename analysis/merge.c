@@ -455,7 +455,7 @@ static int merge_draw(merge_args *a, const an_run *r, const merge_result *x)
     ma[nma++] = M->z_lo;
     ma[nma++] = M->z_hi;
     if (x->Rb) ma[nma++] = x->Rb->z_hi;
-    an_render_colours(r, 1, col);
+    an_render_colours(r, AN_COLOURS_PALETTE, col);
     for (int k = -1; k < x->nset && !rc; k++) {
         for (long long p = 0; p < N; p++)
             keep[p] = k < 0 || (r->species_of[p] == x->set[k].species && tracked(r, x, x->set[k].species,
