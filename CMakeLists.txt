@@ -62,8 +62,19 @@ target_link_libraries(tumbler_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
   PkgConfig::ZSTD PkgConfig::XXHASH ${HDF5_C_LIBRARIES}
   SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared m)
 
+# The build's identity for --version and the JSON records (docs/cli.md):
+# the project version and the git commit, re-read at every build
+find_package(Git QUIET)
+set(TB_BUILD_INFO_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(tb_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${TB_BUILD_INFO_DIR}/tb_build_info.h
+          -DVERSION=${PROJECT_VERSION} -DGIT=${GIT_EXECUTABLE} -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${TB_BUILD_INFO_DIR}/tb_build_info.h VERBATIM)
+
 add_executable(tumbler ${CMAKE_SOURCE_DIR}/engine/main.c)
 target_link_libraries(tumbler PRIVATE tumbler_engine)
+add_dependencies(tumbler tb_build_info)
+target_include_directories(tumbler PRIVATE ${TB_BUILD_INFO_DIR})
 install(PROGRAMS $<TARGET_FILE:tumbler> workflow/tumbler-chain DESTINATION bin)  # side by side: docs/workflow.md
 
 # The zstd filter as an HDF5 plugin, for h5py and other readers:

@@ -20,6 +20,9 @@
 #include <unistd.h>
 
 #include <hdf5.h>
+#include <sundials/sundials_version.h>
+#include <xxhash.h>
+#include <zstd.h>
 
 #include "advance.h"
 #include "checkpoint.h"
@@ -27,11 +30,14 @@
 #include "fault.h"
 #include "fill.h"
 #include "h5util.h"
+#include "json.h"
 #include "output.h"
+#include "records.h"
 #include "scene.h"
 #include "stability.h"
 #include "state_hash.h"
 #include "verlet.h"
+#include "tb_build_info.h"   /* generated: cmake/build_info.cmake */
 
 /* Exit statuses (docs/cli.md). */
 enum {
@@ -64,8 +70,9 @@ static const char *usage_main =
     "usage: tumbler COMMAND [options]\n"
     "  init SCENE RUNDIR       create RUNDIR with the scene and its step-0 checkpoint\n"
     "  advance RUNDIR ...      advance the run from its newest checkpoint\n"
-    "  info RUNDIR             print the newest checkpoint's state and state hash\n"
+    "  info [--json] RUNDIR    print the newest checkpoint's state and state hash\n"
     "  export RUNDIR --csv F   write the newest checkpoint's particles as a fill CSV\n"
+    "--version: the version, the git commit it was built from, the libraries.\n"
     "Each command takes --help. Exit status: 0 success, 1 usage, 2 bad input,\n"
     "3 I/O error, 4 numerical blow-up, 5 stopped early (nothing lost), 75 run busy.\n";
 
@@ -82,7 +89,7 @@ static const char *usage_init =
 static const char *usage_advance =
     "usage: tumbler advance RUNDIR (--to-rev K | --revs N | --to-step S | --steps N)\n"
     "                       [--threads T] [--max-wall S] [--checkpoint-every S]\n"
-    "                       [--rebuild-output]\n"
+    "                       [--rebuild-output] [--progress S] [--json]\n"
     "Advances from the newest checkpoint and writes the next one.\n"
     "  --to-rev K    to the end of revolution K (absolute): step ceil(K T / dt)\n"
     "  --revs N      to the end of revolution (completed revolutions + N)\n"
@@ -96,6 +103,10 @@ static const char *usage_advance =
     "  --rebuild-output  continue although output segments the checkpoint records\n"
     "                are missing or changed: re-derive the records from the segment\n"
     "                files present, warn about every gap (docs/output.md)\n"
+    "  --progress S  a progress line every S seconds of wall time (default: 0.5,\n"
+    "                in place, on a terminal; 60 otherwise; 0: after every step)\n"
+    "  --json        also print the closing record, one JSON object, as the last\n"
+    "                line of stdout, whatever the outcome (docs/json.md)\n"
     "SIGTERM, SIGINT and SIGUSR1 finish the current step, checkpoint it and exit\n"
     "with status 5: re-issuing the same absolute request then ends exactly where an\n"
     "uninterrupted run would.\n"
@@ -104,14 +115,32 @@ static const char *usage_advance =
     "largest overlap, energy-balance residual.\n";
 
 static const char *usage_info =
-    "usage: tumbler info RUNDIR\n"
+    "usage: tumbler info [--json] RUNDIR\n"
     "Prints step, time, revolutions done, N per species, dt, the energies and\n"
-    "state-hash: a hash of everything that decides the run's future.\n";
+    "state-hash: a hash of everything that decides the run's future.\n"
+    "  --json   the same and the scene's values as one JSON object (docs/json.md)\n";
 
 static const char *usage_export =
     "usage: tumbler export RUNDIR --csv FILE\n"
     "Writes the newest checkpoint's particles in the fill CSV format\n"
     "(species,d,x,y,z,vx,vy,vz,wx,wy,wz), exactly (%.17g).\n";
+
+static const tb_build_id build_id = {TB_BUILD_VERSION, TB_BUILD_COMMIT};
+
+/* --version: this build and the libraries it runs with (their own
+ * versions, as loaded) */
+static int print_version(void)
+{
+    unsigned maj, min, rel;
+    H5get_libversion(&maj, &min, &rel);
+    char sundials[32] = "?";
+    SUNDIALSGetVersion(sundials, (int)sizeof sundials);
+    unsigned xxh = XXH_versionNumber();
+    printf("tumbler %s (git %s)\n", build_id.version, build_id.commit);
+    printf("HDF5 %u.%u.%u, zstd %s, SUNDIALS %s, xxHash %u.%u.%u, OpenMP %d\n", maj, min, rel,
+           ZSTD_versionString(), sundials, xxh / 10000, xxh / 100 % 100, xxh % 100, _OPENMP);
+    return 0;
+}
 
 static int wants_help(int argc, char **argv)
 {
@@ -481,6 +510,7 @@ typedef struct checkpoint_ctx {
     tb_output *out;
     double write_seconds;   /* spent writing segments, checkpoints, run.h5 */
     int writes;
+    char written[TB_PATH_MAX + 64];   /* the last checkpoint written ("" none) */
 } checkpoint_ctx;
 
 static double monotonic_seconds(void);
@@ -492,6 +522,7 @@ static int write_checkpoint(checkpoint_ctx *c, tb_sim *s, tb_error *err)
     int rc = tb_output_checkpoint(c->out, s, c->path, c->len, err);
     c->write_seconds += monotonic_seconds() - t0;
     c->writes++;
+    if (!rc) snprintf(c->written, sizeof c->written, "%s", c->path);
     return rc;
 }
 
@@ -514,11 +545,17 @@ static void print_progress(const tb_sim *s, double elapsed, int64_t step0, int64
     double frac = to_step > step0 ? (double)(s->step - step0) / (double)(to_step - step0) : 1.0;
     double rate = elapsed > 0.0 ? (double)(s->step - step0) / elapsed : 0.0;   /* steps/s */
     double eta = rate > 0.0 ? (double)(to_step - s->step) / rate : 0.0;
-    char revs[64] = "";
+    char revs[96] = "";
     if (s->scene.omega > 0.0) {
+        /* where the run is and where this request ends (not the scene's
+         * target: advance --revs 1 from revolution 6 ends at 7) */
         double steps_per_rev = 2.0 * M_PI / s->scene.omega / s->dt;
-        snprintf(revs, sizeof revs, "rev %lld of %lld, %.3g rev/h, ", (long long)tb_sim_revs_done(s),
-                 (long long)s->scene.revolutions, rate * 3600.0 / steps_per_rev);
+        int64_t k = tb_sim_revs_done_at(s, to_step);
+        char of[32];
+        if (tb_sim_rev_end_step(s, k) == to_step) snprintf(of, sizeof of, "%lld", (long long)k);
+        else snprintf(of, sizeof of, "%.2f", (double)to_step / steps_per_rev);   /* mid-revolution */
+        snprintf(revs, sizeof revs, "rev %.2f of %s, %.3g rev/h, ", (double)s->step / steps_per_rev,
+                 of, rate * 3600.0 / steps_per_rev);
     }
     fprintf(stdout, "%sprogress: step %lld of %lld (%.1f%%), %s%.3g particle-steps/s, ETA %.0f s%s",
             tty ? "\r" : "", (long long)s->step, (long long)to_step, 100.0 * frac, revs,
@@ -533,6 +570,18 @@ static double monotonic_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The closing record of advance --json (records.h), printed once on every
+ * way out after the options are read. */
+static int advance_end(const tb_advance_record *rec, int json, int status)
+{
+    if (json) {
+        tb_advance_record r = *rec;
+        r.exit_status = status;
+        tb_record_advance(stdout, &build_id, &r);
+    }
+    return status;
+}
+
 static int cmd_advance(int argc, char **argv)
 {
     /* first, so that a signal never finds the default action (death) */
@@ -541,23 +590,30 @@ static int cmd_advance(int argc, char **argv)
     if (argc < 1) { fputs(usage_advance, stderr); return EXIT_USAGE; }
     const char *rundir = argv[0];
     enum { NONE, TO_REV, REVS, TO_STEP, STEPS } mode = NONE;
+    static const char *const mode_option[] = {"", "--to-rev", "--revs", "--to-step", "--steps"};
     int64_t value = 0, threads = 0;
-    int rebuild_output = 0;
-    double max_wall = 0.0, checkpoint_every = 1800.0;
+    int rebuild_output = 0, json = 0;
+    double max_wall = 0.0, checkpoint_every = 1800.0, progress_every = -1.0;
     for (int a = 1; a < argc; a++) {
         const char *opt = argv[a];
-        if (!strcmp(opt, "--max-wall") || !strcmp(opt, "--checkpoint-every")) {
+        if (!strcmp(opt, "--max-wall") || !strcmp(opt, "--checkpoint-every") ||
+            !strcmp(opt, "--progress")) {
             double v;
             if (a + 1 >= argc || !parse_seconds(argv[a + 1], &v)) {
                 fprintf(stderr, "tumbler advance: %s needs a number of seconds >= 0\n", opt);
                 return EXIT_USAGE;
             }
-            *(!strcmp(opt, "--max-wall") ? &max_wall : &checkpoint_every) = v;
+            *(!strcmp(opt, "--max-wall") ? &max_wall
+              : !strcmp(opt, "--progress") ? &progress_every : &checkpoint_every) = v;
             a++;
             continue;
         }
         if (!strcmp(opt, "--rebuild-output")) {
             rebuild_output = 1;
+            continue;
+        }
+        if (!strcmp(opt, "--json")) {
+            json = 1;
             continue;
         }
         int is_target = !strcmp(opt, "--to-rev") || !strcmp(opt, "--revs") ||
@@ -590,20 +646,40 @@ static int cmd_advance(int argc, char **argv)
 
     double t_start = monotonic_seconds();
     tb_error err = {{0}};
+    tb_advance_record rec = {0};
+    rec.rundir = rundir;
+    rec.option = mode_option[mode];
+    rec.value = value;
+    rec.target_step = -1;
     int lockfd = -1, dirlockfd = -1;
     int rc = lock_run(rundir, &lockfd, &dirlockfd, &err);
-    if (rc) return report(rc, &err);
+    if (rc) {
+        rec.outcome = rc == TB_EBUSY ? "busy" : "failed";
+        rec.error = err.msg;
+        return advance_end(&rec, json, report(rc, &err));
+    }
     tb_scene sc;
     tb_sim s;
-    char ck[TB_PATH_MAX + 64];
+    char ck[TB_PATH_MAX + 64], ck_from[TB_PATH_MAX + 64] = "";
     rc = open_run(rundir, &sc, &s, ck, sizeof ck, &err);
     double read_seconds = monotonic_seconds() - t_start;
+    if (!rc) {
+        snprintf(ck_from, sizeof ck_from, "%s", ck);
+        rec.checkpoint_from = ck_from;
+        rec.sc = &sc;
+        rec.s = &s;
+        rec.step_from = s.step;
+    }
     if (!rc) rc = check_free_space(rundir, ck, &err);
     if (rc) {
+        rec.outcome = "failed";
+        rec.error = err.msg;
+        int status = report(rc, &err);
+        advance_end(&rec, json, status);
         tb_sim_free(&s);
         close(lockfd);
         if (dirlockfd >= 0) close(dirlockfd);
-        return report(rc, &err);
+        return status;
     }
 
     int64_t target = s.step;
@@ -615,10 +691,15 @@ static int cmd_advance(int argc, char **argv)
                                   value, &target, &err)) {
         /* a request out of range is a usage error (1), not the run's fault */
         fprintf(stderr, "tumbler advance: %s\n", err.msg);
+        rec.outcome = "refused";
+        rec.error = err.msg;
+        advance_end(&rec, json, EXIT_USAGE);
         tb_sim_free(&s);
         close(lockfd);
+        if (dirlockfd >= 0) close(dirlockfd);
         return EXIT_USAGE;
     }
+    if (!rc) rec.target_step = target;
     if (!rc && target <= s.step) {
         printf("nothing to do: the run is at step %lld, the request ends at step %lld\n",
                (long long)s.step, (long long)target);
@@ -628,11 +709,13 @@ static int cmd_advance(int argc, char **argv)
     if (!rc) rc = tb_verlet_prepare(&s, &err);
     tb_output *out = NULL;   /* the run output: continuity check, then samples */
     if (!rc) rc = tb_output_open(&out, &s, rundir, rebuild_output, &err);
+    rec.outcome = "nothing-to-do";
     if (!rc && target > s.step) {
         printf("advancing %s from step %lld (%s) to step %lld\n", rundir, (long long)s.step, ck,
                (long long)target);
         fflush(stdout);
-        checkpoint_ctx cctx = {rundir, ck, sizeof ck, out, 0.0, 0};
+        static checkpoint_ctx cctx;   /* static: the path buffer is large */
+        cctx = (checkpoint_ctx){rundir, ck, sizeof ck, out, 0.0, 0, ""};
         tb_advance_opts opts = tb_advance_to(target);
         opts.stop = &stop_requested;
         opts.checkpoint = write_intermediate;
@@ -642,7 +725,7 @@ static int cmd_advance(int argc, char **argv)
         opts.sample_ctx = out;
         int tty = isatty(STDOUT_FILENO);
         opts.progress = print_progress;
-        opts.progress_every = tty ? 0.5 : 60.0;
+        opts.progress_every = progress_every >= 0.0 ? progress_every : tty ? 0.5 : 60.0;
         opts.progress_ctx = &tty;
         /* what --max-wall keeps for the final checkpoint: writing costs a
          * few times what reading did, plus a fixed reserve */
@@ -651,6 +734,8 @@ static int cmd_advance(int argc, char **argv)
         opts.write_margin = max_wall > 0.0 ? 2.0 + 4.0 * read_seconds : 0.0;
         rc = tb_advance(&s, &opts, &rep, &err);
         if (!rc) rc = write_checkpoint(&cctx, &s, &err);
+        /* the final one, or an intermediate one written before a failure */
+        if (cctx.written[0]) rec.checkpoint = cctx.written;
         if (tty && rep.step1 > rep.step0) printf("\r\033[K");
         if (!rc) printf("wrote %s\n", ck);
         if (!rc && rep.stopped)
@@ -661,24 +746,28 @@ static int cmd_advance(int argc, char **argv)
         rep.write_seconds = cctx.write_seconds;
         rep.writes = cctx.writes;
         tb_advance_print(&rep, rc ? stderr : stdout);
-        if (!rc && rep.stopped) {
-            tb_output_free(out);
-            tb_sim_free(&s);
-            close(lockfd);
-            if (dirlockfd >= 0) close(dirlockfd);
-            return EXIT_STOPPED;
-        }
+        rec.rep = &rep;
+        rec.outcome = rep.stopped ? "stopped" : "advanced";
     }
+    if (rc) {
+        rec.outcome = "failed";
+        rec.error = err.msg;
+    }
+    int status = report(rc, &err);
+    if (!rc && rep.stopped) status = EXIT_STOPPED;
+    advance_end(&rec, json, status);
     tb_output_free(out);
     tb_sim_free(&s);
     close(lockfd);
     if (dirlockfd >= 0) close(dirlockfd);
-    return report(rc, &err);
+    return status;
 }
 
 static int cmd_info(int argc, char **argv)
 {
     if (wants_help(argc, argv)) { fputs(usage_info, stdout); return 0; }
+    int json = argc > 0 && !strcmp(argv[0], "--json");
+    if (json) { argc--; argv++; }
     if (argc != 1) { fputs(usage_info, stderr); return EXIT_USAGE; }
     tb_error err = {{0}};
     tb_scene sc;
@@ -691,6 +780,12 @@ static int cmd_info(int argc, char **argv)
         tb_energy e = tb_energy_compute(&s);
         char hash[33];
         tb_state_hash(&s, hash);
+        if (json) {
+            if (tb_record_info(stdout, &build_id, argv[0], ck, &sc, &s, &e, hash) != 0)
+                rc = tb_fail(&err, TB_EIO, "info: cannot write to stdout: %s", strerror(errno));
+            tb_sim_free(&s);
+            return report(rc, &err);
+        }
         printf("checkpoint: %s\n", ck);
         printf("step: %lld\ntime: %.10g\n", (long long)s.step, tb_sim_time(&s));
         if (sc.omega > 0.0)
@@ -750,6 +845,7 @@ int main(int argc, char **argv)
         fputs(usage_main, argc < 2 ? stderr : stdout);
         return argc < 2 ? EXIT_USAGE : 0;
     }
+    if (!strcmp(argv[1], "--version")) return print_version();
     const char *cmd = argv[1];
     if (!strcmp(cmd, "init")) return cmd_init(argc - 2, argv + 2);
     if (!strcmp(cmd, "advance")) return cmd_advance(argc - 2, argv + 2);
