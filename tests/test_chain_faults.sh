@@ -19,29 +19,32 @@ contains() { grep -q -e "$2" "$1" || fail "$3: no '$2' in $(cat "$1")"; ok; }
 # the stand-in engine: advance does what the next line of RUN/fake.plan says
 # (ok; wait: until SIGUSR1 or SIGTERM, then exit 5; kill: SIGKILL itself;
 # exit N: fail with status N); a
-# stand-in run keeps its revolutions in RUN/fake.done
+# stand-in run keeps its revolutions in RUN/fake.done. It speaks the real
+# engine's JSON (docs/json.md): info --json, advance's closing record.
 fake="$WORK/fake-tumbler"
 cat > "$fake" << 'EOF'
 #!/bin/sh
-run=$2
 case $1 in
 info)
+    run=$3   # info --json RUN
     d=$(cat "$run/fake.done")
-    echo "step: $((d * 100))"; echo "time: $d"
-    echo "revolutions: $d of $(sed -n 's/^revolutions = //p' "$run/scene.ini")"
-    echo "state-hash: fake" ;;
+    printf '{"format": "tumbler-info", "format_version": 1, "step": %d, "time": %d.0, "revolutions": %d.0, "revolutions_done": %d, "revolutions_target": %d, "state_hash": "fake"}\n' \
+        $((d * 100)) "$d" "$d" "$d" "$(sed -n 's/^revolutions = //p' "$run/scene.ini")" ;;
 advance)
+    run=$2
     # asked for no steps (the chain at the target): the real engine only
     # brings the output index up to date
     if [ "$3" = --steps ] && [ "$4" = 0 ]; then echo "nothing to do"; exit 0; fi
     echo "$*" >> "$run/fake.calls"
     action=$(head -n 1 "$run/fake.plan"); sed -i 1d "$run/fake.plan"
+    record() { printf '{"format": "tumbler-advance", "format_version": 1, "outcome": "%s", "exit_status": %d, "particle_steps_per_second": 1000000.0, "energy_balance": {"residual": %s}}\n' "$@"; }
     ok() { echo "$1" > "$run/fake.done"
-           echo "done: steps 0..100, wall 0.1 s, 1.000e+06 particle-steps/s, threads 1, max overlap 0.1 d, energy residual 2.000e-03 (dE 0), list builds 1"; }
+           echo "done: (the human closing line: the chain reads the record below)"
+           record advanced 0 0.002; }
     case $action in
     ok) ok "$4" ;;
     wait) echo $$ > "$run/fake.pid"
-          trap 'echo "done: steps 0..1, wall 0.1 s, 1.000e+06 particle-steps/s, energy residual 3.000e-03 (dE 0)"; exit 5' USR1 TERM
+          trap 'echo "done: (stopped)"; record stopped 5 0.003; exit 5' USR1 TERM
           sleep 30 9>&- & wait; ok "$4" ;;
     kill) kill -9 $$ ;;
     exit*) echo "tumbler: $run: simulated failure, status ${action#exit }" >&2; exit "${action#exit }" ;;
@@ -84,6 +87,10 @@ elapse "$f"
 fstep 0 "$f" --revs 1
 ok; [ ! -f "$f/chain.retry" ] || fail "success did not clear the back-off"
 ok; [ "$(cat "$f/fake.done")" = 1 ] || fail "not advanced after the back-off"
+# the log's rate and residual come from the closing record, as the done line prints them
+ok; [ "$(last_field "$f" pss) $(last_field "$f" residual)" = "1e+06 2.000e-03" ] ||
+    fail "log line $(tail -n 1 "$f/chain.log"): pss and residual not from the record"
+ok; ! grep -q '^{' "$WORK/out" || fail "the chain printed the engine's JSON record: $(cat "$WORK/out")"
 ok; [ "$(lines "$f/chain.log")" = 4 ] || fail "4 calls, $(lines "$f/chain.log") log lines"
 # the engine killed by a signal, or an unexpected status: transient too
 plan "$f" kill "exit 9"
