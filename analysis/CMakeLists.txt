@@ -4,14 +4,20 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 # Sphere images (render.c) are written with libpng (libpng-dev, which
 # libplplot-dev already pulls in through freetype).
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+# report reads the engine's `info --json` record (docs/json.md) with jansson
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 
 add_executable(tumbler-analyze main.c frames.c h5_probe.c record_join.c plot.c spacetime.c profiles.c radial.c
                render.c render_cmd.c band_track.c bands.c merge.c
-               surface.c report.c report_run.c report_html.c
+               surface.c report.c report_run.c report_html.c version.c
                ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
-target_link_libraries(tumbler-analyze PRIVATE PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
+target_link_libraries(tumbler-analyze PRIVATE PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD
+                      PkgConfig::JANSSON ${HDF5_C_LIBRARIES} m)
+# --version: the build's identity (cmake/build_info.cmake)
+add_dependencies(tumbler-analyze tb_build_info)
+target_include_directories(tumbler-analyze PRIVATE ${TB_BUILD_INFO_DIR})
 install(PROGRAMS $<TARGET_FILE:tumbler-analyze> DESTINATION bin)
 
 # Its tests are tests/test_analyze*.py, picked up by tests/CMakeLists.txt;

@@ -30,7 +30,8 @@ static const char usage_main[] =
     "  report RUNDIR [-o DIR]             every product into one HTML page, DIR/index.html\n"
     "                                     (default RUNDIR/report); a failing product is shown as such\n"
     "\n"
-    "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
+    "`tumbler-analyze COMMAND --help` for one command; --version: the build and its libraries.\n"
+    "Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
 
 int an_parse(int argc, char **argv, int allowed, const char *usage, const char *dflt_out, an_opts *o)
@@ -114,6 +115,8 @@ static const struct {
     {"report", an_report_main},
 };
 
+int an_version_main(void);
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -121,6 +124,7 @@ int main(int argc, char **argv)
         return AN_USAGE;
     }
     if (argc == 3 && !strcmp(argv[1], "--h5-probe")) return an_h5_probe_main(argv[2]);  /* h5_probe.c */
+    if (!strcmp(argv[1], "--version")) return an_version_main();  /* version.c */
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         fputs(usage_main, stdout);
         return AN_OK;

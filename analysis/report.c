@@ -1,14 +1,21 @@
 /* report: every product of a run into one HTML page, DIR/index.html
- * (default RUNDIR/report/), viewable offline. The run's identity (scene, N,
- * revolutions reached) is read from its files; each product runs as a child
- * process of this binary (report_run.c) in DIR, so a failing product is a
- * failed section, with its message, and the others still come out. The
- * report fails (exit 3) only if it cannot write the page. */
+ * (default RUNDIR/report/), viewable offline. The run's identity (N per
+ * species, the drum, the target, the checkpoint and its state hash) is the
+ * engine's own record, `tumbler info --json RUNDIR` (docs/json.md), run as
+ * a child process: no second reader of scene.ini or of checkpoints here,
+ * and the values are the current ones (a target raised in scene.ini shows
+ * at once). Without an engine or a tumbler run (an H5MD file from another
+ * code) the identity is what output/run.h5 holds and the page says why.
+ * Each product runs as a child process of this binary (report_run.c) in
+ * DIR, so a failing product is a failed section, with its message, and the
+ * others still come out. The report fails (exit 3) only if it cannot write
+ * the page. */
 #include "analyze.h"
 #include "report.h"
 
 #include <errno.h>
 #include <hdf5.h>
+#include <jansson.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -26,6 +33,8 @@ static const char usage[] =
     "  surface --species X for every species; render --at LAST --view top, bottom,\n"
     "  species:X for each species, slices:L/4,L/2,3L/4; bands; merge --event 1 if\n"
     "  bands found a merge event.\n"
+    "The run's identity is the engine's record, tumbler info --json RUNDIR, from\n"
+    "$TUMBLER, else the tumbler beside this binary or one folder up, else PATH.\n"
     "A product that fails is shown failed, with its message; the exit status is 0\n"
     "whenever the page is written (the failed products are listed on stdout), 3 if\n"
     "it cannot be, 2 if RUNDIR is not a folder.\n";
@@ -79,32 +88,15 @@ static double series_last(hid_t f, const char *path, long long *count)
     return v;
 }
 
-static double scene_number(const char *text, const char *key)
-{
-    if (!text) return -1;
-    size_t k = strlen(key);
-    for (const char *s = text; *s;) {
-        while (*s == ' ' || *s == '\t') s++;
-        if (!strncmp(s, key, k) && (s[k] == ' ' || s[k] == '=' || s[k] == '\t')) {
-            const char *e = strchr(s, '=');
-            const char *nl = strchr(s, '\n');
-            if (e && (!nl || e < nl)) return strtod(e + 1, NULL);
-        }
-        const char *nl = strchr(s, '\n');
-        if (!nl) break;
-        s = nl + 1;
-    }
-    return -1;
-}
-
-/* The run's identity from RUNDIR/scene.ini and RUNDIR/output/run.h5. */
+/* The run's identity from RUNDIR/output/run.h5; the scene's text is kept
+ * to be shown, not read for values. */
 static void identity_read(rp_identity *id, const char *rundir)
 {
     memset(id, 0, sizeof *id);
     snprintf(id->rundir, sizeof id->rundir, "%s", rundir);
     snprintf(id->scene_path, sizeof id->scene_path, "%s/scene.ini", rundir);
     id->scene_text = read_file_text(id->scene_path);
-    id->target_revs = scene_number(id->scene_text, "revolutions");
+    id->target_revs = -1;
     id->rev_reached = id->last_frame_rev = -1;
 
     an_run r;
@@ -172,6 +164,161 @@ static void identity_read(rp_identity *id, const char *rundir)
         id->step_reached = r.dt > 0 ? llround(t / r.dt) : 0;
     }
     an_run_close(&r);
+}
+
+/* The engine: $TUMBLER, else tumbler beside this binary (an install's
+ * bin/), else one folder up (the build tree: build/analysis/tumbler-analyze
+ * and build/tumbler), else the first on PATH. 0 and a note if none. */
+static int find_engine(const char *exe, char *out, size_t n, char *note, size_t nn)
+{
+    const char *env = getenv("TUMBLER");
+    if (env && *env) {
+        snprintf(out, n, "%s", env);
+        if (access(out, X_OK) == 0) return 1;
+        rp_format(note, nn, "TUMBLER=%s is not an executable", env);
+        return 0;
+    }
+    char dir[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", exe);
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = 0;
+    char up[PATH_MAX + 16];
+    rp_format(out, n, "%s/tumbler", dir);
+    if (access(out, X_OK) == 0) return 1;
+    rp_format(up, sizeof up, "%s/../tumbler", dir);
+    if (access(up, X_OK) == 0 && realpath(up, out)) return 1;
+    const char *path = getenv("PATH");
+    for (const char *p = path; p && *p;) {
+        size_t len = strcspn(p, ":");
+        if (len > 0) {
+            rp_format(out, n, "%.*s/tumbler", (int)len, p);
+            if (out[0] == '/' && access(out, X_OK) == 0) return 1;
+        }
+        p += len + (p[len] == ':');
+    }
+    rp_format(note, nn, "no tumbler binary found (beside %s, one folder up, or on PATH); set TUMBLER", exe);
+    return 0;
+}
+
+/* A member by a dotted path ("scene.drum.length"), NULL if absent. */
+static json_t *jpath(json_t *o, const char *path)
+{
+    char key[64];
+    while (o && *path) {
+        size_t len = strcspn(path, ".");
+        if (len >= sizeof key) return NULL;
+        memcpy(key, path, len);
+        key[len] = 0;
+        o = json_is_object(o) ? json_object_get(o, key) : NULL;
+        path += len + (path[len] == '.');
+    }
+    return o;
+}
+
+/* Takes the identity from the engine's info record; 0, or -1 with the
+ * missing or malformed key in the note. */
+static int engine_record(rp_identity *id, const char *text)
+{
+    json_error_t je;
+    json_t *o = text ? json_loads(text, 0, &je) : NULL;
+    if (!o) {
+        rp_format(id->engine_note, sizeof id->engine_note, "the engine's output is not JSON (%s, line %d, "
+                  "column %d)", text ? je.text : "empty", text ? je.line : 0, text ? je.column : 0);
+        return -1;
+    }
+    const char *bad = NULL;
+    json_t *fmt = jpath(o, "format"), *ver = jpath(o, "format_version");
+    json_t *step = jpath(o, "step"), *ck = jpath(o, "checkpoint"), *hash = jpath(o, "state_hash");
+    json_t *n = jpath(o, "n"), *species = jpath(o, "species"), *target = jpath(o, "revolutions_target");
+    json_t *len = jpath(o, "scene.drum.length"), *dia = jpath(o, "scene.drum.diameter");
+    json_t *omega = jpath(o, "scene.drum.omega"), *revs = jpath(o, "revolutions");
+    json_t *done = jpath(o, "revolutions_done");
+    if (!json_is_string(fmt) || strcmp(json_string_value(fmt), "tumbler-info")) bad = "format (not a tumbler-info record)";
+    else if (!json_is_integer(ver) || json_integer_value(ver) != 1) bad = "format_version (this report reads 1)";
+    else if (!json_is_integer(step)) bad = "step";
+    else if (!json_is_string(ck)) bad = "checkpoint";
+    else if (!json_is_string(hash)) bad = "state_hash";
+    else if (!json_is_integer(n)) bad = "n";
+    else if (!json_is_array(species) || json_array_size(species) > 16) bad = "species";
+    else if (!json_is_integer(target)) bad = "revolutions_target";
+    else if (!json_is_number(len) || !json_is_number(dia) || !json_is_number(omega)) bad = "scene.drum";
+    else if (!(json_is_number(revs) && json_is_integer(done)) && !(json_is_null(revs) && json_is_null(done)))
+        bad = "revolutions, revolutions_done";
+    for (size_t c = 0; !bad && c < json_array_size(species); c++) {
+        json_t *name = jpath(json_array_get(species, c), "name"), *count = jpath(json_array_get(species, c), "count");
+        if (!json_is_string(name) || !json_is_integer(count)) bad = "species[].name, count";
+    }
+    if (bad) {
+        rp_format(id->engine_note, sizeof id->engine_note, "the engine's record has no usable %s", bad);
+        json_decref(o);
+        return -1;
+    }
+    id->has_engine = 1;
+    snprintf(id->checkpoint, sizeof id->checkpoint, "%s", json_string_value(ck));
+    snprintf(id->state_hash, sizeof id->state_hash, "%s", json_string_value(hash));
+    json_t *ev = jpath(o, "engine.version"), *ec = jpath(o, "engine.commit");
+    rp_format(id->engine_build, sizeof id->engine_build, "tumbler %s, git %s",
+              json_is_string(ev) ? json_string_value(ev) : "?", json_is_string(ec) ? json_string_value(ec) : "?");
+    id->ck_step = (long long)json_integer_value(step);
+    id->ck_revs = json_is_number(revs) ? json_number_value(revs) : -1;
+    id->ck_revs_done = json_is_integer(done) ? (long long)json_integer_value(done) : -1;
+    id->target_revs = (double)json_integer_value(target);
+    if (!id->readerr[0]) {   /* the rows the page shows when the output is readable */
+        id->length = json_number_value(len);
+        id->diameter = json_number_value(dia);
+        id->omega = json_number_value(omega);
+        id->nparticles = (long long)json_integer_value(n);
+        id->nspecies = (int)json_array_size(species);
+        for (int c = 0; c < id->nspecies; c++) {
+            json_t *sp = json_array_get(species, (size_t)c);
+            snprintf(id->species[c], sizeof id->species[c], "%s", json_string_value(jpath(sp, "name")));
+            id->count[c] = (long long)json_integer_value(jpath(sp, "count"));
+        }
+    }
+    json_decref(o);
+    return 0;
+}
+
+/* Runs `ENGINE info --json RUNDIR` in dir (its output in dir/logs/) and
+ * takes the identity from it; without it, engine_note says why. */
+static void engine_identity(rp_identity *id, const char *exe, const char *dir)
+{
+    char engine[PATH_MAX];
+    char scene[PATH_MAX + 16];
+    snprintf(scene, sizeof scene, "%s/scene.ini", id->rundir);
+    if (access(scene, F_OK) != 0) {
+        rp_format(id->engine_note, sizeof id->engine_note, "not a tumbler run (no scene.ini): the identity "
+                  "is what output/run.h5 holds");
+        return;
+    }
+    if (!find_engine(exe, engine, sizeof engine, id->engine_note, sizeof id->engine_note)) return;
+    rp_product *p = calloc(1, sizeof *p);
+    if (!p) {
+        rp_format(id->engine_note, sizeof id->engine_note, "out of memory");
+        return;
+    }
+    snprintf(p->name, sizeof p->name, "engine-info");
+    rp_product_arg(p, "info");
+    rp_product_arg(p, "--json");
+    rp_product_arg(p, id->rundir);
+    rp_format(id->engine_cmd, sizeof id->engine_cmd, "%s info --json %s", engine, id->rundir);
+    if (rp_product_run(p, engine, dir) != 0) {
+        rp_format(id->engine_note, sizeof id->engine_note, "%s could not be started", engine);
+    } else if (!rp_product_ok(p)) {
+        /* its last stderr line: the engine's message */
+        const char *e = p->err ? p->err : "";
+        size_t len = strlen(e);
+        while (len > 0 && e[len - 1] == '\n') len--;
+        const char *line = e + len;
+        while (line > e && line[-1] != '\n') line--;
+        rp_format(id->engine_note, sizeof id->engine_note, "%s exited %d%s: %.*s", id->engine_cmd,
+                  p->signal ? 128 + p->signal : p->status, p->signal ? " (killed)" : "",
+                  (int)(e + len - line), line);
+    } else {
+        engine_record(id, p->out);
+    }
+    rp_product_free(p);
+    free(p);
 }
 
 /* A revolution as an argument: integral ones without decimals. */
@@ -382,6 +529,7 @@ int an_report_main(int argc, char **argv)
 
     rp_identity id;
     identity_read(&id, rundir);
+    engine_identity(&id, exe, dir);
     char last[64] = "", lastp[64] = "";
     if (id.last_frame_rev >= 0) rev_arg(id.last_frame_rev, last, sizeof last);
     /* profiles at LAST; a run without frames: at the newest revolution */

@@ -36,7 +36,8 @@ void rp_format(char *buf, size_t n, const char *fmt, ...) __attribute__((format(
 /* mkdir -p; 0 or -1 (errno set). */
 int rp_mkdir(const char *path);
 
-/* What the page says about the run itself, read from its files. */
+/* What the page says about the run itself: from the engine's record of it
+ * (report.c runs `tumbler info --json`) and from its output. */
 typedef struct {
     char rundir[4096];          /* absolute */
     char scene_path[4200];
@@ -50,6 +51,16 @@ typedef struct {
     long long step_reached;
     long long nprofiles, nframes;
     double last_frame_rev;      /* < 0: no frame */
+    /* from the engine's `tumbler info --json RUNDIR` (docs/json.md): when
+     * has_engine and run.h5 is readable, N per species, the drum and the
+     * target above are the engine's */
+    int has_engine;
+    char engine_note[640];      /* why there is no record ("" if there is) */
+    char engine_cmd[4400];      /* the command that gave it */
+    char engine_build[160];     /* the engine's version and commit */
+    char checkpoint[4200], state_hash[48];
+    long long ck_step, ck_revs_done;   /* ck_revs_done < 0: the drum does not turn */
+    double ck_revs;
 } rp_identity;
 
 /* The page; merge_events < 0: unknown. Returns 0 or -1 (errno set) if it cannot be written. */

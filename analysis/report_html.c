@@ -228,6 +228,22 @@ static void identity(FILE *f, const rp_identity *id, const char *last)
         esc(f, line);
         fputs("</i>", f);
     }
+    fputs("</td></tr>\n<tr><th>checkpoint</th><td>", f);
+    if (id->has_engine) {   /* the engine's record (report.c) */
+        esc(f, id->checkpoint);
+        fprintf(f, ": step %lld", id->ck_step);
+        if (id->ck_revs_done >= 0) fprintf(f, ", revolution %.4g (%lld completed)", id->ck_revs, id->ck_revs_done);
+        fputs(", state hash <code>", f);
+        esc(f, id->state_hash);
+        fputs("</code><br><small>", f);
+        esc(f, id->engine_cmd);
+        fputs(" (", f);
+        esc(f, id->engine_build);
+        fputs(")</small>", f);
+    } else {
+        fputs("no record from the engine: ", f);
+        esc(f, id->engine_note);
+    }
     fputs("</td></tr>\n", f);
     if (id->readerr[0]) {
         fputs("<tr><th>output</th><td class=\"failed\">", f);
