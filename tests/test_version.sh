@@ -13,13 +13,23 @@ if command -v git > /dev/null && c=$(git -C "$SRC" rev-parse --short=12 HEAD 2> 
 h5=$(h5dump --version | sed -n 's/.*Version \([0-9.]*\).*/\1/p')
 pc() { pkg-config --modversion "$1" 2> /dev/null || echo "?"; }
 
-# first_line NAME OUTPUT: "NAME VERSION (git COMMIT[-modified])"
+# first_line NAME OUTPUT: "NAME VERSION (git COMMIT[-modified])", COMMIT
+# HEAD, or (a build made before the last commits, not rebuilt since) a
+# commit of HEAD's history
 first_line() {
     _l=$(printf '%s\n' "$2" | head -n 1)
-    ok; case $_l in
-    "$1 $version (git $commit)" | "$1 $version (git $commit-modified)") ;;
-    *) fail "$1 --version says '$_l'; expected '$1 $version (git $commit)' (a build older than the checkout?)" ;;
-    esac
+    _c=$(printf '%s\n' "$_l" | sed -n "s/^$1 $version (git \([0-9a-f]*\)\(-modified\)\{0,1\})\$/\1/p")
+    ok; if [ -z "$_c" ] && [ "$_l" != "$1 $version (git unknown)" ]; then
+        fail "$1 --version says '$_l'; expected '$1 $version (git $commit)'"
+    elif [ "$commit" = unknown ]; then
+        [ "$_l" = "$1 $version (git unknown)" ] || fail "$1 --version names a commit outside git: '$_l'"
+    elif [ "$_c" != "$commit" ]; then
+        if git -C "$SRC" merge-base --is-ancestor "$_c" HEAD 2> /dev/null && [ ${#_c} = 12 ]; then
+            echo "note: $1 was built at $_c, before HEAD $commit: rebuild to check it names HEAD"
+        else
+            fail "$1 --version names commit '$_c', which is not HEAD $commit nor in its history"
+        fi
+    fi
 }
 has() { ok; printf '%s\n' "$1" | grep -qF -- "$2" || fail "--version lacks '$2': $1"; }
 
