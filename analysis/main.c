@@ -18,7 +18,8 @@ static const char usage_head[] =
     "commands:\n";
 static const char usage_tail[] =
     "\n"
-    "`tumbler-analyze COMMAND --help` for one command. Exit status: 0 success, 1 usage,\n"
+    "`tumbler-analyze COMMAND --help` for one command; --version: the build and its libraries.\n"
+    "Exit status: 0 success, 1 usage,\n"
     "2 bad input (missing dataset, wrong shape, no samples), 3 I/O error (output not writable).\n";
 
 /* The main usage: the commands are the product table's rows. */
@@ -96,6 +97,8 @@ int an_parse(int argc, char **argv, int allowed, const char *usage, const char *
     return AN_OK;
 }
 
+int an_version_main(void);
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -103,6 +106,7 @@ int main(int argc, char **argv)
         return AN_USAGE;
     }
     if (argc == 3 && !strcmp(argv[1], "--h5-probe")) return an_h5_probe_main(argv[2]);  /* h5_probe.c */
+    if (!strcmp(argv[1], "--version")) return an_version_main();  /* version.c */
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         usage_main(stdout);
         return AN_OK;
