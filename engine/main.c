@@ -24,9 +24,11 @@
 #include "advance.h"
 #include "checkpoint.h"
 #include "energy.h"
+#include "export.h"
 #include "fault.h"
 #include "fill.h"
 #include "h5util.h"
+#include "import_lammps.h"
 #include "output.h"
 #include "scene.h"
 #include "stability.h"
@@ -65,7 +67,9 @@ static const char *usage_main =
     "  init SCENE RUNDIR       create RUNDIR with the scene and its step-0 checkpoint\n"
     "  advance RUNDIR ...      advance the run from its newest checkpoint\n"
     "  info RUNDIR             print the newest checkpoint's state and state hash\n"
-    "  export RUNDIR --csv F   write the newest checkpoint's particles as a fill CSV\n"
+    "  export RUNDIR ...       write the newest checkpoint, or a recorded frame (--at REV),\n"
+    "                          as a fill CSV, extended XYZ or LAMMPS data file\n"
+    "  import-lammps FILE ...  a LAMMPS data file or dump as a scene's [fill] particles CSV\n"
     "Each command takes --help. Exit status: 0 success, 1 usage, 2 bad input,\n"
     "3 I/O error, 4 numerical blow-up, 5 stopped early (nothing lost), 75 run busy.\n";
 
@@ -107,11 +111,6 @@ static const char *usage_info =
     "usage: tumbler info RUNDIR\n"
     "Prints step, time, revolutions done, N per species, dt, the energies and\n"
     "state-hash: a hash of everything that decides the run's future.\n";
-
-static const char *usage_export =
-    "usage: tumbler export RUNDIR --csv FILE\n"
-    "Writes the newest checkpoint's particles in the fill CSV format\n"
-    "(species,d,x,y,z,vx,vy,vz,wx,wy,wz), exactly (%.17g).\n";
 
 static int wants_help(int argc, char **argv)
 {
@@ -708,36 +707,6 @@ static int cmd_info(int argc, char **argv)
     return report(rc, &err);
 }
 
-static int cmd_export(int argc, char **argv)
-{
-    if (wants_help(argc, argv)) { fputs(usage_export, stdout); return 0; }
-    if (argc != 3 || strcmp(argv[1], "--csv")) { fputs(usage_export, stderr); return EXIT_USAGE; }
-    tb_error err = {{0}};
-    tb_scene sc;
-    tb_sim s;
-    char ck[TB_PATH_MAX + 64];
-    int rc = open_run(argv[0], &sc, &s, ck, sizeof ck, &err);
-    if (rc) return report(rc, &err);
-    FILE *out = fopen(argv[2], "w");
-    if (!out) {
-        rc = tb_fail(&err, TB_EIO, "%s: cannot write: %s", argv[2], strerror(errno));
-    } else {
-        fprintf(out, "species,d,x,y,z,vx,vy,vz,wx,wy,wz\n");
-        for (int64_t p = 0; p < s.n; p++)
-            fprintf(out, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                    sc.species[s.species[p]].name, s.diameter[p], s.pos[p].x, s.pos[p].y,
-                    s.pos[p].z, s.vel[p].x, s.vel[p].y, s.vel[p].z, s.omega[p].x, s.omega[p].y,
-                    s.omega[p].z);
-        int bad = ferror(out);
-        if (fclose(out) || bad) {
-            rc = tb_fail(&err, TB_EIO, "%s: write failed: %s", argv[2], strerror(errno));
-            unlink(argv[2]);   /* no partial CSV that looks whole */
-        }
-    }
-    tb_sim_free(&s);
-    return report(rc, &err);
-}
-
 int main(int argc, char **argv)
 {
     /* HDF5 1.10 leaks internal blocks when a metadata checksum fails (a
@@ -754,7 +723,8 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "init")) return cmd_init(argc - 2, argv + 2);
     if (!strcmp(cmd, "advance")) return cmd_advance(argc - 2, argv + 2);
     if (!strcmp(cmd, "info")) return cmd_info(argc - 2, argv + 2);
-    if (!strcmp(cmd, "export")) return cmd_export(argc - 2, argv + 2);
+    if (!strcmp(cmd, "export")) return tb_cli_export(argc - 2, argv + 2);
+    if (!strcmp(cmd, "import-lammps")) return tb_cli_import_lammps(argc - 2, argv + 2);
     fprintf(stderr, "tumbler: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_USAGE;
 }

@@ -50,10 +50,11 @@ fi
 "$tumbler" advance "$settled" --to-rev 1 --threads 2 | tail -n 1
 rm -rf "$out"
 mkdir -p "$out"
-"$tumbler" export "$settled" --csv "$out/state.csv"
+# the state with the run's dt and types in its header (docs/output.md, "Exporting a frame")
+"$tumbler" export "$settled" --lammps "$out/state.data" > /dev/null
 "$tumbler" info "$settled" > "$out/state.info"
 dt=$(sed -n 's/^dt: *\([^ ]*\).*/\1/p' "$out/state.info")
-python3 "$here/state2data.py" "$settled/scene.ini" "$out/state.csv" "$dt" "$out"
+python3 "$here/state2data.py" "$settled/scene.ini" "$out/state.data" "$out"
 n=$(sed -n 's/^N: *\([0-9]*\).*/\1/p' "$out/state.info")
 
 echo "machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)"

@@ -2,10 +2,13 @@
 """Translate a tumbler run into LAMMPS input: the particles as a data file
 and the scene's contact law as LAMMPS commands.
 
+    state2data.py SCENE DATA OUTDIR
     state2data.py SCENE CSV DT OUTDIR
 
-SCENE: the run's scene.ini; CSV: `tumbler export RUNDIR --csv` output;
-DT: the run's time step (`tumbler info`, line "dt:"). Writes into OUTDIR:
+SCENE: the run's scene.ini; DATA: `tumbler export RUNDIR --lammps` output
+(a LAMMPS data file whose header comment carries the run's dt and types);
+or CSV: `tumbler export RUNDIR --csv` output with DT, the run's time step
+(`tumbler info`, line "dt:"). Writes into OUTDIR:
 
   drum.data            atom_style sphere, types in the scene's species order,
                        density 6/pi so that LAMMPS's m = (pi/6) d^3 rho = d^3
@@ -129,6 +132,57 @@ def read_state(path, scene):
     return particles
 
 
+def read_export(path, scene):
+    """A `tumbler export --lammps` data file: (particles as read_state gives
+    them, dt from its "# dt = " header comment). Type k is the scene's k-th
+    species; the "# types:" comment must agree."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().split("\n")
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: cannot read: {e}") from None
+    dt, natoms, section, atoms, vel = None, None, None, {}, {}
+    names = [s["name"] for s in scene["species"]]
+    for lineno, line in enumerate(lines, start=1):
+        if lineno == 1:
+            continue
+        if line.startswith("# dt = "):
+            try:
+                dt = float(line.split()[3])
+            except (IndexError, ValueError):
+                raise InputError(f"{path}:{lineno}: dt comment: not a number") from None
+        elif line.startswith("# types:"):
+            want = ", ".join(f"{k + 1} = {n}" for k, n in enumerate(names))
+            if line.split(":", 1)[1].split(" (")[0].strip() != want:
+                raise InputError(f"{path}:{lineno}: types {line[8:].strip()!r} are not the "
+                                 f"scene's species in order ({want})")
+        body = line.split("#")[0].split()
+        if not body:
+            continue
+        if section is None and body[-1] == "atoms" and len(body) == 2:
+            natoms = int(body[0])
+        elif body[0] in ("Atoms", "Velocities"):
+            section = body[0]
+        elif section == "Atoms":
+            if len(body) != 7:
+                raise InputError(f"{path}:{lineno}: Atoms: {len(body)} fields, expected 7")
+            c = int(body[1]) - 1
+            if not 0 <= c < len(names):
+                raise InputError(f"{path}:{lineno}: type {body[1]}: the scene has {len(names)} species")
+            atoms[int(body[0])] = (c, [body[2]] + body[4:7])
+        elif section == "Velocities":
+            if len(body) != 7:
+                raise InputError(f"{path}:{lineno}: Velocities: {len(body)} fields, expected 7")
+            vel[int(body[0])] = body[1:7]
+    if dt is None or not (math.isfinite(dt) and dt > 0.0):
+        raise InputError(f"{path}: no \"# dt = \" header comment with a positive dt: not written by "
+                         "tumbler export --lammps? (give CSV and DT instead)")
+    if natoms is None or len(atoms) != natoms or set(vel) != set(atoms):
+        raise InputError(f"{path}: {len(atoms)} Atoms rows and {len(vel)} Velocities rows, header "
+                         f"{natoms} atoms (truncated?)")
+    return [(atoms[i][0], atoms[i][1] + vel[i]) for i in sorted(atoms)], dt
+
+
 def write(path, text):
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
@@ -234,19 +288,23 @@ def write_model(out, scene):
 
 
 def main(argv):
-    if len(argv) != 5:
+    if len(argv) not in (4, 5):
         sys.stderr.write(__doc__)
         return 1
-    scene_path, csv_path, dt_text, out = argv[1:]
+    scene_path, out = argv[1], argv[-1]
     try:
-        try:
-            dt = float(dt_text)
-        except ValueError:
-            dt = float("nan")
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise InputError(f"DT: not a positive number: {dt_text!r}")
         scene = read_scene(scene_path)
-        particles = read_state(csv_path, scene)
+        if len(argv) == 4:
+            particles, dt = read_export(argv[2], scene)
+        else:
+            dt_text = argv[3]
+            try:
+                dt = float(dt_text)
+            except ValueError:
+                dt = float("nan")
+            if not (math.isfinite(dt) and dt > 0.0):
+                raise InputError(f"DT: not a positive number: {dt_text!r}")
+            particles = read_state(argv[2], scene)
         os.makedirs(out, exist_ok=True)
         write_data(out, scene, particles)
         write_vars(out, scene, particles, dt, len(scene["species"]))
