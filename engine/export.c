@@ -126,12 +126,35 @@ int tb_export_lammps_input(FILE *out, const tb_frame *fr, const tb_scene *sc, co
     return ferror(out) ? TB_EIO : TB_OK;
 }
 
+/* A LAMMPS text dump snapshot (dump custom, dump_modify time yes): OVITO
+ * reads "radius" as the particles' radius; the box is the drum's bounding
+ * box. Frames follow one another in one file. */
+int tb_export_dump(FILE *out, const tb_frame *fr, const tb_scene *sc)
+{
+    double R = 0.5 * sc->diameter;
+    fprintf(out, "ITEM: TIME\n%.17g\nITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%lld\n", fr->time,
+            (long long)fr->step, (long long)fr->n);
+    fprintf(out, "ITEM: BOX BOUNDS ff ff ff\n%.17g %.17g\n%.17g %.17g\n0 %.17g\n", -R, R, -R, R,
+            sc->length);
+    fprintf(out, "ITEM: ATOMS id type radius x y z%s%s\n", fr->vel ? " vx vy vz" : "",
+            fr->omega ? " omegax omegay omegaz" : "");
+    for (int64_t p = 0; p < fr->n; p++) {
+        tb_vec3 x = fr->pos[p];
+        fprintf(out, "%lld %d %.17g %.17g %.17g %.17g", (long long)fr->id[p] + 1, fr->species[p] + 1,
+                0.5 * fr->diameter[p], x.x, x.y, x.z);
+        if (fr->vel) fprintf(out, " %.17g %.17g %.17g", fr->vel[p].x, fr->vel[p].y, fr->vel[p].z);
+        if (fr->omega) fprintf(out, " %.17g %.17g %.17g", fr->omega[p].x, fr->omega[p].y, fr->omega[p].z);
+        fputc('\n', out);
+    }
+    return ferror(out) ? TB_EIO : TB_OK;
+}
+
 /* ---- the command ---------------------------------------------------------- */
 
 static const char *usage =
-    "usage: tumbler export RUNDIR [--at REV [--nearest] | --step S | --at last]\n"
-    "                      [--csv FILE] [--xyz FILE] [--lammps FILE]\n"
-    "Writes one state of the run, exactly (%.17g), in any of three formats:\n"
+    "usage: tumbler export RUNDIR [--at REV [--nearest] | --step S [--nearest] | --at last | --all]\n"
+    "                      [--csv FILE] [--xyz FILE] [--lammps FILE] [--dump FILE]\n"
+    "Writes a state of the run, exactly (%.17g), in any of these formats:\n"
     "  --csv FILE     the fill CSV of a scene's [fill] particles\n"
     "                 (species,d,x,y,z,vx,vy,vz,wx,wy,wz)\n"
     "  --xyz FILE     extended XYZ (OVITO, ASE): species, id, position, radius,\n"
@@ -139,11 +162,13 @@ static const char *usage =
     "  --lammps FILE  a LAMMPS data file (atom_style sphere, types = the scene's\n"
     "                 species in order, dt and the types in its header comments) and\n"
     "                 an input snippet beside it (FILE without .data, plus .in)\n"
+    "  --dump FILE    a LAMMPS text dump (id type radius x y z [vx vy vz]; OVITO)\n"
     "The state: by default the newest checkpoint (float64, with angular velocities);\n"
     "  --at REV       the frame recorded at the end of revolution REV (output/run.h5,\n"
     "                 and the segments past it); --at last: the newest frame\n"
-    "  --nearest      with --at: the recorded frame nearest to it if none is there\n"
     "  --step S       the frame recorded at step S\n"
+    "  --nearest      the recorded frame nearest to --at REV or --step S if none is there\n"
+    "  --all          every recorded frame, one after another (--xyz and --dump only)\n"
     "Frames hold float32 positions (and velocities with frame_velocities = yes),\n"
     "no angular velocities (written as zero).\n";
 
@@ -162,50 +187,60 @@ static int parse_i64(const char *t, int64_t *v)
     return 1;
 }
 
-typedef int (*writer_fn)(FILE *, const tb_frame *, const tb_scene *, const char *);
+/* The formats, in the order they are written. */
+enum { OUT_CSV, OUT_XYZ, OUT_LAMMPS, OUT_LAMMPS_IN, OUT_DUMP, NOUT };
 
-static int w_csv(FILE *f, const tb_frame *fr, const tb_scene *sc, const char *x)
-{
-    (void)x;
-    return tb_export_csv(f, fr, sc);
-}
+typedef struct out_file {
+    const char *path;
+    char own[TB_PATH_MAX + 8];   /* the input snippet's name */
+    FILE *f;
+} out_file;
 
-static int w_xyz(FILE *f, const tb_frame *fr, const tb_scene *sc, const char *x)
+static int write_one(int k, FILE *f, const tb_frame *fr, const tb_scene *sc, const char *rundir,
+                     const char *data_name)
 {
-    (void)x;
-    return tb_export_xyz(f, fr, sc);
-}
-
-static int w_lammps(FILE *f, const tb_frame *fr, const tb_scene *sc, const char *rundir)
-{
-    return tb_export_lammps(f, fr, sc, rundir);
-}
-
-static int w_lammps_in(FILE *f, const tb_frame *fr, const tb_scene *sc, const char *data_name)
-{
-    return tb_export_lammps_input(f, fr, sc, data_name);
-}
-
-/* Writes path with fn; a file that failed part way is removed, so that no
- * partial export looks whole. Created exclusively (h5util.h). */
-static int write_file(const char *path, writer_fn fn, const tb_frame *fr, const tb_scene *sc,
-                      const char *arg, tb_error *err)
-{
-    int fd = tb_create_exclusive(path);
-    FILE *out = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!out) {
-        int e = errno;
-        if (fd >= 0) close(fd);
-        return tb_fail(err, TB_EIO, "%s: cannot write: %s", path, strerror(e));
+    switch (k) {
+    case OUT_CSV: return tb_export_csv(f, fr, sc);
+    case OUT_XYZ: return tb_export_xyz(f, fr, sc);
+    case OUT_LAMMPS: return tb_export_lammps(f, fr, sc, rundir);
+    case OUT_LAMMPS_IN: return tb_export_lammps_input(f, fr, sc, data_name);
+    default: return tb_export_dump(f, fr, sc);
     }
-    int rc = fn(out, fr, sc, arg);
-    int bad = ferror(out);
-    if (fclose(out) || bad || rc) {
-        unlink(path);
-        return tb_fail(err, TB_EIO, "%s: write failed: %s", path, strerror(errno));
+}
+
+/* Created exclusively (h5util.h): never through a planted symlink. */
+static int open_outputs(out_file *o, tb_error *err)
+{
+    for (int k = 0; k < NOUT; k++) {
+        if (!o[k].path) continue;
+        int fd = tb_create_exclusive(o[k].path);
+        o[k].f = fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (!o[k].f) {
+            int e = errno;
+            if (fd >= 0) close(fd);
+            return tb_fail(err, TB_EIO, "%s: cannot write: %s", o[k].path, strerror(e));
+        }
     }
-    printf("wrote %s\n", path);
     return TB_OK;
+}
+
+/* Closes every output; on failure (rc, or now) removes them all, so that no
+ * partial export looks whole. */
+static int close_outputs(out_file *o, int rc, tb_error *err)
+{
+    for (int k = 0; k < NOUT; k++) {
+        if (!o[k].f) continue;
+        int bad = ferror(o[k].f);
+        if ((fclose(o[k].f) || bad) && !rc)
+            rc = tb_fail(err, TB_EIO, "%s: write failed: %s", o[k].path, strerror(errno));
+        o[k].f = NULL;
+    }
+    for (int k = 0; k < NOUT; k++) {
+        if (!o[k].path) continue;
+        if (rc) unlink(o[k].path);
+        else printf("wrote %s\n", o[k].path);
+    }
+    return rc;
 }
 
 /* The frame the request names, or an error that lists what there is. */
@@ -272,25 +307,35 @@ static void snippet_name(const char *data, char *out, size_t len)
     else snprintf(out, len, "%s.in", data);
 }
 
+static void print_state(const tb_frame *fr, const tb_scene *sc)
+{
+    printf("state: step %lld, time %.10g, revolution %.6f, %lld particles, from %s\n",
+           (long long)fr->step, fr->time, revolutions_at(sc, fr->time), (long long)fr->n, fr->source);
+}
+
 int tb_cli_export(int argc, char **argv)
 {
     for (int a = 0; a < argc; a++)
         if (!strcmp(argv[a], "--help") || !strcmp(argv[a], "-h")) { fputs(usage, stdout); return 0; }
     if (argc < 1 || argv[0][0] == '-') { fputs(usage, stderr); return 1; }
-    const char *rundir = argv[0], *csv = NULL, *xyz = NULL, *lammps = NULL;
-    int have_rev = 0, have_step = 0, at_last = 0, nearest = 0;
+    const char *rundir = argv[0];
+    out_file o[NOUT];
+    memset(o, 0, sizeof o);
+    int have_rev = 0, have_step = 0, at_last = 0, nearest = 0, all = 0;
     int64_t rev = 0, step = 0;
     for (int a = 1; a < argc; a++) {
         const char *opt = argv[a];
         if (!strcmp(opt, "--nearest")) { nearest = 1; continue; }
+        if (!strcmp(opt, "--all")) { all = 1; continue; }
         if (a + 1 >= argc) {
             fprintf(stderr, "tumbler export: %s needs a value\n%s", opt, usage);
             return 1;
         }
         const char *val = argv[++a];
-        if (!strcmp(opt, "--csv")) csv = val;
-        else if (!strcmp(opt, "--xyz")) xyz = val;
-        else if (!strcmp(opt, "--lammps")) lammps = val;
+        if (!strcmp(opt, "--csv")) o[OUT_CSV].path = val;
+        else if (!strcmp(opt, "--xyz")) o[OUT_XYZ].path = val;
+        else if (!strcmp(opt, "--lammps")) o[OUT_LAMMPS].path = val;
+        else if (!strcmp(opt, "--dump")) o[OUT_DUMP].path = val;
         else if (!strcmp(opt, "--at")) {
             if (!strcmp(val, "last")) at_last = 1;
             else if (parse_i64(val, &rev)) have_rev = 1;
@@ -310,14 +355,27 @@ int tb_cli_export(int argc, char **argv)
             return 1;
         }
     }
-    if (have_rev + have_step + at_last > 1 || (nearest && !have_rev && !have_step)) {
-        fprintf(stderr, "tumbler export: give one of --at REV, --at last, --step S (--nearest with "
-                "--at REV or --step)\n");
+    if (have_rev + have_step + at_last + all > 1 || (nearest && !have_rev && !have_step)) {
+        fprintf(stderr, "tumbler export: give one of --at REV, --at last, --step S, --all (--nearest "
+                "with --at REV or --step S)\n");
         return 1;
     }
-    if (!csv && !xyz && !lammps) {
-        fprintf(stderr, "tumbler export: nothing to write: give --csv, --xyz or --lammps\n%s", usage);
+    if (all && (o[OUT_CSV].path || o[OUT_LAMMPS].path)) {
+        fprintf(stderr, "tumbler export: --all writes every frame into --xyz or --dump; a fill CSV or "
+                "a LAMMPS data file holds one state\n");
         return 1;
+    }
+    if (!o[OUT_CSV].path && !o[OUT_XYZ].path && !o[OUT_LAMMPS].path && !o[OUT_DUMP].path) {
+        fprintf(stderr, "tumbler export: nothing to write: give --csv, --xyz, --lammps or --dump\n%s",
+                usage);
+        return 1;
+    }
+    const char *data_name = NULL;
+    if (o[OUT_LAMMPS].path) {
+        snippet_name(o[OUT_LAMMPS].path, o[OUT_LAMMPS_IN].own, sizeof o[OUT_LAMMPS_IN].own);
+        o[OUT_LAMMPS_IN].path = o[OUT_LAMMPS_IN].own;
+        const char *base = strrchr(o[OUT_LAMMPS].path, '/');
+        data_name = base ? base + 1 : o[OUT_LAMMPS].path;
     }
 
     tb_error err = {{0}};
@@ -327,32 +385,46 @@ int tb_cli_export(int argc, char **argv)
     char path[TB_PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/scene.ini", rundir);
     int rc = tb_scene_load(path, &sc, &err);
-    if (!rc && !(have_rev || have_step || at_last)) {
+    if (rc) goto done;
+    if (!(have_rev || have_step || at_last || all)) {
         tb_sim s;
         char ck[TB_PATH_MAX + 64];
         rc = tb_checkpoint_read_latest(&s, rundir, &sc, ck, sizeof ck, &err);
         if (!rc) rc = tb_frame_from_sim(&s, ck, &fr, &err);
         tb_sim_free(&s);
-    } else if (!rc) {
-        tb_frame_list fl;
-        rc = tb_frames_list(rundir, &fl, &err);
-        int64_t k = -1;
-        if (!rc) rc = pick_frame(&fl, &sc, rundir, at_last, have_rev, rev, step, nearest, &k, &err);
-        if (!rc) rc = tb_frame_read(&fl, k, &sc, &fr, &err);
-        tb_frames_list_free(&fl);
+        if (!rc) print_state(&fr, &sc);
+        if (!rc) rc = open_outputs(o, &err);
+        for (int k = 0; k < NOUT && !rc; k++)
+            if (o[k].f && write_one(k, o[k].f, &fr, &sc, rundir, data_name))
+                rc = tb_fail(&err, TB_EIO, "%s: write failed: %s", o[k].path, strerror(errno));
+        rc = close_outputs(o, rc, &err);
+        goto done;
     }
-    if (!rc)
-        printf("state: step %lld, time %.10g, revolution %.6f, %lld particles, from %s\n",
-               (long long)fr.step, fr.time, revolutions_at(&sc, fr.time), (long long)fr.n, fr.source);
-    if (!rc && csv) rc = write_file(csv, w_csv, &fr, &sc, NULL, &err);
-    if (!rc && xyz) rc = write_file(xyz, w_xyz, &fr, &sc, NULL, &err);
-    if (!rc && lammps) {
-        char in[TB_PATH_MAX + 8];
-        snippet_name(lammps, in, sizeof in);
-        const char *base = strrchr(lammps, '/');
-        rc = write_file(lammps, w_lammps, &fr, &sc, rundir, &err);
-        if (!rc) rc = write_file(in, w_lammps_in, &fr, &sc, base ? base + 1 : lammps, &err);
+    tb_frame_list fl;
+    rc = tb_frames_list(rundir, &fl, &err);
+    if (rc) goto done;
+    int64_t k0 = 0, k1 = fl.n;   /* the frames to write */
+    if (!all) {
+        rc = pick_frame(&fl, &sc, rundir, at_last, have_rev, rev, step, nearest, &k0, &err);
+        k1 = k0 + 1;
+    } else if (fl.n == 0) {
+        rc = pick_frame(&fl, &sc, rundir, 1, 0, 0, 0, 0, &k0, &err);   /* the no-frame message */
     }
+    if (!rc) rc = open_outputs(o, &err);
+    for (int64_t k = k0; k < k1 && !rc; k++) {
+        rc = tb_frame_read(&fl, k, &sc, &fr, &err);
+        if (!rc && !all) print_state(&fr, &sc);
+        for (int j = 0; j < NOUT && !rc; j++)
+            if (o[j].f && write_one(j, o[j].f, &fr, &sc, rundir, data_name))
+                rc = tb_fail(&err, TB_EIO, "%s: write failed: %s", o[j].path, strerror(errno));
+        if (k + 1 < k1) tb_frame_free(&fr);
+    }
+    if (!rc && all)
+        printf("frames: %lld, steps %lld..%lld\n", (long long)fl.n, (long long)fl.f[0].step,
+               (long long)fl.f[fl.n - 1].step);
+    rc = close_outputs(o, rc, &err);
+    tb_frames_list_free(&fl);
+done:
     tb_frame_free(&fr);
     if (rc) fprintf(stderr, "tumbler: %s\n", err.msg);
     return exit_of(rc);

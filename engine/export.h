@@ -1,7 +1,8 @@
 /* `tumbler export` (docs/output.md, "Exporting a frame"): one recorded
  * frame, or the newest checkpoint, written as the scene's fill CSV, as
- * extended XYZ (OVITO, ASE) and as a LAMMPS data file (atom_style sphere)
- * with an input snippet that carries the run's dt and the scene's types. */
+ * extended XYZ (OVITO, ASE), as a LAMMPS data file (atom_style sphere)
+ * with an input snippet that carries the run's dt and the scene's types,
+ * and as a LAMMPS text dump; every frame into one XYZ or dump file. */
 #ifndef TB_EXPORT_H
 #define TB_EXPORT_H
 
@@ -15,6 +16,8 @@
 int tb_export_csv(FILE *out, const tb_frame *fr, const tb_scene *sc);
 int tb_export_xyz(FILE *out, const tb_frame *fr, const tb_scene *sc);
 int tb_export_lammps(FILE *out, const tb_frame *fr, const tb_scene *sc, const char *rundir);
+/* one snapshot of a LAMMPS text dump */
+int tb_export_dump(FILE *out, const tb_frame *fr, const tb_scene *sc);
 /* the input snippet beside data file `data_name` (as read_data will be given it) */
 int tb_export_lammps_input(FILE *out, const tb_frame *fr, const tb_scene *sc, const char *data_name);
 

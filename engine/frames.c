@@ -211,20 +211,19 @@ static int read_row(hid_t fid, const char *group, int64_t row, int64_t n, tb_vec
         rc = tb_fail(err, TB_EINVAL, "%s: %s: not a [T, %lld, 3] series holding row %lld (step %lld)",
                      path, name, (long long)n, (long long)row, (long long)step);
     } else {
-        float *buf = malloc((size_t)(n ? n : 1) * 3 * sizeof *buf);
+        /* float32 on file, widened exactly by HDF5 (and a float64 series
+         * of another writer kept whole) */
+        double *buf = &out[0].x;
         hsize_t start[3] = {(hsize_t)row, 0, 0}, count[3] = {1, (hsize_t)n, 3};
         hid_t ms = H5Screate_simple(3, count, NULL);
         char h5[512];
-        if (!buf) {
-            rc = tb_fail(err, TB_ENOMEM, "%s: out of memory reading step %lld", path, (long long)step);
-        } else if (ms < 0 || H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
-                   H5Dread(d, H5T_NATIVE_FLOAT, ms, sp, H5P_DEFAULT, buf) < 0) {
+        if (ms < 0 || H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
+                   H5Dread(d, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, buf) < 0) {
             tb_h5_error(h5, sizeof h5);
             rc = tb_fail(err, TB_EIO, "%s: %s: cannot read the frame at step %lld: %s", path, name,
                          (long long)step, h5);
         } else {
             for (int64_t p = 0; p < n && !rc; p++) {
-                out[p] = (tb_vec3){buf[3 * p], buf[3 * p + 1], buf[3 * p + 2]};
                 if (!isfinite(out[p].x) || !isfinite(out[p].y) || !isfinite(out[p].z))
                     rc = tb_fail(err, TB_EINVAL, "%s: %s: the frame at step %lld is not whole (particle "
                                  "%lld reads %g, %g, %g: a segment run.h5 maps is missing?)", path, name,
@@ -232,11 +231,43 @@ static int read_row(hid_t fid, const char *group, int64_t row, int64_t n, tb_vec
             }
         }
         if (ms >= 0) H5Sclose(ms);
-        free(buf);
     }
     if (sp >= 0) H5Sclose(sp);
     if (d >= 0) H5Dclose(d);
     return rc;
+}
+
+/* A time-independent element: a dataset [N], or (H5MD allows either) an
+ * element group whose value is [T, N]: its first row. */
+static void *read_static(hid_t fid, const char *name, hid_t mtype, size_t esize, int64_t *len)
+{
+    char vname[128];
+    snprintf(vname, sizeof vname, "%s/value", name);
+    if (H5Lexists(fid, name, H5P_DEFAULT) <= 0) return NULL;
+    H5O_info_t info;
+    if (H5Oget_info_by_name2(fid, name, &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) return NULL;
+    if (info.type == H5O_TYPE_DATASET) return read_1d(fid, name, mtype, esize, INT32_MAX, len);
+    if (info.type != H5O_TYPE_GROUP || H5Lexists(fid, vname, H5P_DEFAULT) <= 0) return NULL;
+    hid_t d = H5Dopen2(fid, vname, H5P_DEFAULT);
+    hid_t sp = d >= 0 ? H5Dget_space(d) : -1;
+    hsize_t dims[2] = {0, 0};
+    void *buf = NULL;
+    if (sp >= 0 && H5Sget_simple_extent_ndims(sp) == 2 && H5Sget_simple_extent_dims(sp, dims, NULL) == 2 &&
+        dims[0] >= 1 && dims[1] <= INT32_MAX) {
+        hsize_t start[2] = {0, 0}, count[2] = {1, dims[1]};
+        hid_t ms = H5Screate_simple(2, count, NULL);
+        buf = malloc(dims[1] ? dims[1] * esize : 1);
+        if (!buf || ms < 0 || H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
+            H5Dread(d, mtype, ms, sp, H5P_DEFAULT, buf) < 0) {
+            free(buf);
+            buf = NULL;
+        }
+        if (ms >= 0) H5Sclose(ms);
+        *len = (int64_t)dims[1];
+    }
+    if (sp >= 0) H5Sclose(sp);
+    if (d >= 0) H5Dclose(d);
+    return buf;
 }
 
 int tb_frame_read(const tb_frame_list *fl, int64_t k, const tb_scene *sc, tb_frame *fr, tb_error *err)
@@ -257,9 +288,9 @@ int tb_frame_read(const tb_frame_list *fl, int64_t k, const tb_scene *sc, tb_fra
         goto done;
     }
     int64_t n = 0, n2 = 0, n3 = 0;
-    fr->species = read_1d(fid, "/particles/all/species", H5T_NATIVE_INT32, 4, INT32_MAX, &n);
-    fr->diameter = read_1d(fid, "/particles/all/diameter", H5T_NATIVE_DOUBLE, 8, INT32_MAX, &n2);
-    fr->id = read_1d(fid, "/particles/all/id", H5T_NATIVE_INT32, 4, INT32_MAX, &n3);
+    fr->species = read_static(fid, "/particles/all/species", H5T_NATIVE_INT32, 4, &n);
+    fr->diameter = read_static(fid, "/particles/all/diameter", H5T_NATIVE_DOUBLE, 8, &n2);
+    fr->id = read_static(fid, "/particles/all/id", H5T_NATIVE_INT32, 4, &n3);
     if (!fr->species || !fr->diameter || !fr->id || n2 != n || n3 != n) {
         rc = tb_fail(err, TB_EINVAL, "%s: /particles/all: species, diameter and id missing, unreadable "
                      "or of different lengths", path);

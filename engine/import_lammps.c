@@ -384,11 +384,13 @@ static int parse_dump(lmp_file *L, int64_t want, tb_error *err)
     char *text, *tok[LMP_MAX_TOKENS];
     int64_t timestep = -1, natoms = -1, found = 0;
     double box[3][2] = {{0, 1}, {0, 1}, {0, 1}};
-    int triclinic = 0, got;
+    int triclinic = 0, got, skipping = 0;
     while ((got = read_line(L, &text, err)) > 0) {
         char *s = text;
         while (*s == ' ' || *s == '\t') s++;
         if (!*s || *s == '\r') continue;
+        if (strncmp(s, "ITEM:", 5) && skipping) continue;
+        skipping = 0;
         if (strncmp(s, "ITEM:", 5))
             return tb_fail(err, TB_EINVAL, "%s:%lld: \"ITEM:\" expected, got \"%.40s\" (more rows than the "
                            "snapshot's NUMBER OF ATOMS?)", L->path, (long long)L->line, s);
@@ -496,7 +498,8 @@ static int parse_dump(lmp_file *L, int64_t want, tb_error *err)
             }
             natoms = -1;
         } else {
-            /* ITEM: UNITS, TIME, ...: one value line, passed over */
+            /* ITEM: UNITS, TIME, ...: their lines are passed over */
+            skipping = 1;
         }
     }
     if (got < 0) return got;

@@ -68,7 +68,7 @@ static const char *usage_main =
     "  advance RUNDIR ...      advance the run from its newest checkpoint\n"
     "  info RUNDIR             print the newest checkpoint's state and state hash\n"
     "  export RUNDIR ...       write the newest checkpoint, or a recorded frame (--at REV),\n"
-    "                          as a fill CSV, extended XYZ or LAMMPS data file\n"
+    "                          as a fill CSV, extended XYZ, LAMMPS data file or dump\n"
     "  import-lammps FILE ...  a LAMMPS data file or dump as a scene's [fill] particles CSV\n"
     "Each command takes --help. Exit status: 0 success, 1 usage, 2 bad input,\n"
     "3 I/O error, 4 numerical blow-up, 5 stopped early (nothing lost), 75 run busy.\n";

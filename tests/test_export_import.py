@@ -242,6 +242,30 @@ run("export", rundir, "--at", "x", "--csv", os.path.join(WORK, "x.csv"), status=
 run("export", rundir, "--at", "1", status=1)   # nothing to write
 run("export", rundir, "--at", "1", "--step", "5", "--csv", os.path.join(WORK, "x.csv"), status=1)
 
+# every frame into one extended XYZ and one LAMMPS dump (OVITO's trajectories)
+allx, alld = os.path.join(WORK, "all.xyz"), os.path.join(WORK, "all.dump")
+r = run("export", rundir, "--all", "--xyz", allx, "--dump", alld)
+check("frames: %d" % len(steps) in r.stdout, "--all: %s" % r.stdout)
+lines, frames_seen = read(allx).splitlines(), 0
+while lines:
+    count = int(lines[0])
+    head = dict(re.findall(r'(\w+)=("[^"]*"|\S+)', lines[1]))
+    k = frames_seen
+    check(int(head["step"]) == steps[k] and float(head["Time"]) == times[k], "--all xyz frame %d" % k)
+    xyz = np.array([[float(x) for x in l.split()[2:5]] for l in lines[2:2 + count]])
+    check(np.array_equal(xyz, pos[k].astype(np.float64)), "--all xyz frame %d positions" % k)
+    lines = lines[2 + count:]
+    frames_seen += 1
+check(frames_seen == len(steps), "--all xyz: %d frames of %d" % (frames_seen, len(steps)))
+check(read(alld).count("ITEM: TIMESTEP") == len(steps), "--all dump: frames")
+run("import-lammps", alld, "--scene", scene, "-o", os.path.join(WORK, "alld.csv"), "--timestep", rev1)
+check(read(os.path.join(WORK, "alld.csv")) == read(out["csv"]), "the dump's revolution-1 snapshot differs")
+run("export", rundir, "--step", int(steps[3]), "--dump", os.path.join(WORK, "one.dump"), "--csv",
+    os.path.join(WORK, "one.csv"))
+run("import-lammps", os.path.join(WORK, "one.dump"), "--scene", scene, "-o", os.path.join(WORK, "oned.csv"))
+check(read(os.path.join(WORK, "oned.csv")) == read(os.path.join(WORK, "one.csv")), "dump round trip")
+run("export", rundir, "--all", "--csv", os.path.join(WORK, "x.csv"), status=1)
+
 # run.h5 not rebuilt yet (stale: only the first segment), then missing: the
 # frames come from the segments, the same values
 index = os.path.join(rundir, "output", "run.h5")
@@ -404,7 +428,7 @@ def fuzz_one(path, what):
 
 
 rng = random.Random(16)
-for src_path in (out["data"], dump):
+for src_path in (out["data"], dump, os.path.join(WORK, "one.dump")):
     blob = open(src_path, "rb").read()
     cuts = sorted(set(rng.randrange(len(blob)) for _ in range(60)) | {0, 1, len(blob) // 2})
     for c in cuts:
