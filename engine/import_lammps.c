@@ -24,33 +24,8 @@
 /* ids listed in a report */
 #define LMP_LIST_IDS 20
 
-typedef struct lmp_atom {
-    int64_t id, type;
-    int64_t line;       /* of the file, for messages */
-    double d, density;  /* density 0: not given (a dump) */
-    double x[3], v[3], w[3];
-    int has_v;
-    int species;        /* the scene's, once mapped */
-} lmp_atom;
-
-typedef struct lmp_file {
-    const char *path;
-    FILE *f;
-    int64_t line;
-    char *buf;
-    int64_t most;       /* rows the file's size can hold */
-    lmp_atom *a;
-    int64_t n, cap;
-    int has_v, has_w, has_density;
-    int64_t ntypes;     /* data file header (0: not given) */
-    char labels[TB_MAX_SPECIES * 4][TB_NAME_MAX];   /* Atom Type Labels, by type - 1 */
-    int nlabels;
-    int64_t timestep;   /* dump: of the snapshot read (-1: a data file) */
-    int fail;           /* what new_atom failed with */
-} lmp_file;
-
 /* One line without its newline: 1, 0 at the end, or an error. */
-static int read_line(lmp_file *L, char **text, tb_error *err)
+static int read_line(tb_lammps *L, char **text, tb_error *err)
 {
     size_t n = 0;
     int ch, nul = 0;
@@ -72,7 +47,7 @@ static int read_line(lmp_file *L, char **text, tb_error *err)
 }
 
 /* What a short row says when it is the file's last: cut off. */
-static const char *cut(const lmp_file *L)
+static const char *cut(const tb_lammps *L)
 {
     return feof(L->f) ? " (the file ends in this line: truncated?)" : "";
 }
@@ -98,7 +73,7 @@ static int is_number(const char *t)
     return end != t && *end == '\0';
 }
 
-static int get_double(const lmp_file *L, const char *what, const char *t, double *v, tb_error *err)
+static int get_double(const tb_lammps *L, const char *what, const char *t, double *v, tb_error *err)
 {
     char *end;
     errno = 0;
@@ -113,7 +88,7 @@ static int get_double(const lmp_file *L, const char *what, const char *t, double
     return TB_OK;
 }
 
-static int get_int(const lmp_file *L, const char *what, const char *t, int64_t lo, int64_t hi,
+static int get_int(const tb_lammps *L, const char *what, const char *t, int64_t lo, int64_t hi,
                    int64_t *v, tb_error *err)
 {
     char *end;
@@ -126,7 +101,7 @@ static int get_int(const lmp_file *L, const char *what, const char *t, int64_t l
     return TB_OK;
 }
 
-static lmp_atom *new_atom(lmp_file *L, tb_error *err)
+static tb_lammps_atom *new_atom(tb_lammps *L, tb_error *err)
 {
     if (L->n >= L->most || L->n >= INT32_MAX) {
         L->fail = tb_fail(err, TB_EINVAL, "%s:%lld: more atoms than %s", L->path, (long long)L->line,
@@ -136,7 +111,7 @@ static lmp_atom *new_atom(lmp_file *L, tb_error *err)
     if (L->n == L->cap) {
         int64_t want = L->cap ? 2 * L->cap : 1024;
         if (want > L->most) want = L->most;
-        lmp_atom *na = realloc(L->a, (size_t)want * sizeof *na);
+        tb_lammps_atom *na = realloc(L->a, (size_t)want * sizeof *na);
         if (!na) {
             L->fail = tb_fail(err, TB_ENOMEM, "%s:%lld: out of memory", L->path, (long long)L->line);
             return NULL;
@@ -144,7 +119,7 @@ static lmp_atom *new_atom(lmp_file *L, tb_error *err)
         L->a = na;
         L->cap = want;
     }
-    lmp_atom *a = &L->a[L->n++];
+    tb_lammps_atom *a = &L->a[L->n++];
     memset(a, 0, sizeof *a);
     a->line = L->line;
     a->species = -1;
@@ -153,14 +128,14 @@ static lmp_atom *new_atom(lmp_file *L, tb_error *err)
 
 static int cmp_id(const void *A, const void *B)
 {
-    const lmp_atom *a = A, *b = B;
+    const tb_lammps_atom *a = A, *b = B;
     return (a->id > b->id) - (a->id < b->id);
 }
 
 /* Sorted by id, each id once. */
-static int sort_ids(lmp_file *L, tb_error *err)
+static int sort_ids(tb_lammps *L, tb_error *err)
 {
-    qsort(L->a, (size_t)L->n, sizeof *L->a, cmp_id);
+    if (L->n > 1) qsort(L->a, (size_t)L->n, sizeof *L->a, cmp_id);   /* a is NULL for none */
     for (int64_t k = 1; k < L->n; k++)
         if (L->a[k].id == L->a[k - 1].id)
             return tb_fail(err, TB_EINVAL, "%s:%lld: atom id %lld given twice (also line %lld)", L->path,
@@ -168,7 +143,7 @@ static int sort_ids(lmp_file *L, tb_error *err)
     return TB_OK;
 }
 
-static lmp_atom *find_id(lmp_file *L, int64_t id)
+static tb_lammps_atom *find_id(tb_lammps *L, int64_t id)
 {
     int64_t lo = 0, hi = L->n;
     while (lo < hi) {
@@ -198,12 +173,12 @@ static void split_comment(char *text, char **style)
     while (e > text && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r')) *--e = '\0';
 }
 
-static int parse_atom_line(lmp_file *L, char **tok, int nt, tb_error *err)
+static int parse_atom_line(tb_lammps *L, char **tok, int nt, tb_error *err)
 {
     if (nt != 7 && nt != 10)
         return tb_fail(err, TB_EINVAL, "%s:%lld: Atoms: %d fields, expected 7 or 10 (atom_style sphere: "
                        "id type diameter density x y z [ix iy iz])%s", L->path, (long long)L->line, nt, cut(L));
-    lmp_atom *a = new_atom(L, err);
+    tb_lammps_atom *a = new_atom(L, err);
     if (!a) return L->fail;
     int rc = get_int(L, "atom id", tok[0], 1, INT64_MAX, &a->id, err);
     if (!rc) rc = get_int(L, "atom type", tok[1], 1, INT32_MAX, &a->type, err);
@@ -224,14 +199,14 @@ static int parse_atom_line(lmp_file *L, char **tok, int nt, tb_error *err)
     return rc;
 }
 
-static int parse_velocity_line(lmp_file *L, char **tok, int nt, tb_error *err)
+static int parse_velocity_line(tb_lammps *L, char **tok, int nt, tb_error *err)
 {
     if (nt != 7)
         return tb_fail(err, TB_EINVAL, "%s:%lld: Velocities: %d fields, expected 7 (atom_style sphere: "
                        "id vx vy vz wx wy wz)%s", L->path, (long long)L->line, nt, cut(L));
     int64_t id = 0;
     int rc = get_int(L, "atom id", tok[0], 1, INT64_MAX, &id, err);
-    lmp_atom *a = rc ? NULL : find_id(L, id);
+    tb_lammps_atom *a = rc ? NULL : find_id(L, id);
     if (!rc && !a)
         return tb_fail(err, TB_EINVAL, "%s:%lld: Velocities: atom id %lld is not in the Atoms section",
                        L->path, (long long)L->line, (long long)id);
@@ -244,7 +219,7 @@ static int parse_velocity_line(lmp_file *L, char **tok, int nt, tb_error *err)
     return rc;
 }
 
-static int parse_data(lmp_file *L, tb_error *err)
+static int parse_data(tb_lammps *L, tb_error *err)
 {
     char *text, *tok[LMP_MAX_TOKENS];
     int got = read_line(L, &text, err);   /* the title line: read_data skips it */
@@ -379,7 +354,7 @@ static int column_of(const char *name)
 
 /* Reads every snapshot; keeps the one with `want` timestep (or the last
  * when want < 0). A snapshot cut short is an error, not skipped. */
-static int parse_dump(lmp_file *L, int64_t want, tb_error *err)
+static int parse_dump(tb_lammps *L, int64_t want, tb_error *err)
 {
     char *text, *tok[LMP_MAX_TOKENS];
     int64_t timestep = -1, natoms = -1, found = 0;
@@ -469,7 +444,7 @@ static int parse_dump(lmp_file *L, int64_t want, tb_error *err)
                     return tb_fail(err, TB_EINVAL, "%s:%lld: %d fields, ITEM: ATOMS names %d%s", L->path,
                                    (long long)L->line, nt, nc, cut(L));
                 if (!keep) continue;
-                lmp_atom *a = new_atom(L, err);
+                tb_lammps_atom *a = new_atom(L, err);
                 if (!a) return L->fail;
                 int rc = get_int(L, "id", tok[col[C_ID]], 1, INT64_MAX, &a->id, err);
                 if (!rc) rc = get_int(L, "type", tok[col[C_TYPE]], 1, INT32_MAX, &a->type, err);
@@ -509,6 +484,48 @@ static int parse_dump(lmp_file *L, int64_t want, tb_error *err)
         return tb_fail(err, TB_EINVAL, "%s: no ITEM: ATOMS snapshot (the file is truncated?)", L->path);
     }
     return TB_OK;
+}
+
+int tb_lammps_read(const char *path, int64_t timestep, tb_lammps *L, tb_error *err)
+{
+    memset(L, 0, sizeof *L);
+    L->path = path;
+    L->timestep = -1;
+    L->f = fopen(path, "r");
+    struct stat st;
+    int rc = TB_OK;
+    if (!L->f) rc = tb_fail(err, TB_EIO, "%s: cannot open: %s", path, strerror(errno));
+    else if (fstat(fileno(L->f), &st) || !S_ISREG(st.st_mode))
+        rc = tb_fail(err, TB_EINVAL, "%s: not a regular file", path);
+    else L->most = st.st_size / LMP_MIN_ROW + 1;
+    if (!rc && !(L->buf = malloc(LMP_MAX_LINE + 1))) rc = tb_fail(err, TB_ENOMEM, "out of memory");
+    if (!rc) {
+        /* a dump begins with "ITEM:"; a data file with its title line */
+        int ch;
+        while ((ch = getc(L->f)) == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {}
+        int dump = ch == 'I';
+        rewind(L->f);
+        rc = dump ? parse_dump(L, timestep, err) : parse_data(L, err);
+        if (!rc && !dump && timestep >= 0)
+            rc = tb_fail(err, TB_EINVAL, "%s: a timestep is asked for, but this is a data file, not a dump",
+                         path);
+    }
+    if (L->f) fclose(L->f);
+    L->f = NULL;
+    free(L->buf);
+    L->buf = NULL;
+    if (!rc && L->n == 0) rc = tb_fail(err, TB_EINVAL, "%s: no atoms: an empty drum", path);
+    if (rc) tb_lammps_free(L);
+    return rc;
+}
+
+void tb_lammps_free(tb_lammps *L)
+{
+    free(L->a);
+    free(L->buf);
+    L->a = NULL;
+    L->buf = NULL;
+    L->n = L->cap = 0;
 }
 
 /* ---- types, overlaps, the CSV --------------------------------------------------- */
@@ -552,12 +569,12 @@ static void species_list(const tb_scene *sc, char *out, size_t len)
 
 /* --types first, then the file's Atom Type Labels, then type k = the
  * scene's k-th species. */
-static int map_types(lmp_file *L, const tb_scene *sc, const type_map *m, tb_error *err)
+static int map_types(tb_lammps *L, const tb_scene *sc, const type_map *m, tb_error *err)
 {
     char names[TB_MAX_SPECIES * (TB_NAME_MAX + 2)];
     species_list(sc, names, sizeof names);
     for (int64_t k = 0; k < L->n; k++) {
-        lmp_atom *a = &L->a[k];
+        tb_lammps_atom *a = &L->a[k];
         int c = -1;
         for (int j = 0; j < m->n && c < 0; j++)
             if (m->type[j] == a->type) c = m->species[j];
@@ -583,7 +600,7 @@ enum { OV_KEEP, OV_DROP, OV_REFUSE };
 
 typedef struct overlap_of { double wall, plate0, plateL; int outside; } overlap_of;
 
-static overlap_of overlaps(const tb_scene *sc, const lmp_atom *a)
+static overlap_of overlaps(const tb_scene *sc, const tb_lammps_atom *a)
 {
     double R = 0.5 * sc->diameter, L = sc->length, r = 0.5 * a->d;
     double rho = sqrt(a->x[0] * a->x[0] + a->x[1] * a->x[1]), z = a->x[2];
@@ -599,7 +616,7 @@ static int too_deep(const overlap_of *o, double d)
     return o->outside || o->wall > 0.1 * d || o->plate0 > 0.1 * d || o->plateL > 0.1 * d;
 }
 
-static void list_ids(FILE *out, const lmp_file *L, const char *mark, int64_t count)
+static void list_ids(FILE *out, const tb_lammps *L, const char *mark, int64_t count)
 {
     int64_t shown = 0;
     fprintf(out, "  ids:");
@@ -614,7 +631,7 @@ static void list_ids(FILE *out, const lmp_file *L, const char *mark, int64_t cou
 
 /* Reports the particles overlapping the boundaries; marks those dropped
  * in drop[]. TB_EINVAL when the mode refuses them. */
-static int check_overlaps(const lmp_file *L, const tb_scene *sc, int mode, char *drop, int64_t *ndrop,
+static int check_overlaps(const tb_lammps *L, const tb_scene *sc, int mode, char *drop, int64_t *ndrop,
                           tb_error *err)
 {
     char *over = calloc((size_t)(L->n ? L->n : 1), 1), *deep = calloc((size_t)(L->n ? L->n : 1), 1);
@@ -670,7 +687,7 @@ static int check_overlaps(const lmp_file *L, const tb_scene *sc, int mode, char 
     return rc;
 }
 
-static int write_csv(const char *path, const lmp_file *L, const tb_scene *sc, const char *drop,
+static int write_csv(const char *path, const tb_lammps *L, const tb_scene *sc, const char *drop,
                      tb_error *err)
 {
     int fd = tb_create_exclusive(path);
@@ -682,7 +699,7 @@ static int write_csv(const char *path, const lmp_file *L, const tb_scene *sc, co
     }
     fprintf(out, "species,d,x,y,z,vx,vy,vz,wx,wy,wz\n");
     for (int64_t k = 0; k < L->n; k++) {
-        const lmp_atom *a = &L->a[k];
+        const tb_lammps_atom *a = &L->a[k];
         if (drop[k]) continue;
         fprintf(out, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                 sc->species[a->species].name, a->d, a->x[0], a->x[1], a->x[2], a->v[0], a->v[1], a->v[2],
@@ -698,7 +715,7 @@ static int write_csv(const char *path, const lmp_file *L, const tb_scene *sc, co
 
 /* Reads the CSV back as tumbler init will (tb_fill): whatever it refuses
  * (coincident particles, ...) is refused here, with the atom named. */
-static int check_as_init(const char *csv, const lmp_file *L, const tb_scene *sc, const char *drop,
+static int check_as_init(const char *csv, const tb_lammps *L, const tb_scene *sc, const char *drop,
                          tb_error *err)
 {
     tb_scene *c = malloc(sizeof *c);
@@ -792,10 +809,8 @@ int tb_cli_import_lammps(int argc, char **argv)
 
     tb_error err = {{0}};
     tb_scene *sc = malloc(sizeof *sc);
-    lmp_file L;
+    tb_lammps L;
     memset(&L, 0, sizeof L);
-    L.path = file;
-    L.timestep = -1;
     char *drop = NULL;
     int rc = sc ? tb_scene_load(scene_path, sc, &err) : tb_fail(&err, TB_ENOMEM, "out of memory");
     type_map m = {.n = 0};
@@ -807,29 +822,7 @@ int tb_cli_import_lammps(int argc, char **argv)
         free(sc);
         return 1;
     }
-    if (!rc) {
-        L.f = fopen(file, "r");
-        struct stat st;
-        if (!L.f) rc = tb_fail(&err, TB_EIO, "%s: cannot open: %s", file, strerror(errno));
-        else if (fstat(fileno(L.f), &st) || !S_ISREG(st.st_mode))
-            rc = tb_fail(&err, TB_EINVAL, "%s: not a regular file", file);
-        else L.most = st.st_size / LMP_MIN_ROW + 1;
-        L.buf = malloc(LMP_MAX_LINE + 1);
-        if (!rc && !L.buf) rc = tb_fail(&err, TB_ENOMEM, "out of memory");
-    }
-    if (!rc) {
-        /* a dump begins with "ITEM:"; a data file with its title line */
-        int ch;
-        while ((ch = getc(L.f)) == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {}
-        int dump = ch == 'I';
-        if (ch != EOF) ungetc(ch, L.f);
-        rewind(L.f);
-        rc = dump ? parse_dump(&L, want, &err) : parse_data(&L, &err);
-        if (!rc && !dump && want >= 0)
-            rc = tb_fail(&err, TB_EINVAL, "%s: --timestep is for a dump; this is a data file", file);
-    }
-    if (L.f) fclose(L.f);
-    if (!rc && L.n == 0) rc = tb_fail(&err, TB_EINVAL, "%s: no atoms: an empty drum", file);
+    if (!rc) rc = tb_lammps_read(file, want, &L, &err);
     if (!rc) rc = map_types(&L, sc, &m, &err);
     if (!rc) {
         drop = calloc((size_t)L.n, 1);
@@ -839,7 +832,7 @@ int tb_cli_import_lammps(int argc, char **argv)
     if (!rc) {
         int64_t count[TB_MAX_SPECIES] = {0}, odd_size = 0, odd_density = 0;
         for (int64_t k = 0; k < L.n; k++) {
-            const lmp_atom *a = &L.a[k];
+            const tb_lammps_atom *a = &L.a[k];
             const tb_species *sp = &sc->species[a->species];
             count[a->species]++;
             if (a->d > sp->diameter * (1 + 1e-12) || a->d < (sp->diameter - sp->spread) * (1 - 1e-12)) odd_size++;
@@ -867,8 +860,7 @@ int tb_cli_import_lammps(int argc, char **argv)
     }
     if (!rc) printf("wrote %s: %lld particles\n", out, (long long)(L.n - ndrop));
     free(drop);
-    free(L.a);
-    free(L.buf);
+    tb_lammps_free(&L);
     free(sc);
     if (rc) fprintf(stderr, "tumbler: %s\n", err.msg);
     return rc == TB_OK ? 0 : rc == TB_EINVAL ? 2 : 3;

@@ -40,6 +40,8 @@ tb_fuzz_target(fuzz_fill)
 target_link_libraries(fuzz_fill PRIVATE tb_fuzz_engine)
 tb_fuzz_target(fuzz_zstd)
 target_link_libraries(fuzz_zstd PRIVATE tb_fuzz_engine)
+tb_fuzz_target(fuzz_lammps)
+target_link_libraries(fuzz_lammps PRIVATE tb_fuzz_engine)
 # the analysis reader: tumbler-analyze's sources, not a library of their own
 tb_fuzz_target(fuzz_frames ${CMAKE_SOURCE_DIR}/analysis/frames.c ${CMAKE_SOURCE_DIR}/analysis/record_join.c ${CMAKE_SOURCE_DIR}/analysis/h5_probe.c ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
 target_include_directories(fuzz_frames PRIVATE ${CMAKE_SOURCE_DIR}/analysis
