@@ -126,14 +126,16 @@ int tb_export_lammps_input(FILE *out, const tb_frame *fr, const tb_scene *sc, co
     return ferror(out) ? TB_EIO : TB_OK;
 }
 
-/* A LAMMPS text dump snapshot (dump custom, dump_modify time yes): OVITO
- * reads "radius" as the particles' radius; the box is the drum's bounding
- * box. Frames follow one another in one file. */
+/* A LAMMPS text dump snapshot as dump custom writes it by default: the
+ * items in their fixed order (readers such as MDAnalysis read them by
+ * position, so no ITEM: TIME: the time is the step times dt). OVITO reads
+ * "radius" as the particles' radius; the box is the drum's bounding box.
+ * Frames follow one another in one file. */
 int tb_export_dump(FILE *out, const tb_frame *fr, const tb_scene *sc)
 {
     double R = 0.5 * sc->diameter;
-    fprintf(out, "ITEM: TIME\n%.17g\nITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%lld\n", fr->time,
-            (long long)fr->step, (long long)fr->n);
+    fprintf(out, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%lld\n", (long long)fr->step,
+            (long long)fr->n);
     fprintf(out, "ITEM: BOX BOUNDS ff ff ff\n%.17g %.17g\n%.17g %.17g\n0 %.17g\n", -R, R, -R, R,
             sc->length);
     fprintf(out, "ITEM: ATOMS id type radius x y z%s%s\n", fr->vel ? " vx vy vz" : "",

@@ -266,6 +266,30 @@ run("import-lammps", os.path.join(WORK, "one.dump"), "--scene", scene, "-o", os.
 check(read(os.path.join(WORK, "oned.csv")) == read(os.path.join(WORK, "one.csv")), "dump round trip")
 run("export", rundir, "--all", "--csv", os.path.join(WORK, "x.csv"), status=1)
 
+# MDAnalysis (Debian's 2.4, where installed), a reader of its own: the data
+# file as topology, the dump as trajectory; it moves the box's low corner to
+# the origin (in float32)
+try:
+    import warnings
+    warnings.simplefilter("ignore")
+    import MDAnalysis
+except ImportError:
+    MDAnalysis = None
+    print("test_export_import: MDAnalysis not installed, its part skipped")
+if MDAnalysis is not None:
+    u = MDAnalysis.Universe(out["data"], alld, format="LAMMPSDUMP",
+                            atom_style="id type diameter density x y z")
+    check(u.atoms.n_atoms == n and u.trajectory.n_frames == len(steps), "MDAnalysis: %d atoms, %d frames"
+          % (u.atoms.n_atoms, u.trajectory.n_frames))
+    check(list(u.atoms.types) == [str(c + 1) for c in species], "MDAnalysis: types")
+    for k, ts in enumerate(u.trajectory):
+        check(ts.data.get("step") == steps[k], "MDAnalysis: frame %d step %s" % (k, ts.data.get("step")))
+        # its shift is done in float32: to its rounding (2^-21 of |x| <= 8)
+        check(np.allclose(ts.positions.astype(np.float64) - [4, 4, 0], pos[k], rtol=0, atol=4e-6),
+              "MDAnalysis: frame %d positions" % k)
+    u = MDAnalysis.Universe(out["data"], atom_style="id type diameter density x y z")
+    check(np.array_equal(u.atoms.positions, pos[k1]), "MDAnalysis: the data file's positions")
+
 # run.h5 not rebuilt yet (stale: only the first segment), then missing: the
 # frames come from the segments, the same values
 index = os.path.join(rundir, "output", "run.h5")
