@@ -436,6 +436,24 @@ r = subprocess.run([sys.executable, tool, scene, w("nodt.data", txt), os.path.jo
                    capture_output=True, text=True)
 check(r.returncode == 2 and "nodt.data" in r.stderr, "state2data without dt: %s" % r.stderr)
 
+# LAMMPS itself (Debian's lammps, where installed): the input snippet reads
+# the data file; LAMMPS's own write_data and dump of it import back to the
+# frame's CSV, byte for byte
+lmp = shutil.which("lmp")
+if lmp is None:
+    print("test_export_import: lmp not installed, the LAMMPS part skipped")
+else:
+    w("rt.lmp", "include f1.in\npair_style zero 3.0\npair_coeff * *\nfix integrate all nve/sphere\n"
+      "dump d all custom 1 lmp.dump id type diameter x y z vx vy vz omegax omegay omegaz\n"
+      "dump_modify d format float %.17g sort id\nrun 0\nwrite_data lmp.data nocoeff\n")
+    r = subprocess.run([lmp, "-in", "rt.lmp", "-log", "none", "-nocite", "-screen", "none"], cwd=WORK,
+                       capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    check(r.returncode == 0, "lmp on the exported data file: %s%s" % (r.stdout[-2000:], r.stderr[-2000:]))
+    for f_ in ("lmp.data", "lmp.dump"):
+        run("import-lammps", os.path.join(WORK, f_), "--scene", scene, "-o", os.path.join(WORK, f_ + ".csv"))
+        check(read(os.path.join(WORK, f_ + ".csv")) == read(out["csv"]),
+              "LAMMPS's %s of the exported frame does not import to the frame's CSV" % f_)
+
 # ------------------------------------------------- fuzz-like: truncated, garbled
 
 
