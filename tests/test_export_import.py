@@ -290,6 +290,21 @@ if MDAnalysis is not None:
     u = MDAnalysis.Universe(out["data"], atom_style="id type diameter density x y z")
     check(np.array_equal(u.atoms.positions, pos[k1]), "MDAnalysis: the data file's positions")
 
+# a run with no frames yet, and a drum at rest: refused by name; --step works
+z_scene = w("still.scene", base.replace("\nomega = 2\n", "\nomega = 0\n"))
+still = os.path.join(WORK, "still")
+run("init", z_scene, still)
+r = run("export", still, "--at", "last", "--csv", os.path.join(WORK, "x.csv"), status=2)
+check("no frame recorded" in r.stderr and "still/output/run.h5" in r.stderr, "no frames: %s" % r.stderr)
+run("advance", still, "--steps", "200")
+r = run("export", still, "--at", "1", "--csv", os.path.join(WORK, "x.csv"), status=2)
+check("omega is 0" in r.stderr and "still/scene.ini" in r.stderr, "omega = 0: %s" % r.stderr)
+run("export", still, "--step", "200", "--csv", os.path.join(WORK, "still.csv"))
+with h5py.File(os.path.join(still, "output", "run.h5"), "r") as f:
+    k = list(f["particles/all/position/step"][...]).index(200)
+    still_pos = f["particles/all/position/value"][k].astype(np.float64)
+check(np.array_equal(parse_csv(os.path.join(WORK, "still.csv"))[1][:, 1:4], still_pos), "omega = 0 --step")
+
 # run.h5 not rebuilt yet (stale: only the first segment), then missing: the
 # frames come from the segments, the same values
 index = os.path.join(rundir, "output", "run.h5")
