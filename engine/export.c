@@ -33,20 +33,22 @@ int tb_export_csv(FILE *out, const tb_frame *fr, const tb_scene *sc)
 }
 
 /* Extended XYZ as OVITO and ASE read it: the cell is the drum's bounding
- * box (Lattice, Origin: the axis at x = y = 0), not periodic. */
+ * box (Lattice, Origin: the axis at x = y = 0), not periodic. The species
+ * and the position first, so that a reader of plain XYZ (name x y z)
+ * reads them too. */
 int tb_export_xyz(FILE *out, const tb_frame *fr, const tb_scene *sc)
 {
     double D = sc->diameter, L = sc->length, R = 0.5 * D;
     fprintf(out, "%lld\n", (long long)fr->n);
     fprintf(out, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Origin=\"%.17g %.17g 0\" "
-            "Properties=species:S:1:id:I:1:pos:R:3:radius:R:1:diameter:R:1%s%s Time=%.17g "
+            "Properties=species:S:1:pos:R:3:id:I:1:radius:R:1:diameter:R:1%s%s Time=%.17g "
             "step=%lld revolution=%.17g dt=%.17g pbc=\"F F F\"\n", D, D, L, -R, -R,
             fr->vel ? ":velo:R:3" : "", fr->omega ? ":omega:R:3" : "", fr->time, (long long)fr->step,
             revolutions_at(sc, fr->time), fr->dt);
     for (int64_t p = 0; p < fr->n; p++) {
         tb_vec3 x = fr->pos[p];
-        fprintf(out, "%s %d %.17g %.17g %.17g %.17g %.17g", sc->species[fr->species[p]].name, fr->id[p],
-                x.x, x.y, x.z, 0.5 * fr->diameter[p], fr->diameter[p]);
+        fprintf(out, "%s %.17g %.17g %.17g %d %.17g %.17g", sc->species[fr->species[p]].name, x.x, x.y,
+                x.z, fr->id[p], 0.5 * fr->diameter[p], fr->diameter[p]);
         if (fr->vel) fprintf(out, " %.17g %.17g %.17g", fr->vel[p].x, fr->vel[p].y, fr->vel[p].z);
         if (fr->omega) fprintf(out, " %.17g %.17g %.17g", fr->omega[p].x, fr->omega[p].y, fr->omega[p].z);
         fputc('\n', out);

@@ -252,7 +252,7 @@ while lines:
     head = dict(re.findall(r'(\w+)=("[^"]*"|\S+)', lines[1]))
     k = frames_seen
     check(int(head["step"]) == steps[k] and float(head["Time"]) == times[k], "--all xyz frame %d" % k)
-    xyz = np.array([[float(x) for x in l.split()[2:5]] for l in lines[2:2 + count]])
+    xyz = np.array([[float(x) for x in l.split()[1:4]] for l in lines[2:2 + count]])
     check(np.array_equal(xyz, pos[k].astype(np.float64)), "--all xyz frame %d positions" % k)
     lines = lines[2 + count:]
     frames_seen += 1
@@ -289,6 +289,12 @@ if MDAnalysis is not None:
               "MDAnalysis: frame %d positions" % k)
     u = MDAnalysis.Universe(out["data"], atom_style="id type diameter density x y z")
     check(np.array_equal(u.atoms.positions, pos[k1]), "MDAnalysis: the data file's positions")
+    # its plain XYZ reader (name x y z, the rest of a row passed over)
+    u = MDAnalysis.Universe(allx)
+    check(u.trajectory.n_frames == len(steps) and list(u.atoms.names) == [names[c] for c in species],
+          "MDAnalysis XYZ: frames, names")
+    check(all(np.array_equal(ts.positions, pos[k]) for k, ts in enumerate(u.trajectory)),
+          "MDAnalysis XYZ: positions")
 
 # a run with no frames yet, and a drum at rest: refused by name; --step works
 z_scene = w("still.scene", base.replace("\nomega = 2\n", "\nomega = 0\n"))
