@@ -474,6 +474,13 @@ else:
         run("import-lammps", os.path.join(WORK, f_), "--scene", scene, "-o", os.path.join(WORK, f_ + ".csv"))
         check(read(os.path.join(WORK, f_ + ".csv")) == read(out["csv"]),
               "LAMMPS's %s of the exported frame does not import to the frame's CSV" % f_)
+    # the bench's deck on state2data.py's translation of the exported file
+    deck = os.path.join(SRC, "bench", "lammps", "in.drum")
+    r = subprocess.run([lmp, "-in", deck, "-var", "here", os.path.dirname(deck), "-var", "dir",
+                        os.path.join(WORK, "s2d-data"), "-var", "steps", "100", "-log", "none", "-nocite"],
+                       cwd=WORK, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    thermo = re.findall(r"^\s+100\s+(\d+)\s", r.stdout, re.M)
+    check(r.returncode == 0 and thermo == [str(n)], "in.drum on the exported state: %s" % r.stdout[-1500:])
 
 # ------------------------------------------------- fuzz-like: truncated, garbled
 
