@@ -48,6 +48,7 @@ runs_for() {
         fuzz_zstd) echo 600000 ;;
         fuzz_frames) echo 600 ;;   # each input also runs the probe process (analysis/h5_probe.c)
         fuzz_checkpoint) echo 2500 ;;
+        fuzz_lammps) echo 40000 ;;   # ~650 inputs/s (150000 ran clean, 4 min)
         *) echo 2000 ;;
     esac
 }
