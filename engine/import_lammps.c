@@ -500,6 +500,17 @@ int tb_lammps_read(const char *path, int64_t timestep, tb_lammps *L, tb_error *e
     else L->most = st.st_size / LMP_MIN_ROW + 1;
     if (!rc && !(L->buf = malloc(LMP_MAX_LINE + 1))) rc = tb_fail(err, TB_ENOMEM, "out of memory");
     if (!rc) {
+        /* LAMMPS writes .gz and .zst dumps and data files: named, not
+         * misread as text */
+        unsigned char magic[4] = {0};
+        size_t got = fread(magic, 1, sizeof magic, L->f);
+        if ((got >= 2 && magic[0] == 0x1f && magic[1] == 0x8b) ||
+            (got == 4 && magic[0] == 0x28 && magic[1] == 0xb5 && magic[2] == 0x2f && magic[3] == 0xfd))
+            rc = tb_fail(err, TB_EINVAL, "%s: %s-compressed: decompress it first (%s)", path,
+                         magic[0] == 0x1f ? "gzip" : "zstd", magic[0] == 0x1f ? "gunzip" : "unzstd");
+        rewind(L->f);
+    }
+    if (!rc) {
         /* a dump begins with "ITEM:"; a data file with its title line */
         int ch;
         while ((ch = getc(L->f)) == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {}

@@ -436,6 +436,12 @@ check(not os.path.exists(os.path.join(WORK, "x.csv")), "a refused import left it
 txt = read(data_file("at.data", atoms[:1])).replace("Atoms # sphere", "Atoms # atomic")
 r = run("import-lammps", w("at.data", txt), "--scene", scene, "-o", os.path.join(WORK, "x.csv"), status=2)
 check("atom_style sphere" in r.stderr, "another atom_style: %s" % r.stderr)
+import gzip
+with gzip.open(os.path.join(WORK, "f1.data.gz"), "wb") as f:
+    f.write(read(out["data"]).encode())
+r = run("import-lammps", os.path.join(WORK, "f1.data.gz"), "--scene", scene, "-o", os.path.join(WORK, "x.csv"),
+        status=2)
+check("f1.data.gz: gzip-compressed" in r.stderr, "a gzip file: %s" % r.stderr)
 run("import-lammps", os.path.join(WORK, "nowhere.data"), "--scene", scene, "-o",
     os.path.join(WORK, "x.csv"), status=3)
 run("import-lammps", out["data"], "--scene", scene, status=1)
