@@ -138,20 +138,17 @@ static void take_reference(tb_sim *s, double energy)
     s->sample_ref.dissipated = s->dissipated;
 }
 
-static double energy_total(const tb_sim *s, tb_energy *e)
-{
-    *e = tb_energy_compute(s);
-    return e->kinetic + e->rotational + e->potential + e->elastic;
-}
-
 static int sample_scalars(tb_output *o, tb_sim *s, tb_error *err)
 {
-    tb_energy e;
-    double total = energy_total(s, &e);
-    const double scale = tb_energy_scale(s);
-    double residual = ((total - s->sample_ref.energy) - (s->work_wall - s->sample_ref.work_wall) -
-                       (s->work_growth - s->sample_ref.work_growth) +
-                       (s->dissipated - s->sample_ref.dissipated)) / scale;
+    tb_energy e = tb_energy_compute(s);
+    double total = tb_energy_total(e);
+    /* the revolution's balance: energy.c's formula, the closing line's and
+     * the guard's, over the changes since take_reference */
+    double residual = tb_energy_residual(total - s->sample_ref.energy,
+                                         s->work_wall - s->sample_ref.work_wall,
+                                         s->work_growth - s->sample_ref.work_growth,
+                                         s->dissipated - s->sample_ref.dissipated,
+                                         tb_energy_scale(s));
     double v[] = {e.kinetic, e.rotational, e.potential, e.elastic, residual, s->max_overlap};
     int64_t c[] = {pair_contacts(s), wall_contacts(s)};
     double t = tb_sim_time(s);
@@ -613,8 +610,7 @@ int tb_output_open(tb_output **out, tb_sim *s, const char *rundir, int rebuild, 
         rc = tb_fail(err, TB_EIO, "%s is not a folder", o->outdir);
     if (!rc) rc = check_continuity(o, s, rebuild, err);
     if (!rc && !s->sample_ref.valid) {   /* a run's first advance: from its step-0 state */
-        tb_energy e;
-        take_reference(s, energy_total(s, &e));
+        take_reference(s, tb_energy_total(tb_energy_compute(s)));
     }
     if (!rc) rc = tb_run_index_write(s, o->outdir, 0, err);
     if (rc) {
