@@ -6,9 +6,12 @@
 # contact law:
 #   sh tests/mutation/planted_errors.sh [WORKDIR]
 # WORKDIR (default: a new folder under ${TMPDIR:-/tmp}) receives the copy, its
-# build and one log per run. TESTS="test_x test_y" picks the C tests (default:
-# the three that pin pair friction with spin and the boundary histories);
-# ERRORS="a b" picks the errors; JOBS the build's -j (default 2).
+# build and one log per run (a WORKDIR used before is rebuilt in full).
+# TESTS="test_x test_y" picks the C tests (default: the seven that pin pair
+# friction with spin, the histories and their resets, the lane kernel and
+# ARKODE's rates and resets); ERRORS="a b" picks the errors; JOBS the
+# build's -j (default 2). Result and command: docs/accuracy.md, "Planted
+# errors: pair friction with spin".
 #
 # Each error is one function plant_X below made of literal replacements
 # (`swap FILE FROM TO`: every occurrence of the text FROM in FILE becomes TO).
@@ -21,8 +24,8 @@ set -eu
 
 src=$(cd "$(dirname "$0")/../.." && pwd)
 work=${1:-$(mktemp -d "${TMPDIR:-/tmp}/tumbler-planted.XXXXXX")}
-tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset"}
-errors=${ERRORS:-"a b c d e f"}
+tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset test_history_reset test_pair_lanes test_arkode_forces test_arkode_resets"}
+errors=${ERRORS:-"a b c d e f g h i j k"}
 jobs=${JOBS:-2}
 
 describe() {
@@ -33,6 +36,11 @@ describe() {
     d) echo "u projected on the tangent plane at each step" ;;
     e) echo "curved-wall history kept when the sphere leaves the wall" ;;
     f) echo "no reset of u at |u| > 0.1 (pairs and boundaries)" ;;
+    g) echo "ARKODE: torque on j with the wrong sign" ;;
+    h) echo "ARKODE: boundary torque with the wrong sign" ;;
+    i) echo "ARKODE: |u| > 0.1 not root-found (reset at the interval's end)" ;;
+    j) echo "ARKODE: curved-wall history kept when the sphere leaves the wall" ;;
+    k) echo "boundary torque with the wrong sign (Verlet)" ;;
     esac
 }
 
@@ -58,44 +66,80 @@ restore() {
     fi
 }
 
+# After the one-contact-law refactor each term of the contact law and its
+# geometry lives in one place (contact.h, contact_geometry.h), used by the
+# scalar path, the lane kernel, the boundaries and ARKODE; a plant there
+# reaches them all. What still has copies of its own gets a plant per copy:
+# the torques (pairs: forces.c's gather pass and arkode.c's rates, b and g;
+# boundaries: wall.c and arkode.c, k and h) and ARKODE's root forms of the
+# two resets (|u| > history_reset: i; leaving the curved wall: j).
+
 plant_a() {
-    # the scalar pair kernel and the lane kernel's loader
-    for f in engine/forces.c engine/pair_lanes.c; do
-        swap $f 'double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];' \
-            'double ai = 0.25 * (s->dcontact[i] + s->dcontact[j]), aj = ai;'
-    done
+    # the rolling term, for forces.c, pair_lanes.c and arkode.c alike
+    swap engine/contact_geometry.h 'return v3_add(v3_scale(wi, ai), v3_scale(wj, aj));' \
+        'return v3_add(v3_scale(wi, 0.5 * (ai + aj)), v3_scale(wj, 0.5 * (ai + aj)));'
 }
 
 plant_b() {
-    # the torques are applied in the gather pass, shared by both kernels
+    # Verlet: the torques are applied in the gather pass, shared by the
+    # scalar path and the lane kernel (ARKODE's copy: g)
     swap engine/forces.c 'tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));' \
         'tb_vec3 tnew = v3_sub(t, v3_scale(tk, mine ? ap : -ap));'
 }
 
 plant_c() {
-    for f in engine/forces.c engine/pair_lanes.c; do
-        swap $f 'v3_add(v3_scale(s->omega[i], ai), v3_scale(s->omega[j], aj))' \
-            'v3_sub(v3_scale(s->omega[i], ai), v3_scale(s->omega[j], aj))'
-        swap $f 'v3_add(v3_scale(s->omega_damp[i], ai), v3_scale(s->omega_damp[j], aj))' \
-            'v3_sub(v3_scale(s->omega_damp[i], ai), v3_scale(s->omega_damp[j], aj))'
-    done
+    swap engine/contact_geometry.h 'return v3_add(v3_scale(wi, ai), v3_scale(wj, aj));' \
+        'return v3_sub(v3_scale(wi, ai), v3_scale(wj, aj));'
 }
 
 plant_d() {
-    # contact.h: the scalar kernel and the boundaries; then the lane kernel
-    swap engine/contact.h 'tb_vec3 uu = v3_add(*u, v3_scale(vs, cp->dt));' \
-        'tb_vec3 uu = v3_add(*u, v3_scale(vs, cp->dt)); uu = v3_sub(uu, v3_scale(n, v3_dot(uu, n)));'
-    swap engine/pair_lanes.c 'double ux = L->ux[l] + vsx * dt, uy = L->uy[l] + vsy * dt, uz = L->uz[l] + vsz * dt;' \
-        'double ux = L->ux[l] + vsx * dt, uy = L->uy[l] + vsy * dt, uz = L->uz[l] + vsz * dt; { double un_ = ux * nx + uy * ny + uz * nz; ux -= un_ * nx; uy -= un_ * ny; uz -= un_ * nz; }'
+    # the history step of the contact law (pairs, lanes and boundaries)
+    swap engine/contact.h 'uu = v3_add(uu, v3_scale(vs, cp->dt));' \
+        'uu = v3_add(uu, v3_scale(vs, cp->dt)); uu = tb_tangential(uu, n);'
 }
 
 plant_e() {
-    swap engine/wall.c 'reset_history(uw, cp->kg, &acc.diss);' '(void)uw;'
+    # wall.c's separation reset, for the curved wall only
+    swap engine/wall.c 'else if (u)' 'else if (u && b != TB_WALL_CURVED)'
 }
 
 plant_f() {
-    swap engine/contact.h 'if (v3_dot(uu, uu) > cp->reset2) {' 'if (0) {'
-    swap engine/pair_lanes.c 'int reset = uu > reset2;' 'int reset = 0 * (uu > reset2);'
+    # the reset test of contact.h: Verlet's pairs, lanes and boundaries,
+    # and ARKODE's interval-end resets (its root form: i)
+    swap engine/contact.h '{ return v3_dot(u, u) > reset2; }' '{ (void)u; (void)reset2; return 0; }'
+}
+
+plant_g() {
+    # ARKODE's rates apply the pair torques themselves
+    swap engine/arkode.c 'a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));' \
+        'a->tq[j] = v3_add(a->tq[j], v3_scale(nxft, aj));'
+}
+
+plant_h() {
+    # ARKODE's rates apply the boundary torques themselves
+    swap engine/arkode.c 'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));' \
+        'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), ap));'
+}
+
+plant_i() {
+    # ARKODE's root form of |u| > history_reset: not found inside the
+    # interval (the interval-end reset of apply_resets still acts)
+    swap engine/arkode.c 'g[k] = reset2 - v3_dot(u[k], u[k]);' 'g[k] = 1.0 + 0.0 * (reset2 - v3_dot(u[k], u[k]));'
+}
+
+plant_j() {
+    # ARKODE's separation of the curved wall: its root (the gap) and its
+    # interval-end check
+    swap engine/arkode.c 'gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];' \
+        'gap[k] = 1.0 + 0.0 * R;'
+    swap engine/arkode.c 'if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching ||' \
+        'if ((b != TB_WALL_CURVED && !tb_wall_geometry(sc, b, s->pos[p], ap).touching) ||'
+}
+
+plant_k() {
+    # Verlet's boundary torque (wall.c; ARKODE's copy: h)
+    swap engine/wall.c 'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));' \
+        'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), a));'
 }
 
 # run_tests LABEL: builds the tests in the copy and runs each; sets $row to
@@ -120,9 +164,11 @@ tree=$work/tree
 build=$work/build
 rm -rf "$tree" "$work/pristine" "$work/touched"
 mkdir -p "$tree" "$work/pristine"
-# the tree as it is now, uncommitted edits and new files included
+# the tree as it is now, uncommitted edits and new files included; with
+# fresh time stamps (m), so that a WORKDIR used before rebuilds all of it
+# rather than keep objects of the last error planted there
 (cd "$src" && git ls-files -z --cached --others --exclude-standard | xargs -0 tar cf - 2>/dev/null) |
-    (cd "$tree" && tar xf -)
+    (cd "$tree" && tar xmf -)
 (cd "$tree" && tar cf - engine) | (cd "$work/pristine" && tar xf -)
 cmake -S "$tree" -B "$build" -DCMAKE_BUILD_TYPE=Release > "$work/cmake.log" 2>&1 ||
     { cat "$work/cmake.log" >&2; exit 1; }
