@@ -11,6 +11,8 @@ pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 # PLplot or HDF5, so that tests/test_analysis_*.c can link them alone.
 add_library(tumbler_analysis_compute STATIC axial.c compute_profiles.c compute_radial.c compute_render.c)
 target_include_directories(tumbler_analysis_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# slab_volume.h: the axial-profile arithmetic, the engine's own (one definition)
+target_include_directories(tumbler_analysis_compute PRIVATE ${CMAKE_SOURCE_DIR}/engine)
 target_link_libraries(tumbler_analysis_compute PUBLIC m)
 
 add_executable(tumbler-analyze main.c products.c report_plan.c frames.c h5_probe.c record_join.c palette.c plot.c spacetime.c profiles.c radial.c

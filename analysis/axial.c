@@ -1,20 +1,18 @@
 /* Axial profiles from positions: the solid volume of each species in
  * slices normal to the drum's axis, each sphere cut exactly by the slice
  * planes (MODEL.md, "What the paper measures"). The engine records the same
- * observable (engine/profile.c, observables/axial_volume); this is the
- * analysis' own copy of that definition, for files that have frames and no
- * recorded profiles (another code's H5MD). Pure: no I/O. */
+ * observable (engine/profile.c, observables/axial_volume); both use the one
+ * definition in engine/slab_volume.h, here for files that have frames and
+ * no recorded profiles (another code's H5MD). Pure: no I/O. */
 #include "axial.h"
 
 #include <math.h>
 
+#include "slab_volume.h"  /* the engine's own arithmetic (engine/) */
+
 double an_slab_volume(double rad, double a, double b)
 {
-    if (a < -rad) a = -rad;
-    if (b > rad) b = rad;
-    if (!(a < b)) return 0;
-    /* pi * integral_a^b (rad^2 - t^2) dt, with b^3 - a^3 = (b - a)(a^2 + ab + b^2) */
-    return M_PI * (b - a) * (rad * rad - (a * a + a * b + b * b) / 3);
+    return tb_slab_volume(rad, a, b);
 }
 
 int an_axial_nslices(double length, double width)
@@ -40,17 +38,6 @@ void an_axial_volumes(const double *z, const double *diam, const int *species, l
 {
     for (long long i = 0; i < (long long)nspecies * nslices; i++) vol[i] = 0;
     for (long long p = 0; p < n; p++) {
-        double r = 0.5 * diam[p], zc = z[p];
-        double *row = vol + (long long)species[p] * nslices;
-        /* the slices [zc - r, zc + r] can touch, one more on each side so
-         * that the rounding of the division loses no sliver */
-        double lo = floor((zc - r) / width) - 1, hi = floor((zc + r) / width) + 1, top = nslices - 1;
-        int k0 = !(lo > 0) ? 0 : lo >= top ? nslices - 1 : (int)lo;
-        int k1 = !(hi > 0) ? 0 : hi >= top ? nslices - 1 : (int)hi;
-        for (int k = k0; k <= k1; k++) {
-            /* the end slices reach past the plates: a pressed-in sphere counts whole */
-            double z0 = k == 0 ? -INFINITY : k * width, z1 = k == nslices - 1 ? INFINITY : (k + 1) * width;
-            row[k] += an_slab_volume(r, z0 - zc, z1 - zc);
-        }
+        tb_slab_add_sphere(0.5 * diam[p], z[p], nslices, width, vol + (long long)species[p] * nslices);
     }
 }
