@@ -123,6 +123,16 @@ int tb_h5md_write_header(tb_h5w *w, hid_t fid, const tb_sim *s)
     tb_h5w_attr_str(w, fid, "scene_hash", scene_hash);
     tb_h5w_attr_str(w, fid, "units", "MD units: length = the diameter unit, mass m = d^3, time "
                                      "and energy as in MODEL.md");
+    /* what a reader that fails on the chunks needs to know (HDF5's own
+     * messages, "can't open directory", "unable to print data", do not
+     * say); the same text whatever the filter, so that the content
+     * checksums, which cover attributes, do not depend on it */
+    tb_h5w_attr_str(w, fid, "compression",
+                    "chunks go through HDF5 filter 32015 (zstd) unless the scene chose [output] "
+                    "compression = deflate (each dataset's filter pipeline says which). A reader that "
+                    "fails on them lacks tumbler's filter plugin: as root `cmake --install BUILD "
+                    "--component hdf5-plugin` (sh scripts/demo does it), or HDF5_PLUGIN_PATH="
+                    "BUILD/hdf5-plugins (docs/output.md)");
 
     tb_h5md_write_meta(w, fid);
 

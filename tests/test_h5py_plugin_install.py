@@ -2,7 +2,8 @@
 (issue 16, "Readable by default"). On a real segment (demo scene, 3000
 steps, one frame at step 3000):
 - with HDF5_PLUGIN_PATH at an empty folder, h5py and h5dump fail to read
-  the frame (the control: Debian ships no filter 32015);
+  the frame (the control: Debian ships no filter 32015), but h5dump shows
+  the root attribute `compression`, which names the filter and the fix;
 - with the plugin copied into a temporary folder named by HDF5_PLUGIN_PATH,
   h5py and h5dump (-b LE, raw bytes) read the frame, equal to the float32 of
   the positions `tumbler export --csv` prints from the checkpoint of that
@@ -103,6 +104,12 @@ def main():
     r, data = h5dump_read(seg, empty, raw)
     if data:
         fail("h5dump wrote %d bytes of the frame with no plugin" % len(data))
+    # ... and what they can read, the file's attributes, names the filter and the fix
+    r = run(["h5dump", "-A", "-a", "/compression", seg], env=env_with(empty), ok=False)
+    for needed in ("32015", "--component hdf5-plugin", "HDF5_PLUGIN_PATH"):
+        if needed not in r.stdout:
+            fail("with no plugin, h5dump -A shows no %r in the file's compression note:\n%s%s"
+                 % (needed, r.stdout, r.stderr))
 
     def check_folder(folder, what):
         r, got = h5py_read(seg, folder, npy)
