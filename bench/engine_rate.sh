@@ -28,8 +28,8 @@ for threads in 1 2; do
         w="$top/bench/out/$name-t$threads"
         rm -rf "$w"
         cp -r "$out" "$w"
-        line=$("$tumbler" advance "$w" --steps "$steps" --threads "$threads" | tail -n 1)
-        rate=$(echo "$line" | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p')
+        rate=$("$tumbler" advance "$w" --steps "$steps" --threads "$threads" --json | tail -n 1 |
+               jq -r .particle_steps_per_second)   # the closing record: docs/json.md
         rates="$rates $rate"
         rm -rf "$w"
     done

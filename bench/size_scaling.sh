@@ -23,7 +23,7 @@ fi
 work="$top/bench/out/size"
 mkdir -p "$work"
 "$tumbler" export "$settled" --csv "$work/settled.csv"
-rate() { sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p'; }
+rate() { jq -r .particle_steps_per_second; }   # of advance --json's closing record (docs/json.md)
 
 for L in $lengths; do
     d="$work/L$L"
@@ -41,11 +41,11 @@ echo "drums: run A's cross-section from $settled, tiled; $warm warm-up steps; me
 for r in $(seq "$rounds"); do
     for L in $lengths; do
         d="$work/L$L"
-        n=$("$tumbler" info "$d/run" | sed -n 's/^N: *\([0-9]*\).*/\1/p')
+        n=$("$tumbler" info --json "$d/run" | jq -r .n)   # docs/json.md
         steps=$((20000000 / n)); [ "$steps" -ge 200 ] || steps=200
         for t in 1 2; do
             rm -rf "$d/copy" && cp -r "$d/run" "$d/copy"
-            x=$(OMP_WAIT_POLICY=passive "$tumbler" advance "$d/copy" --steps "$steps" --threads "$t" | tail -n 1 | rate)
+            x=$(OMP_WAIT_POLICY=passive "$tumbler" advance "$d/copy" --steps "$steps" --threads "$t" --json | tail -n 1 | rate)
             echo "$L $n $t $x" >> "$work/rates"
         done
         rm -rf "$d/copy"

@@ -52,10 +52,10 @@ rm -rf "$out"
 mkdir -p "$out"
 # the state with the run's dt and types in its header (docs/output.md, "Exporting a frame")
 "$tumbler" export "$settled" --lammps "$out/state.data" > /dev/null
-"$tumbler" info "$settled" > "$out/state.info"
-dt=$(sed -n 's/^dt: *\([^ ]*\).*/\1/p' "$out/state.info")
+"$tumbler" info --json "$settled" > "$out/state.json"   # docs/json.md
+dt=$(jq -r .dt "$out/state.json")
 python3 "$here/state2data.py" "$settled/scene.ini" "$out/state.data" "$out"
-n=$(sed -n 's/^N: *\([0-9]*\).*/\1/p' "$out/state.info")
+n=$(jq -r .n "$out/state.json")
 
 echo "machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)"
 echo "LAMMPS: $(lmp -h | sed -n 's/^Large-scale.*Simulator - //p' | head -n 1), $(mpirun --version | head -n 1)"
@@ -131,12 +131,12 @@ for r in $(seq "$repeats"); do
             # threads for cores; CPU share from /usr/bin/time as LAMMPS's
             rm -rf "$out/tumbler-run" && cp -r "$settled" "$out/tumbler-run"
             $quiet /usr/bin/time -f 'time %e %U %S' -o "$log.time" env OMP_WAIT_POLICY=passive \
-                "$tumbler" advance "$out/tumbler-run" --steps "$steps" --threads "$np" > "$log" 2>&1 ||
+                "$tumbler" advance "$out/tumbler-run" --steps "$steps" --threads "$np" --json > "$log" 2>&1 ||
                 { echo "run.sh: tumbler failed, see $log" >&2; tail -n 5 "$log" >&2; exit 3; }
-            awk -v np="$np" '/particle-steps\/s/ {for (i = 1; i <= NF; i++) {if ($(i + 1) == "particle-steps/s,") r = $i
-                                                   if ($i == "builds") b = $(i + 1)}}
-                 END {getline t < "'"$log.time"'"; split(t, a, " ")
-                      printf "tumbler %s %s %.1f%% %s 0\n", np, r, 100 * (a[3] + a[4]) / (a[2] * np), b}' "$log" >> "$out/rates"
+            # the closing record (docs/json.md): rate and list builds
+            rb=$(grep '^{"format": "tumbler-advance"' "$log" | tail -n 1 | jq -r '"\(.particle_steps_per_second) \(.list_builds)"')
+            awk -v np="$np" -v rb="$rb" 'BEGIN {split(rb, x, " "); getline t < "'"$log.time"'"; split(t, a, " ")
+                      printf "tumbler %s %s %.1f%% %s 0\n", np, x[1], 100 * (a[3] + a[4]) / (a[2] * np), x[2]}' >> "$out/rates"
             continue
         fi
         eval "set -- $vars"
@@ -183,7 +183,8 @@ rm -rf "$chk"
 cp -r "$settled" "$chk"
 "$tumbler" advance "$chk" --steps $((warm + steps)) --threads 2 | tail -n 1
 "$tumbler" info "$chk" > "$chk.info"
-tum=$(sed -n 's/^energy: kinetic \([^ ]*\) rotational \([^ ]*\) potential \([^ ]*\).*/\1 \2 \3/p' "$chk.info")
+"$tumbler" info --json "$chk" > "$chk.json"
+tum=$(jq -r '.energy | "\(.kinetic) \(.rotational) \(.potential)"' "$chk.json")
 R=$(awk '/^variable R equal/ {print $4}' "$out/drum.vars")
 L=$(awk '/^variable L equal/ {print $4}' "$out/drum.vars")
 dmax=$(awk '/^variable dmax equal/ {print $4}' "$out/drum.vars")

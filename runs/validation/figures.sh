@@ -18,7 +18,7 @@ mkdir -p "$out"
 summary="$out/summary.txt.tmp"      # summary.txt is replaced only by a complete one
 : > "$summary"
 say() { echo "$*" | tee -a "$summary"; }
-revs() { "$tumbler" info "$1" 2>/dev/null | sed -n 's/^revolutions: \([0-9]*\) of.*/\1/p'; }
+revs() { "$tumbler" info --json "$1" 2>/dev/null | jq -r .revolutions_done; }   # docs/json.md
 # records RUN: what the profile commands read: RUN itself, or for a run
 # continued from a committed state its records.h5 and run.h5 together
 records() {

@@ -31,8 +31,8 @@ threads=${THREADS:-1}
 chain=$src/workflow/tumbler-chain
 mkdir -p "$work"
 
-revs_done() {   # "revolutions: D of T" -> D T
-    "$tumbler" info "$1" 2>/dev/null | sed -n 's/^revolutions: \([0-9]*\) of \([0-9]*\).*/\1 \2/p'
+revs_done() {   # -> "D T": revolutions completed and the target (docs/json.md)
+    "$tumbler" info --json "$1" 2>/dev/null | jq -r '"\(.revolutions_done) \(.revolutions_target)"'
 }
 
 one_run() {
@@ -121,7 +121,7 @@ save_runs() {
             echo "$name: not packed: tar failed" >&2; failed=1; continue
         fi
         mv "$here/state/.$name.tar.tmp" "$here/state/$name.tar"
-        echo "$name: $("$tumbler" info "$dir" | sed -n 's/^revolutions: //p'), $(du -h "$here/state/$name.tar" | cut -f1)"
+        echo "$name: $("$tumbler" info --json "$dir" | jq -r '"\(.revolutions_done) of \(.revolutions_target)"'), $(du -h "$here/state/$name.tar" | cut -f1)"
     done
     return $failed
 }
