@@ -46,16 +46,23 @@ if(TUMBLER_SANITIZE)
   string(APPEND TB_BUILD_FLAGS " -fsanitize=address,undefined,float-cast-overflow")
 endif()
 
-file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.c)
+# engine/: the command line and an invocation; physics/ (contact law,
+# boundaries, integrators, neighbours), state/ (the state struct and its
+# table, scene, fill), io/ (checkpoints, output, formats): README "Layout"
+set(TB_ENGINE_DIRS ${CMAKE_SOURCE_DIR}/engine ${CMAKE_SOURCE_DIR}/engine/physics
+    ${CMAKE_SOURCE_DIR}/engine/state ${CMAKE_SOURCE_DIR}/engine/io)
+file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.c
+     ${CMAKE_SOURCE_DIR}/engine/physics/*.c ${CMAKE_SOURCE_DIR}/engine/state/*.c
+     ${CMAKE_SOURCE_DIR}/engine/io/*.c)
 list(REMOVE_ITEM ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/engine/main.c
-     ${CMAKE_SOURCE_DIR}/engine/h5zstd_plugin.c)
+     ${CMAKE_SOURCE_DIR}/engine/io/h5zstd_plugin.c)
 add_library(tumbler_engine STATIC ${ENGINE_SOURCES})
 # The lane kernel's selects compute both sides; without this GCC keeps them
 # as branches (FP traps) and does not vectorise below AVX-512. No value
 # changes: it permits no reassociation, contraction or reciprocal.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/engine/pair_lanes.c PROPERTIES
+set_source_files_properties(${CMAKE_SOURCE_DIR}/engine/physics/pair_lanes.c PROPERTIES
   COMPILE_OPTIONS -fno-trapping-math)
-target_include_directories(tumbler_engine PUBLIC ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+target_include_directories(tumbler_engine PUBLIC ${TB_ENGINE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(tumbler_engine PRIVATE
   TB_VERSION="${PROJECT_VERSION}" TB_BUILD_FLAGS="${TB_BUILD_FLAGS}")
 target_link_libraries(tumbler_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
@@ -79,9 +86,9 @@ install(PROGRAMS $<TARGET_FILE:tumbler> workflow/tumbler-chain DESTINATION bin) 
 
 # The zstd filter as an HDF5 plugin, for h5py and other readers:
 # HDF5_PLUGIN_PATH=build/hdf5-plugins
-add_library(h5zstd_tumbler MODULE ${CMAKE_SOURCE_DIR}/engine/h5zstd.c
-            ${CMAKE_SOURCE_DIR}/engine/h5zstd_plugin.c)
-target_include_directories(h5zstd_tumbler PRIVATE ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+add_library(h5zstd_tumbler MODULE ${CMAKE_SOURCE_DIR}/engine/io/h5zstd.c
+            ${CMAKE_SOURCE_DIR}/engine/io/h5zstd_plugin.c)
+target_include_directories(h5zstd_tumbler PRIVATE ${CMAKE_SOURCE_DIR}/engine/io ${HDF5_INCLUDE_DIRS})
 # set_local calls HDF5: link the same libhdf5 the host (h5py) has loaded
 target_link_libraries(h5zstd_tumbler PRIVATE PkgConfig::ZSTD ${HDF5_C_LIBRARIES})
 set_target_properties(h5zstd_tumbler PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/hdf5-plugins)

@@ -12,15 +12,15 @@ pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 add_library(tumbler_analysis_compute STATIC axial.c compute_profiles.c compute_radial.c compute_render.c)
 target_include_directories(tumbler_analysis_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # slab_volume.h: the axial-profile arithmetic, the engine's own (one definition)
-target_include_directories(tumbler_analysis_compute PRIVATE ${CMAKE_SOURCE_DIR}/engine)
+target_include_directories(tumbler_analysis_compute PRIVATE ${CMAKE_SOURCE_DIR}/engine/io)
 target_link_libraries(tumbler_analysis_compute PUBLIC m)
 
 add_executable(tumbler-analyze main.c products.c report_plan.c frames.c h5_probe.c record_join.c palette.c plot.c spacetime.c profiles.c radial.c
                render.c render_ruler.c render_cmd.c band_track.c bands.c merge.c
                surface.c health.c report.c report_run.c report_html.c report_units.c version.c
-               ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
+               ${CMAKE_SOURCE_DIR}/engine/io/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                           ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+                           ${CMAKE_SOURCE_DIR}/engine/io ${HDF5_INCLUDE_DIRS})
 target_link_libraries(tumbler-analyze PRIVATE tumbler_analysis_compute PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD
                       PkgConfig::JANSSON ${HDF5_C_LIBRARIES} m)
 # --version: the build's identity (cmake/build_info.cmake)

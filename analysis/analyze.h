@@ -1,7 +1,7 @@
 /* tumbler-analyze: what a physicist studies, from a run's output (or any
  * H5MD file with particles/all/{position,species,diameter}).
  * Data flows one way: the engine's files -> this program; it shares no code
- * with the engine except the zstd filter (engine/h5zstd.c). */
+ * with the engine except the zstd filter (engine/io/h5zstd.c). */
 #ifndef AN_ANALYZE_H
 #define AN_ANALYZE_H
 

@@ -1,14 +1,14 @@
 /* Axial profiles from positions: the solid volume of each species in
  * slices normal to the drum's axis, each sphere cut exactly by the slice
  * planes (MODEL.md, "What the paper measures"). The engine records the same
- * observable (engine/profile.c, observables/axial_volume); both use the one
- * definition in engine/slab_volume.h, here for files that have frames and
+ * observable (engine/io/profile.c, observables/axial_volume); both use the one
+ * definition in engine/io/slab_volume.h, here for files that have frames and
  * no recorded profiles (another code's H5MD). Pure: no I/O. */
 #include "axial.h"
 
 #include <math.h>
 
-#include "slab_volume.h"  /* the engine's own arithmetic (engine/) */
+#include "slab_volume.h"  /* the engine's own arithmetic (engine/io/) */
 
 double an_slab_volume(double rad, double a, double b)
 {

@@ -1,5 +1,5 @@
 /* Axial profiles from positions (axial.c): the engine's observable
- * observables/axial_volume (engine/profile.c) computed by the analysis, for
+ * observables/axial_volume (engine/io/profile.c) computed by the analysis, for
  * files with frames and no recorded profiles. Pure functions, no I/O. */
 #ifndef AN_AXIAL_H
 #define AN_AXIAL_H

@@ -34,7 +34,7 @@ static int exists(hid_t loc, const char *path)
 /* Bounds on what the file claims, checked before anything is allocated
  * (docs/analysis.md, "What the reader refuses"). Counts the file cannot
  * bound itself are capped: particles at the engine's own limit
- * (engine/fill.c, INT32_MAX), samples so that the step and time index (16
+ * (engine/state/fill.c, INT32_MAX), samples so that the step and time index (16
  * bytes a sample) stays under 1 GiB, slices so that one profile of 16
  * species stays under 128 MiB. */
 #define AN_MAX_PARTICLES 2147483647LL
@@ -66,7 +66,7 @@ static unsigned long long mul_sat(unsigned long long a, unsigned long long b)
 
 /* How many elements a dataset really holds: the stored bytes of a
  * contiguous or compact one, the allocated chunks of a chunked one (each
- * decompresses to a whole chunk or fails: engine/h5zstd.c), the elements
+ * decompresses to a whole chunk or fails: engine/io/h5zstd.c), the elements
  * some mapping covers in a virtual one (run.h5; a mapped file that is gone
  * reads as the fill value, a missing sample). 0 if unknown (external
  * storage, or an error). */

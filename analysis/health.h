@@ -1,11 +1,11 @@
 /* health (health.c): whether the run can be trusted, from the scalars it
  * records at every revolution end (docs/output.md): the energy residual,
  * the largest overlap and the contact counts, as a table, a plot and a
- * verdict against the engine's guards (engine/guard.h). */
+ * verdict against the engine's guards (engine/physics/guard.h). */
 #ifndef AN_HEALTH_H
 #define AN_HEALTH_H
 
-/* The limits the verdict reads against, as engine/guard.h sets them (the
+/* The limits the verdict reads against, as engine/physics/guard.h sets them (the
  * analysis shares no code with the engine: kept equal by hand, and
  * tests/test_analyze_report_health.py reads guard.h to check that). */
 #define AN_GUARD_RESIDUAL 1.0      /* TB_GUARD_RESIDUAL: |residual| over 1000 steps */

@@ -14,7 +14,7 @@ set(FUZZ_COMPILE -fsanitize=fuzzer-no-link,${FUZZ_SANITIZE} -fno-sanitize-recove
 # coverage comes from these copies).
 add_library(tb_fuzz_engine STATIC ${ENGINE_SOURCES})
 target_compile_options(tb_fuzz_engine PRIVATE ${FUZZ_COMPILE})
-target_include_directories(tb_fuzz_engine PUBLIC ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+target_include_directories(tb_fuzz_engine PUBLIC ${TB_ENGINE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(tb_fuzz_engine PRIVATE
   TB_VERSION="${PROJECT_VERSION}" TB_BUILD_FLAGS="${TB_BUILD_FLAGS} fuzz")
 target_link_libraries(tb_fuzz_engine PUBLIC OpenMP::OpenMP_C PkgConfig::INIH
@@ -43,19 +43,19 @@ target_link_libraries(fuzz_zstd PRIVATE tb_fuzz_engine)
 tb_fuzz_target(fuzz_lammps)
 target_link_libraries(fuzz_lammps PRIVATE tb_fuzz_engine)
 # the analysis reader: tumbler-analyze's sources, not a library of their own
-tb_fuzz_target(fuzz_frames ${CMAKE_SOURCE_DIR}/analysis/frames.c ${CMAKE_SOURCE_DIR}/analysis/record_join.c ${CMAKE_SOURCE_DIR}/analysis/h5_probe.c ${CMAKE_SOURCE_DIR}/engine/h5zstd.c)
+tb_fuzz_target(fuzz_frames ${CMAKE_SOURCE_DIR}/analysis/frames.c ${CMAKE_SOURCE_DIR}/analysis/axial.c ${CMAKE_SOURCE_DIR}/analysis/record_join.c ${CMAKE_SOURCE_DIR}/analysis/h5_probe.c ${CMAKE_SOURCE_DIR}/engine/io/h5zstd.c)
 target_include_directories(fuzz_frames PRIVATE ${CMAKE_SOURCE_DIR}/analysis
-                           ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+                           ${CMAKE_SOURCE_DIR}/engine/io ${HDF5_INCLUDE_DIRS})
 target_link_libraries(fuzz_frames PRIVATE PkgConfig::ZSTD ${HDF5_C_LIBRARIES} m)
 
 # The checkpoint reader from a memory image: built as soon as
-# engine/checkpoint.h declares tb_checkpoint_read_image with this signature.
+# engine/io/checkpoint.h declares tb_checkpoint_read_image with this signature.
 # Checked by compiling (not linking: the engine is not built yet) on every
 # configure, and a change of the header re-runs configure.
 include(CheckCSourceCompiles)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/checkpoint.h)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/io/checkpoint.h)
 unset(TB_HAVE_CHECKPOINT_READ_IMAGE CACHE)
-set(CMAKE_REQUIRED_INCLUDES ${CMAKE_SOURCE_DIR}/engine ${HDF5_INCLUDE_DIRS})
+set(CMAKE_REQUIRED_INCLUDES ${TB_ENGINE_DIRS} ${HDF5_INCLUDE_DIRS})
 set(CMAKE_REQUIRED_FLAGS "-Werror=incompatible-pointer-types -Werror=implicit-function-declaration")
 set(CMAKE_REQUIRED_QUIET ON)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
@@ -73,7 +73,7 @@ if(TB_HAVE_CHECKPOINT_READ_IMAGE)
   target_link_libraries(fuzz_checkpoint PRIVATE tb_fuzz_engine)
   message(STATUS "fuzz: tb_checkpoint_read_image found: fuzz_checkpoint is built")
 else()
-  message(STATUS "fuzz: engine/checkpoint.h has no tb_checkpoint_read_image: fuzz_checkpoint is not built")
+  message(STATUS "fuzz: engine/io/checkpoint.h has no tb_checkpoint_read_image: fuzz_checkpoint is not built")
 endif()
 
 # what tests/heavy_fuzz.sh builds and runs

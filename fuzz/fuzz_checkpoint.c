@@ -1,4 +1,4 @@
-/* The checkpoint reader (engine/checkpoint.c) on arbitrary bytes, through
+/* The checkpoint reader (engine/io/checkpoint.c) on arbitrary bytes, through
  * tb_checkpoint_read_image against fuzz/scenes/tiny.scene (the scene of the
  * seed corpus, so that inputs get past the physics-hash check). Whatever it
  * accepts must carry the state hash that its contents give. */

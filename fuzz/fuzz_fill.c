@@ -1,4 +1,4 @@
-/* The fill CSV reader (engine/fill.c) on arbitrary bytes: each input is the
+/* The fill CSV reader (engine/state/fill.c) on arbitrary bytes: each input is the
  * particles file of fuzz/scenes/fill.scene, read by tb_fill as `tumbler
  * init` reads it. An accepted fill is checked for what tb_fill promises. */
 #include <math.h>

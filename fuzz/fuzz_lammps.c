@@ -1,4 +1,4 @@
-/* The LAMMPS reader of `tumbler import-lammps` (engine/import_lammps.c) on
+/* The LAMMPS reader of `tumbler import-lammps` (engine/io/import_lammps.c) on
  * arbitrary bytes: each input is a data file or a dump, read by
  * tb_lammps_read as the command reads it (the last snapshot of a dump). An
  * accepted file is checked for what tb_lammps_read promises. */

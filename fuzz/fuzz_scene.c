@@ -1,4 +1,4 @@
-/* The scene parser (engine/scene.c) on arbitrary bytes, through
+/* The scene parser (engine/state/scene.c) on arbitrary bytes, through
  * tb_scene_load exactly as `tumbler init` calls it. A scene it accepts is
  * used as the engine uses it: its time scales and physics hash. */
 #include <hdf5.h>

@@ -1,4 +1,4 @@
-/* The zstd HDF5 filter (engine/h5zstd.c), called as HDF5 calls it, on
+/* The zstd HDF5 filter (engine/io/h5zstd.c), called as HDF5 calls it, on
  * arbitrary chunk bytes and arbitrary cd_values (a damaged file's filter
  * message gives both). Input layout:
  *   byte 0      bit 0: direction; bits 1-2: how many cd_values (0..3)

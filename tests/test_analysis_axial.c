@@ -5,7 +5,7 @@
  * quadratic, so the two agree to round-off only if the closed form is
  * right), each sphere's volumes summing to 4/3 pi r^3, the end slices open
  * beyond the plates, and the slice count of a drum; and the engine's own
- * profile (engine/profile.c, what observables/axial_volume records) of the
+ * profile (engine/io/profile.c, what observables/axial_volume records) of the
  * same spheres: the same numbers, bit for bit. */
 #include "axial.h"
 #include "profile.h"

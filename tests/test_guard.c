@@ -1,4 +1,4 @@
-/* The energy-residual guard (engine/guard.c): a sphere at rest on the wall of
+/* The energy-residual guard (engine/physics/guard.c): a sphere at rest on the wall of
  * a still drum conserves its energy balance; kinetic energy put in by hand
  * between two checks is energy from nothing, and the next check reports it
  * as a residual of exactly that size (in units of N m g D), tripping the

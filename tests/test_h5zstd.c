@@ -1,4 +1,4 @@
-/* The zstd HDF5 filter (engine/h5zstd.c) on crafted chunks: the filter
+/* The zstd HDF5 filter (engine/io/h5zstd.c) on crafted chunks: the filter
  * function called directly on valid, short, long, truncated, trailing,
  * size-less and garbage frames, then through HDF5 on a file whose chunk was
  * replaced by such a frame (H5Dwrite_chunk), which must read as an error,

@@ -1,5 +1,5 @@
 """The zstd filter as the plugin h5py and tumbler-analyze load
-(build/hdf5-plugins/libh5zstd_tumbler.so, engine/h5zstd.c), on a file whose
+(build/hdf5-plugins/libh5zstd_tumbler.so, engine/io/h5zstd.c), on a file whose
 profile chunks are replaced by hand-made zstd frames (H5Dwrite_chunk through
 h5py's write_direct_chunk; the frames use raw blocks, so no zstd module is
 needed): a frame of the chunk's size reads back; a frame shorter or longer

@@ -1,4 +1,4 @@
-/* Axial profiles (engine/profile.c): the exact volume of a sphere cut by a
+/* Axial profiles (engine/io/profile.c): the exact volume of a sphere cut by a
  * slab, for a sphere inside one slice, straddling two and three, and at
  * random, always summing to 4/3 pi r^3; the slice count; and the profile of
  * particles placed by hand, including spheres pressed into the end plates,

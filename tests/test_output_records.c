@@ -1,4 +1,4 @@
-/* The output records a checkpoint carries (engine/segment.c, ckpt_output.c):
+/* The output records a checkpoint carries (engine/io/segment.c, ckpt_output.c):
  * segment names are formatted and parsed strictly; a recorded list is
  * refused for any bad name (one that could lead outside RUNDIR above all),
  * steps that disagree with the name, overlap, run backwards or pass the

@@ -1,4 +1,4 @@
-/* The lane pair kernel (engine/pair_lanes.c, vectorised) against the scalar
+/* The lane pair kernel (engine/physics/pair_lanes.c, vectorised) against the scalar
  * one (forces.c): the demo scene, both damping-velocity variants, advanced
  * through the lattice collapse and into the flowing bed, must give the same
  * bits in every position, velocity, spin, force and history. The lane

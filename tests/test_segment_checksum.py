@@ -1,4 +1,4 @@
-"""The segment content checksum covers attributes (engine/segment.c,
+"""The segment content checksum covers attributes (engine/io/segment.c,
 docs/output.md "Segment checksum"), and runs recorded before it did still
 continue:
 

@@ -1,4 +1,4 @@
-/* The segment content checksum (engine/segment.c) against every byte of a
+/* The segment content checksum (engine/io/segment.c) against every byte of a
  * small segment flipped in turn (tests/fixtures/segment-small.h5, written
  * by `tumbler advance` with tests/fixtures/tiny.scene, --steps 200): the
  * clean file verifies against its own checksum, and a flipped file is

@@ -1,4 +1,4 @@
-/* The time-step limits (engine/stability.c) against the velocity-Verlet
+/* The time-step limits (engine/physics/stability.c) against the velocity-Verlet
  * engine itself: a sphere resting on the wall of a still drum is a damped
  * oscillator in its normal overlap and, on a rough wall, in its transverse
  * history (sliding and rolling together). Just below the computed bound the

@@ -1,4 +1,4 @@
-/* The state table (engine/state_fields.c) is the one source of the
+/* The state table (engine/state/state_fields.c) is the one source of the
  * checkpoint and of the state hash. Everything here iterates over the
  * table, so a new row is tested without touching this file:
  * - every row round-trips write -> read bit for bit, also after its value

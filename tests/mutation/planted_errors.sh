@@ -76,69 +76,69 @@ restore() {
 
 plant_a() {
     # the rolling term, for forces.c, pair_lanes.c and arkode.c alike
-    swap engine/contact_geometry.h 'return v3_add(v3_scale(wi, ai), v3_scale(wj, aj));' \
+    swap engine/physics/contact_geometry.h 'return v3_add(v3_scale(wi, ai), v3_scale(wj, aj));' \
         'return v3_add(v3_scale(wi, 0.5 * (ai + aj)), v3_scale(wj, 0.5 * (ai + aj)));'
 }
 
 plant_b() {
     # Verlet: the torques are applied in the gather pass, shared by the
     # scalar path and the lane kernel (ARKODE's copy: g)
-    swap engine/forces.c 'tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));' \
+    swap engine/physics/forces.c 'tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));' \
         'tb_vec3 tnew = v3_sub(t, v3_scale(tk, mine ? ap : -ap));'
 }
 
 plant_c() {
-    swap engine/contact_geometry.h 'return v3_add(v3_scale(wi, ai), v3_scale(wj, aj));' \
+    swap engine/physics/contact_geometry.h 'return v3_add(v3_scale(wi, ai), v3_scale(wj, aj));' \
         'return v3_sub(v3_scale(wi, ai), v3_scale(wj, aj));'
 }
 
 plant_d() {
     # the history step of the contact law (pairs, lanes and boundaries)
-    swap engine/contact.h 'uu = v3_add(uu, v3_scale(vs, cp->dt));' \
+    swap engine/physics/contact.h 'uu = v3_add(uu, v3_scale(vs, cp->dt));' \
         'uu = v3_add(uu, v3_scale(vs, cp->dt)); uu = tb_tangential(uu, n);'
 }
 
 plant_e() {
     # wall.c's separation reset, for the curved wall only
-    swap engine/wall.c 'else if (u)' 'else if (u && b != TB_WALL_CURVED)'
+    swap engine/physics/wall.c 'else if (u)' 'else if (u && b != TB_WALL_CURVED)'
 }
 
 plant_f() {
     # the reset test of contact.h: Verlet's pairs, lanes and boundaries,
     # and ARKODE's interval-end resets (its root form: i)
-    swap engine/contact.h '{ return v3_dot(u, u) > reset2; }' '{ (void)u; (void)reset2; return 0; }'
+    swap engine/physics/contact.h '{ return v3_dot(u, u) > reset2; }' '{ (void)u; (void)reset2; return 0; }'
 }
 
 plant_g() {
     # ARKODE's rates apply the pair torques themselves
-    swap engine/arkode.c 'a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));' \
+    swap engine/physics/arkode.c 'a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));' \
         'a->tq[j] = v3_add(a->tq[j], v3_scale(nxft, aj));'
 }
 
 plant_h() {
     # ARKODE's rates apply the boundary torques themselves
-    swap engine/arkode.c 'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));' \
+    swap engine/physics/arkode.c 'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));' \
         'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), ap));'
 }
 
 plant_i() {
     # ARKODE's root form of |u| > history_reset: not found inside the
     # interval (the interval-end reset of apply_resets still acts)
-    swap engine/arkode.c 'g[k] = reset2 - v3_dot(u[k], u[k]);' 'g[k] = 1.0 + 0.0 * (reset2 - v3_dot(u[k], u[k]));'
+    swap engine/physics/arkode.c 'g[k] = reset2 - v3_dot(u[k], u[k]);' 'g[k] = 1.0 + 0.0 * (reset2 - v3_dot(u[k], u[k]));'
 }
 
 plant_j() {
     # ARKODE's separation of the curved wall: its root (the gap) and its
     # interval-end check
-    swap engine/arkode.c 'gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];' \
+    swap engine/physics/arkode.c 'gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];' \
         'gap[k] = 1.0 + 0.0 * R;'
-    swap engine/arkode.c 'if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching ||' \
+    swap engine/physics/arkode.c 'if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching ||' \
         'if ((b != TB_WALL_CURVED && !tb_wall_geometry(sc, b, s->pos[p], ap).touching) ||'
 }
 
 plant_k() {
     # Verlet's boundary torque (wall.c; ARKODE's copy: h)
-    swap engine/wall.c 'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));' \
+    swap engine/physics/wall.c 'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));' \
         'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), a));'
 }
 

@@ -96,7 +96,7 @@ static const key_spec run_keys[] = {
     {"dt", V_DT, B_POS, 1, 0},
     {"revolutions", V_COUNT, B_NONE, 1, 0},
     {"damping_velocity", V_DAMPV, B_NONE, 0, 1},   /* predicted (docs/accuracy.md) */
-    /* ARKODE: a reference for small scenes (engine/arkode.h, docs/accuracy.md) */
+    /* ARKODE: a reference for small scenes (engine/physics/arkode.h, docs/accuracy.md) */
     {"integrator", V_INTEGRATOR, B_NONE, 0, TB_INTEGRATOR_VERLET},
     {"rtol", V_NUM, B_POS, 0, 1e-8},
     {"atol", V_NUM, B_POS, 0, 1e-11},
@@ -691,7 +691,7 @@ static int check_run_bounds(ctx *c, const section *drum, const section *fill, co
                        "%.10g: the settling would take %.6g steps of dt = %.6g, more than the "
                        "largest step %lld (2^53)", sc->grow_time, ceil(sc->grow_time / dt), dt,
                        (long long)TB_STEP_MAX);
-    /* the grid of engine/neighbor.c, with cells no larger than the biggest
+    /* the grid of engine/physics/neighbor.c, with cells no larger than the biggest
      * particle (the real cells also hold the skin: fewer of them) */
     double across = (D + 2.0 * dbig) / dbig, along = (L + 2.0 * dbig) / dbig;
     double cells = across * across * along;
