@@ -157,8 +157,8 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         a->f[i] = v3_add(a->f[i], c.f);
         a->f[j] = v3_sub(a->f[j], c.f);
         tb_vec3 nxft = v3_cross(g.n, c.ft);
-        a->tq[i] = v3_sub(a->tq[i], v3_scale(nxft, ai));
-        a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));
+        a->tq[i] = v3_add(a->tq[i], tb_contact_torque(ai, nxft));
+        a->tq[j] = v3_add(a->tq[j], tb_contact_torque(aj, nxft));
         if (du) du[k] = c.vs;
         double ov = g.delta / dij;
         if (ov > a->overlap[i]) a->overlap[i] = ov;
@@ -187,7 +187,7 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
                                                 wg.g.delta, v3_dot(n, w), w,
                                                 uw[b] ? &uw[b][p] : NULL, rough, &power);
             a->f[p] = v3_add(a->f[p], cr.f);
-            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));
+            a->tq[p] = v3_add(a->tq[p], tb_contact_torque(ap, v3_cross(n, cr.ft)));
             if (duw[b] && rough) duw[b][p] = cr.vs;
             work += v3_dot(cr.ft, wg.vb);
             double ov = wg.g.delta / s->dcontact[p];

@@ -73,6 +73,11 @@ TB_INLINE tb_vec3 tb_tangential(tb_vec3 w, tb_vec3 n) { return v3_sub(w, v3_scal
 TB_INLINE double tb_normal_energy(double kn, double delta) { return 0.5 * kn * delta * delta; }
 TB_INLINE double tb_history_energy(double kg, tb_vec3 u) { return 0.5 * kg * v3_dot(u, u); }
 
+/* The torque of a contact's transverse force f_t on a particle of contact
+ * radius a: f_t acts at -a n from the centre, tau = -a (n x f_t). For a
+ * pair the same on i and on j (-f_t at +a_j n); nxft = n x f_t. */
+TB_INLINE tb_vec3 tb_contact_torque(double a, tb_vec3 nxft) { return v3_scale(nxft, -a); }
+
 /* Whether a history is held (u = 0 between contacts). */
 TB_INLINE int tb_history_held(tb_vec3 u) { return u.x != 0.0 || u.y != 0.0 || u.z != 0.0; }
 

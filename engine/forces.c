@@ -105,7 +105,7 @@ static void gather_pass(tb_sim *s, const tb_contact_params *cp)
             over = mine && touch && ok > over ? ok : over;
             tb_vec3 fk = o->f, tk = o->nxft;
             tb_vec3 fplus = v3_add(f, fk), fminus = v3_sub(f, fk);
-            tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));  /* tau = -a (n x f_t) on both */
+            tb_vec3 tnew = v3_add(t, tb_contact_torque(ap, tk));   /* on both */
             f = touch ? (mine ? fplus : fminus) : f;
             t = touch ? tnew : t;
         }

@@ -24,8 +24,7 @@ TB_INLINE void boundary_contact(const tb_sim *s, const tb_contact_params *cp, in
                                          delta, vn, w, wd, u, rough && s->has_transverse,
                                          u != NULL, 1);
     acc->f = v3_add(acc->f, r.f);
-    /* the transverse force acts at -a n from the centre */
-    acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));
+    acc->torque = v3_add(acc->torque, tb_contact_torque(a, v3_cross(n, r.ft)));
     acc->diss += r.diss;
     /* only the transverse force works: the boundary moves along its surface */
     acc->work += v3_dot(r.ft, vb) * cp->dt;

@@ -83,8 +83,8 @@ plant_a() {
 plant_b() {
     # Verlet: the torques are applied in the gather pass, shared by the
     # scalar path and the lane kernel (ARKODE's copy: g)
-    swap engine/forces.c 'tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));' \
-        'tb_vec3 tnew = v3_sub(t, v3_scale(tk, mine ? ap : -ap));'
+    swap engine/forces.c 'tb_vec3 tnew = v3_add(t, tb_contact_torque(ap, tk));' \
+        'tb_vec3 tnew = v3_add(t, tb_contact_torque(mine ? ap : -ap, tk));'
 }
 
 plant_c() {
@@ -111,14 +111,14 @@ plant_f() {
 
 plant_g() {
     # ARKODE's rates apply the pair torques themselves
-    swap engine/arkode.c 'a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));' \
-        'a->tq[j] = v3_add(a->tq[j], v3_scale(nxft, aj));'
+    swap engine/arkode.c 'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(aj, nxft));' \
+        'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(-aj, nxft));'
 }
 
 plant_h() {
     # ARKODE's rates apply the boundary torques themselves
-    swap engine/arkode.c 'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));' \
-        'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), ap));'
+    swap engine/arkode.c 'a->tq[p] = v3_add(a->tq[p], tb_contact_torque(ap, v3_cross(n, cr.ft)));' \
+        'a->tq[p] = v3_add(a->tq[p], tb_contact_torque(-ap, v3_cross(n, cr.ft)));'
 }
 
 plant_i() {
@@ -138,8 +138,8 @@ plant_j() {
 
 plant_k() {
     # Verlet's boundary torque (wall.c; ARKODE's copy: h)
-    swap engine/wall.c 'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));' \
-        'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), a));'
+    swap engine/wall.c 'acc->torque = v3_add(acc->torque, tb_contact_torque(a, v3_cross(n, r.ft)));' \
+        'acc->torque = v3_add(acc->torque, tb_contact_torque(-a, v3_cross(n, r.ft)));'
 }
 
 # run_tests LABEL: builds the tests in the copy and runs each; sets $row to
