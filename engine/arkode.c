@@ -244,7 +244,7 @@ static int reset_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user_dat
     tb_arkode *a = user_data;
     const tb_sim *s = a->s;
     const tb_scene *sc = &s->scene;
-    double reset2 = sc->history_reset * sc->history_reset;
+    double reset2 = tb_contact_params_of(sc, 0.0).reset2;
     int64_t nh = a->nroots / 2;
     const tb_vec3 *u = vecs(y, a->off_u), *pos = vecs(y, a->off_pos);
     for (int64_t k = 0; k < nh; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
@@ -371,7 +371,7 @@ static int apply_resets(tb_arkode *a)
 {
     tb_sim *s = a->s;
     const tb_scene *sc = &s->scene;
-    double reset2 = sc->history_reset * sc->history_reset, kg = sc->kg;
+    double reset2 = tb_contact_params_of(sc, 0.0).reset2, kg = sc->kg;
     int changed = 0;
     if (a->npairs) {
         const tb_pairlist *pl = &s->pairs;
