@@ -247,26 +247,19 @@ static int reset_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user_dat
     double reset2 = tb_contact_params_of(sc, 0.0).reset2;
     int64_t nh = a->nroots / 2;
     const tb_vec3 *u = vecs(y, a->off_u), *pos = vecs(y, a->off_pos);
-    for (int64_t k = 0; k < nh; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
-    /* the gaps: continuous in the state (no shortcut), zero where
-     * contact_geometry.h's overlaps are */
+    for (int64_t k = 0; k < nh; k++) g[k] = tb_history_margin(u[k], reset2);
+    /* the gaps of contact_geometry.h, in the order of the history slots */
     double *gap = g + nh;
     for (int64_t k = 0; k < a->npairs; k++) {
         int32_t i = s->pairs.i[k], j = s->pairs.j[k];
-        tb_vec3 r = v3_sub(pos[i], pos[j]);
-        double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
-        gap[k] = v3_dot(r, r) - dij * dij;
+        gap[k] = tb_pair_gap(v3_sub(pos[i], pos[j]), tb_pair_dij(s->dcontact[i], s->dcontact[j]));
     }
     int64_t k = a->npairs;
-    double R = 0.5 * sc->diameter;
-    if (s->wall_u)
-        for (int64_t p = 0; p < s->n; p++, k++)
-            gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];
-    for (int side = 0; side < 2; side++)
-        if (s->plate_u[side])
+    const tb_vec3 *hist[TB_NWALLS] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
+    for (int b = 0; b < TB_NWALLS; b++)
+        if (hist[b])
             for (int64_t p = 0; p < s->n; p++, k++)
-                gap[k] = side == 0 ? pos[p].z - 0.5 * s->dcontact[p]
-                                   : sc->length - pos[p].z - 0.5 * s->dcontact[p];
+                gap[k] = tb_wall_gap(sc, b, pos[p], 0.5 * s->dcontact[p]);
     return 0;
 }
 

@@ -92,8 +92,11 @@ TB_INLINE int tb_history_separate(tb_vec3 *u, double kg, double *diss)
     return 1;
 }
 
-/* The reset within a contact: |u| > history_reset (0.1 in the paper). */
-TB_INLINE int tb_history_over(tb_vec3 u, double reset2) { return v3_dot(u, u) > reset2; }
+/* The reset within a contact: |u| > history_reset (0.1 in the paper), as
+ * the sign of the margin history_reset^2 - |u|^2, which is also ARKODE's
+ * root function for it (falling through zero where the reset happens). */
+TB_INLINE double tb_history_margin(tb_vec3 u, double reset2) { return reset2 - v3_dot(u, u); }
+TB_INLINE int tb_history_over(tb_vec3 u, double reset2) { return tb_history_margin(u, reset2) < 0.0; }
 
 /* One contact. u: the history (read when history, and stepped when
  * advance). advance = 1: a Verlet step of length dt, in MODEL.md's order:

@@ -20,7 +20,10 @@ typedef struct tb_contact_geom {
 
 /* Pairs: r = r_i - r_j, contact distance d_ij = (d_i + d_j)/2. */
 TB_INLINE double tb_pair_dij(double di, double dj) { return 0.5 * (di + dj); }
-TB_INLINE int tb_pair_touching(tb_vec3 r, double dij) { return v3_dot(r, r) < dij * dij; }
+/* The gap |r|^2 - d_ij^2: negative while the pair touches, and ARKODE's
+ * root function for the contact's end (continuous in the state). */
+TB_INLINE double tb_pair_gap(tb_vec3 r, double dij) { return v3_dot(r, r) - dij * dij; }
+TB_INLINE int tb_pair_touching(tb_vec3 r, double dij) { return tb_pair_gap(r, dij) < 0.0; }
 
 /* n = r_ij / |r_ij|, delta = d_ij - r_ij (for a touching pair). */
 TB_INLINE tb_contact_geom tb_pair_geometry(tb_vec3 r, double dij)
@@ -102,6 +105,19 @@ TB_INLINE tb_wall_geom tb_wall_geometry(const tb_scene *sc, int b, tb_vec3 r, do
 {
     return b == TB_WALL_CURVED ? tb_curved_wall_geometry(sc, r, a)
                                : tb_end_plate_geometry(sc, b == TB_WALL_PLATE0 ? 0 : 1, r, a);
+}
+
+/* Boundary b's gap with a particle at r of radius a, ARKODE's root function
+ * for the contact's end: positive apart, continuous in the state (no
+ * shortcut), zero where the overlaps above are: R - rho - a for the curved
+ * wall, z - a and L - z - a for the plates. The plate at z = 0 gives
+ * exactly -delta; for the curved wall and the plate at z = L the rounding
+ * differs from delta's in the last bit (the root-found trajectories were
+ * computed with these). */
+TB_INLINE double tb_wall_gap(const tb_scene *sc, int b, tb_vec3 r, double a)
+{
+    if (b == TB_WALL_CURVED) return 0.5 * sc->diameter - sqrt(r.x * r.x + r.y * r.y) - a;
+    return b == TB_WALL_PLATE0 ? r.z - a : sc->length - r.z - a;
 }
 
 /* w = v - a omega x n - v_b: the particle's contact point (at -a n from its

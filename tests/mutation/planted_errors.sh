@@ -124,14 +124,15 @@ plant_h() {
 plant_i() {
     # ARKODE's root form of |u| > history_reset: not found inside the
     # interval (the interval-end reset of apply_resets still acts)
-    swap engine/arkode.c 'g[k] = reset2 - v3_dot(u[k], u[k]);' 'g[k] = 1.0 + 0.0 * (reset2 - v3_dot(u[k], u[k]));'
+    swap engine/arkode.c 'g[k] = tb_history_margin(u[k], reset2);' 'g[k] = 1.0 + 0.0 * tb_history_margin(u[k], reset2);'
 }
 
 plant_j() {
-    # ARKODE's separation of the curved wall: its root (the gap) and its
+    # ARKODE's separation of the curved wall: its root (the gap of
+    # contact_geometry.h, which only ARKODE's root finding uses) and its
     # interval-end check
-    swap engine/arkode.c 'gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];' \
-        'gap[k] = 1.0 + 0.0 * R;'
+    swap engine/contact_geometry.h 'if (b == TB_WALL_CURVED) return 0.5 * sc->diameter - sqrt(r.x * r.x + r.y * r.y) - a;' \
+        'if (b == TB_WALL_CURVED) return 1.0;'
     swap engine/arkode.c 'if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching ||' \
         'if ((b != TB_WALL_CURVED && !tb_wall_geometry(sc, b, s->pos[p], ap).touching) ||'
 }
