@@ -11,6 +11,7 @@
 #include "guard.h"
 #include "neighbor.h"
 #include "verlet.h"
+#include "wall.h"
 
 /* [choice] Dormand-Prince 5(4): the cheapest pair per digit in the measured
  * work-precision of docs/accuracy.md at the tolerances a reference needs. */
@@ -382,8 +383,11 @@ static int apply_resets(tb_arkode *a)
         for (int b = 0; b < TB_NWALLS; b++) {
             if (!hist[b]) continue;
             tb_vec3 *ub = &hist[b][p];
-            if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching || tb_history_over(*ub, reset2))
-                changed |= tb_history_separate(ub, kg, &s->dissipated);
+            tb_wall_geom wg = tb_wall_geometry(sc, b, s->pos[p], ap);
+            int reset = tb_wall_separate(&wg, ub, kg, &s->dissipated);
+            if (!reset && tb_history_over(*ub, reset2))
+                reset = tb_history_separate(ub, kg, &s->dissipated);
+            changed |= reset;
         }
     }
     return changed;

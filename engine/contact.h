@@ -24,6 +24,7 @@
 #include <stddef.h>
 
 #include "scene.h"
+#include "sim.h"
 #include "vec3.h"
 
 #define TB_INLINE static inline __attribute__((always_inline))
@@ -90,6 +91,18 @@ TB_INLINE int tb_history_separate(tb_vec3 *u, double kg, double *diss)
     *diss += tb_history_energy(kg, *u);
     *u = v3(0.0, 0.0, 0.0);
     return 1;
+}
+
+/* Pair k of the list found apart in a force pass (its contact[k] already
+ * TB_APART): the separation reset when it held a history, recorded for the
+ * gather pass (TB_SEPARATED, out[k].diss: the spring energy lost). The
+ * scalar path (forces.c) and the lane kernel's pass (pair_lanes.c). */
+TB_INLINE void tb_pair_separate(tb_pairlist *pl, int64_t k, double kg)
+{
+    double diss = 0.0;
+    if (!tb_history_separate(&pl->u[k], kg, &diss)) return;
+    pl->out[k].diss = diss;
+    pl->contact[k] = TB_SEPARATED;
 }
 
 /* The reset within a contact: |u| > history_reset (0.1 in the paper), as

@@ -22,14 +22,8 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
     tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
     double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
     if (!tb_pair_touching(r, dij)) {
-        uint8_t state = TB_APART;
-        if (history && tb_history_held(pl->u[k])) {
-            double diss = 0.0;
-            tb_history_separate(&pl->u[k], cp->kg, &diss);
-            pl->out[k].diss = diss;
-            state = TB_SEPARATED;
-        }
-        pl->contact[k] = state;
+        pl->contact[k] = TB_APART;
+        if (history) tb_pair_separate(pl, k, cp->kg);
         return;
     }
     tb_contact_geom g = tb_pair_geometry(r, dij);

@@ -133,12 +133,7 @@ void tb_pair_lanes_pass(tb_sim *s, const tb_contact_params *cp)
             touch[nt] = (int32_t)(k - lo);
             nt += touching;
             pl->contact[k] = touching ? TB_TOUCH : TB_APART;
-            if (!touching && tb_history_held(pl->u[k])) {
-                double diss = 0.0;
-                tb_history_separate(&pl->u[k], cp->kg, &diss);
-                pl->out[k].diss = diss;
-                pl->contact[k] = TB_SEPARATED;
-            }
+            if (!touching && tb_history_held(pl->u[k])) tb_pair_separate(pl, k, cp->kg);
         }
         lanes L;
         for (int t0 = 0; t0 < nt; t0 += TB_LANES) {

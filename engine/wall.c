@@ -44,10 +44,8 @@ static inline void wall_contact(tb_sim *s, const tb_contact_params *cp, int64_t 
                                 tb_wall_geom wg, tb_wall_result *acc)
 {
     tb_vec3 *u = wall_history(s, b, p);
-    if (wg.touching)
-        boundary_contact(s, cp, p, wg.g.n, wg.g.delta, wg.vb, wg.rough, u, acc);
-    else if (u)
-        tb_history_separate(u, cp->kg, &acc->diss);
+    if (wg.touching) boundary_contact(s, cp, p, wg.g.n, wg.g.delta, wg.vb, wg.rough, u, acc);
+    tb_wall_separate(&wg, u, cp->kg, &acc->diss);
 }
 
 tb_wall_result tb_wall_forces(tb_sim *s, const tb_contact_params *cp, int64_t p)

@@ -6,6 +6,7 @@
 #define TB_WALL_H
 
 #include "contact.h"
+#include "contact_geometry.h"
 #include "sim.h"
 
 typedef struct tb_wall_result {
@@ -14,6 +15,15 @@ typedef struct tb_wall_result {
     double work;     /* work done on the particle by the moving boundary */
     double overlap;  /* largest overlap / d with a boundary */
 } tb_wall_result;
+
+/* The separation reset of a boundary history u (NULL when not kept) once
+ * the particle no longer touches the boundary (wg: contact_geometry.h),
+ * its spring energy added to *diss: Verlet's force pass (wall.c) and
+ * ARKODE's interval-end resets (arkode.c). Returns whether u was reset. */
+static inline int tb_wall_separate(const tb_wall_geom *wg, tb_vec3 *u, double kg, double *diss)
+{
+    return !wg->touching && u ? tb_history_separate(u, kg, diss) : 0;
+}
 
 /* All boundary forces on particle p at the current positions and velocities;
  * updates its wall histories. */

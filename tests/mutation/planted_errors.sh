@@ -99,8 +99,10 @@ plant_d() {
 }
 
 plant_e() {
-    # wall.c's separation reset, for the curved wall only
-    swap engine/wall.c 'else if (u)' 'else if (u && b != TB_WALL_CURVED)'
+    # the separation reset of a boundary history (wall.h), for the curved
+    # wall only (n = 0 when it does not touch; the plates' n is +-z): Verlet's
+    # force pass and ARKODE's interval-end check alike (ARKODE's root: j)
+    swap engine/wall.h 'return !wg->touching && u ?' 'return !wg->touching && u && wg->g.n.z != 0.0 ?'
 }
 
 plant_f() {
@@ -128,13 +130,11 @@ plant_i() {
 }
 
 plant_j() {
-    # ARKODE's separation of the curved wall: its root (the gap of
-    # contact_geometry.h, which only ARKODE's root finding uses) and its
-    # interval-end check
+    # ARKODE's separation of the curved wall inside an interval: its root
+    # (the gap of contact_geometry.h, which only ARKODE's root finding
+    # uses); the interval-end check is wall.h's, shared with Verlet (e)
     swap engine/contact_geometry.h 'if (b == TB_WALL_CURVED) return 0.5 * sc->diameter - sqrt(r.x * r.x + r.y * r.y) - a;' \
         'if (b == TB_WALL_CURVED) return 1.0;'
-    swap engine/arkode.c 'if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching ||' \
-        'if ((b != TB_WALL_CURVED && !tb_wall_geometry(sc, b, s->pos[p], ap).touching) ||'
 }
 
 plant_k() {
