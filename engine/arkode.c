@@ -107,7 +107,7 @@ static void unpack(tb_arkode *a, N_Vector y)
     s->work_wall = a->w_base + acc[1];
 }
 
-/* What one contact adds to the rates: the force and torques from the
+/* What one pair contact adds to the rates: the force and torques from the
  * contact law (contact.h) at the state's u, du/dt = v^s, and the power that
  * leaves the particles' and springs' energy (the law's diss in rate form). */
 static tb_contact_result contact_rate(const tb_contact_params *cp, double gamma_s, double mu,
@@ -166,8 +166,8 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         if (ov > a->overlap[j]) a->overlap[j] = ov;
     }
 
-    /* the boundaries, each with the particle's own gamma_s and mu and, when
-     * rough, a history of its own */
+    /* the boundaries (wall.h's tb_boundary_contact, Verlet's own), each
+     * with, when rough, a history of its own */
     const tb_vec3 *uw[TB_NWALLS] = {NULL, NULL, NULL};
     tb_vec3 *duw[TB_NWALLS] = {NULL, NULL, NULL};
     const tb_vec3 *hist[TB_NWALLS] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
@@ -176,24 +176,22 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         if (hist[b]) { uw[b] = vecs(y, off[b]); duw[b] = vecs(ydot, off[b]); }
     for (int64_t p = 0; p < a->n; p++) {
         double ap = 0.5 * s->dcontact[p];
-        int c = s->species[p];
+        /* wall.h's boundary contact, in rate form, adding to p's sums */
+        tb_wall_result acc = {a->f[p], a->tq[p], power, work, a->overlap[p]};
         for (int b = 0; b < TB_NWALLS; b++) {
             if (duw[b]) duw[b][p] = v3(0.0, 0.0, 0.0);
             tb_wall_geom wg = tb_wall_geometry(sc, b, pos[p], ap);
             if (!wg.touching) continue;
-            tb_vec3 n = wg.g.n;
-            int rough = wg.rough && s->has_transverse;
-            tb_vec3 w = tb_wall_contact_velocity(vel[p], om[p], ap, n, wg.vb);
-            tb_contact_result cr = contact_rate(&cp, sc->gamma_s_pair[c][c], sc->mu_pair[c][c], n,
-                                                wg.g.delta, v3_dot(n, w), w,
-                                                uw[b] ? &uw[b][p] : NULL, rough, &power);
-            a->f[p] = v3_add(a->f[p], cr.f);
-            a->tq[p] = v3_add(a->tq[p], tb_contact_torque(ap, v3_cross(n, cr.ft)));
-            if (duw[b] && rough) duw[b][p] = cr.vs;
-            work += v3_dot(cr.ft, wg.vb);
-            double ov = wg.g.delta / s->dcontact[p];
-            if (ov > a->overlap[p]) a->overlap[p] = ov;
+            tb_vec3 uc = uw[b] ? uw[b][p] : v3(0.0, 0.0, 0.0);
+            tb_contact_result cr = tb_boundary_contact(s, &cp, 0, p, &wg, vel[p], om[p], NULL, NULL,
+                                                       uw[b] ? &uc : NULL, &acc);
+            if (duw[b] && wg.rough && s->has_transverse) duw[b][p] = cr.vs;
         }
+        a->f[p] = acc.f;
+        a->tq[p] = acc.torque;
+        power = acc.diss;
+        work = acc.work;
+        a->overlap[p] = acc.overlap;
         a->f[p].y -= s->mass[p] * sc->gravity;
     }
 

@@ -4,32 +4,45 @@
 
 #include "contact_geometry.h"
 
-/* Particle p against boundary b (contact_geometry.h): the contact law with
- * the boundary as the partner j of infinite mass, the particle's own
- * species for gamma_s and mu, and p's history with that boundary. */
-TB_INLINE void boundary_contact(const tb_sim *s, const tb_contact_params *cp, int64_t p,
-                                tb_vec3 n, double delta, tb_vec3 vb, int rough, tb_vec3 *u,
-                                tb_wall_result *acc)
+/* Particle p against a boundary it touches (wg: contact_geometry.h): the
+ * contact law with the boundary as the partner j of infinite mass, the
+ * particle's own species for gamma_s and mu, and p's history u with that
+ * boundary (NULL when not kept). v, om: the motion the law advances u
+ * with; vd, omd: the damping's (NULL: the same). advance = 1: a Verlet
+ * step of cp->dt (u stepped, diss and work over the step); 0: ARKODE's
+ * rates (u the state's, diss and work as powers). Adds to *acc. */
+TB_INLINE tb_contact_result boundary_contact(const tb_sim *s, const tb_contact_params *cp,
+                                             int advance, int64_t p, const tb_wall_geom *wg,
+                                             tb_vec3 v, tb_vec3 om, const tb_vec3 *vd,
+                                             const tb_vec3 *omd, tb_vec3 *u, tb_wall_result *acc)
 {
     const tb_scene *sc = &s->scene;
     int c = s->species[p];
     double a = 0.5 * s->dcontact[p];
-    /* the damping terms see the predicted full-step velocities when the
-     * scene asks for them */
-    tb_vec3 w = tb_wall_contact_velocity(s->vel[p], s->omega[p], a, n, vb);
-    tb_vec3 wd = w;
-    if (s->vel_damp) wd = tb_wall_contact_velocity(s->vel_damp[p], s->omega_damp[p], a, n, vb);
+    tb_vec3 n = wg->g.n, vb = wg->vb;
+    tb_vec3 w = tb_wall_contact_velocity(v, om, a, n, vb);
+    tb_vec3 wd = vd ? tb_wall_contact_velocity(*vd, *omd, a, n, vb) : w;
     double vn = v3_dot(n, wd);
     tb_contact_result r = tb_contact_law(cp, sc->gamma_s_pair[c][c], sc->mu_pair[c][c], n,
-                                         delta, vn, w, wd, u, rough && s->has_transverse,
-                                         u != NULL, 1);
+                                         wg->g.delta, vn, w, wd, u, wg->rough && s->has_transverse,
+                                         u != NULL, advance);
     acc->f = v3_add(acc->f, r.f);
     acc->torque = v3_add(acc->torque, tb_contact_torque(a, v3_cross(n, r.ft)));
     acc->diss += r.diss;
     /* only the transverse force works: the boundary moves along its surface */
-    acc->work += v3_dot(r.ft, vb) * cp->dt;
-    double ov = delta / s->dcontact[p];
+    double power = v3_dot(r.ft, vb);
+    acc->work += advance ? power * cp->dt : power;
+    double ov = wg->g.delta / s->dcontact[p];
     if (ov > acc->overlap) acc->overlap = ov;
+    return r;
+}
+
+tb_contact_result tb_boundary_contact(const tb_sim *s, const tb_contact_params *cp, int advance,
+                                      int64_t p, const tb_wall_geom *wg, tb_vec3 v, tb_vec3 om,
+                                      const tb_vec3 *vd, const tb_vec3 *omd, tb_vec3 *u,
+                                      tb_wall_result *acc)
+{
+    return boundary_contact(s, cp, advance, p, wg, v, om, vd, omd, u, acc);
 }
 
 /* p's history with boundary b, when kept. */
@@ -44,7 +57,11 @@ static inline void wall_contact(tb_sim *s, const tb_contact_params *cp, int64_t 
                                 tb_wall_geom wg, tb_wall_result *acc)
 {
     tb_vec3 *u = wall_history(s, b, p);
-    if (wg.touching) boundary_contact(s, cp, p, wg.g.n, wg.g.delta, wg.vb, wg.rough, u, acc);
+    /* the damping terms see the predicted full-step velocities when the
+     * scene asks for them */
+    const tb_vec3 *vd = s->vel_damp ? &s->vel_damp[p] : NULL;
+    const tb_vec3 *omd = s->vel_damp ? &s->omega_damp[p] : NULL;
+    if (wg.touching) boundary_contact(s, cp, 1, p, &wg, s->vel[p], s->omega[p], vd, omd, u, acc);
     tb_wall_separate(&wg, u, cp->kg, &acc->diss);
 }
 

@@ -25,6 +25,17 @@ static inline int tb_wall_separate(const tb_wall_geom *wg, tb_vec3 *u, double kg
     return !wg->touching && u ? tb_history_separate(u, kg, diss) : 0;
 }
 
+/* Particle p against a boundary it touches (wg), with the motion v, om
+ * (and the damping's vd, omd; NULL: the same): the contact law, its torque,
+ * dissipation, the boundary's work and the overlap added to *acc; u, p's
+ * history with it (NULL when not kept), stepped when advance (a Verlet
+ * step of cp->dt), read as ARKODE's state otherwise (diss and work then
+ * rates). The one boundary contact of Verlet and ARKODE. */
+tb_contact_result tb_boundary_contact(const tb_sim *s, const tb_contact_params *cp, int advance,
+                                      int64_t p, const tb_wall_geom *wg, tb_vec3 v, tb_vec3 om,
+                                      const tb_vec3 *vd, const tb_vec3 *omd, tb_vec3 *u,
+                                      tb_wall_result *acc);
+
 /* All boundary forces on particle p at the current positions and velocities;
  * updates its wall histories. */
 tb_wall_result tb_wall_forces(tb_sim *s, const tb_contact_params *cp, int64_t p);

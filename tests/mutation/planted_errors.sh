@@ -25,7 +25,7 @@ set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)
 work=${1:-$(mktemp -d "${TMPDIR:-/tmp}/tumbler-planted.XXXXXX")}
 tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset test_history_reset test_pair_lanes test_arkode_forces test_arkode_resets"}
-errors=${ERRORS:-"a b c d e f g h i j k"}
+errors=${ERRORS:-"a b c d e f g i j k"}
 jobs=${JOBS:-2}
 
 describe() {
@@ -37,10 +37,9 @@ describe() {
     e) echo "curved-wall history kept when the sphere leaves the wall" ;;
     f) echo "no reset of u at |u| > 0.1 (pairs and boundaries)" ;;
     g) echo "ARKODE: torque on j with the wrong sign" ;;
-    h) echo "ARKODE: boundary torque with the wrong sign" ;;
     i) echo "ARKODE: |u| > 0.1 not root-found (reset at the interval's end)" ;;
     j) echo "ARKODE: curved-wall history kept when the sphere leaves the wall" ;;
-    k) echo "boundary torque with the wrong sign (Verlet)" ;;
+    k) echo "boundary torque with the wrong sign (Verlet and ARKODE)" ;;
     esac
 }
 
@@ -69,10 +68,12 @@ restore() {
 # After the one-contact-law refactor each term of the contact law and its
 # geometry lives in one place (contact.h, contact_geometry.h), used by the
 # scalar path, the lane kernel, the boundaries and ARKODE; a plant there
-# reaches them all. What still has copies of its own gets a plant per copy:
-# the torques (pairs: forces.c's gather pass and arkode.c's rates, b and g;
-# boundaries: wall.c and arkode.c, k and h) and ARKODE's root forms of the
-# two resets (|u| > history_reset: i; leaving the curved wall: j).
+# reaches them all. The boundary contact (wall.c) and the separation of a
+# boundary history (wall.h) are Verlet's and ARKODE's alike (e, k). What
+# still has a place of its own gets a plant per place: where the pair
+# torques are applied (forces.c's gather pass, b; arkode.c's rates, g) and
+# ARKODE's root functions of the two resets (|u| > history_reset: i;
+# leaving the curved wall: j).
 
 plant_a() {
     # the rolling term, for forces.c, pair_lanes.c and arkode.c alike
@@ -117,12 +118,6 @@ plant_g() {
         'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(-aj, nxft));'
 }
 
-plant_h() {
-    # ARKODE's rates apply the boundary torques themselves
-    swap engine/arkode.c 'a->tq[p] = v3_add(a->tq[p], tb_contact_torque(ap, v3_cross(n, cr.ft)));' \
-        'a->tq[p] = v3_add(a->tq[p], tb_contact_torque(-ap, v3_cross(n, cr.ft)));'
-}
-
 plant_i() {
     # ARKODE's root form of |u| > history_reset: not found inside the
     # interval (the interval-end reset of apply_resets still acts)
@@ -138,7 +133,8 @@ plant_j() {
 }
 
 plant_k() {
-    # Verlet's boundary torque (wall.c; ARKODE's copy: h)
+    # the boundary torque of wall.c's boundary contact, Verlet's and
+    # ARKODE's (which had a copy of its own, error h, until it called it)
     swap engine/wall.c 'acc->torque = v3_add(acc->torque, tb_contact_torque(a, v3_cross(n, r.ft)));' \
         'acc->torque = v3_add(acc->torque, tb_contact_torque(-a, v3_cross(n, r.ft)));'
 }
