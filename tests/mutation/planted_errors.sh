@@ -7,7 +7,7 @@
 #   sh tests/mutation/planted_errors.sh [WORKDIR]
 # WORKDIR (default: a new folder under ${TMPDIR:-/tmp}) receives the copy, its
 # build and one log per run (a WORKDIR used before is rebuilt in full).
-# TESTS="test_x test_y" picks the C tests (default: the seven that pin pair
+# TESTS="test_x test_y" picks the C tests (default: the eight that pin pair
 # friction with spin, the histories and their resets, the lane kernel and
 # ARKODE's rates and resets); ERRORS="a b" picks the errors; JOBS the
 # build's -j (default 2). Result and command: docs/accuracy.md, "Planted
@@ -24,7 +24,7 @@ set -eu
 
 src=$(cd "$(dirname "$0")/../.." && pwd)
 work=${1:-$(mktemp -d "${TMPDIR:-/tmp}/tumbler-planted.XXXXXX")}
-tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset test_history_reset test_pair_lanes test_arkode_forces test_arkode_resets"}
+tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset test_history_reset test_pair_lanes test_arkode_forces test_arkode_resets test_arkode_wall_leave"}
 errors=${ERRORS:-"a b c d e f g i j k"}
 jobs=${JOBS:-2}
 
