@@ -109,7 +109,7 @@ plant_e() {
 plant_f() {
     # the reset test of contact.h: Verlet's pairs, lanes and boundaries,
     # and ARKODE's interval-end resets (its root form: i)
-    swap engine/contact.h '{ return v3_dot(u, u) > reset2; }' '{ (void)u; (void)reset2; return 0; }'
+    swap engine/contact.h '{ return tb_history_margin(u, reset2) < 0.0; }' '{ (void)u; (void)reset2; return 0; }'
 }
 
 plant_g() {
