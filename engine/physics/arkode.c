@@ -11,6 +11,7 @@
 #include "guard.h"
 #include "neighbor.h"
 #include "verlet.h"
+#include "wall.h"
 
 /* [choice] Dormand-Prince 5(4): the cheapest pair per digit in the measured
  * work-precision of docs/accuracy.md at the tolerances a reference needs. */
@@ -106,7 +107,7 @@ static void unpack(tb_arkode *a, N_Vector y)
     s->work_wall = a->w_base + acc[1];
 }
 
-/* What one contact adds to the rates: the force and torques from the
+/* What one pair contact adds to the rates: the force and torques from the
  * contact law (contact.h) at the state's u, du/dt = v^s, and the power that
  * leaves the particles' and springs' energy (the law's diss in rate form). */
 static tb_contact_result contact_rate(const tb_contact_params *cp, double gamma_s, double mu,
@@ -157,16 +158,16 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         a->f[i] = v3_add(a->f[i], c.f);
         a->f[j] = v3_sub(a->f[j], c.f);
         tb_vec3 nxft = v3_cross(g.n, c.ft);
-        a->tq[i] = v3_sub(a->tq[i], v3_scale(nxft, ai));
-        a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));
+        a->tq[i] = v3_add(a->tq[i], tb_contact_torque(ai, nxft));
+        a->tq[j] = v3_add(a->tq[j], tb_contact_torque(aj, nxft));
         if (du) du[k] = c.vs;
         double ov = g.delta / dij;
         if (ov > a->overlap[i]) a->overlap[i] = ov;
         if (ov > a->overlap[j]) a->overlap[j] = ov;
     }
 
-    /* the boundaries, each with the particle's own gamma_s and mu and, when
-     * rough, a history of its own */
+    /* the boundaries (wall.h's tb_boundary_contact, Verlet's own), each
+     * with, when rough, a history of its own */
     const tb_vec3 *uw[TB_NWALLS] = {NULL, NULL, NULL};
     tb_vec3 *duw[TB_NWALLS] = {NULL, NULL, NULL};
     const tb_vec3 *hist[TB_NWALLS] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
@@ -175,24 +176,22 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         if (hist[b]) { uw[b] = vecs(y, off[b]); duw[b] = vecs(ydot, off[b]); }
     for (int64_t p = 0; p < a->n; p++) {
         double ap = 0.5 * s->dcontact[p];
-        int c = s->species[p];
+        /* wall.h's boundary contact, in rate form, adding to p's sums */
+        tb_wall_result acc = {a->f[p], a->tq[p], power, work, a->overlap[p]};
         for (int b = 0; b < TB_NWALLS; b++) {
             if (duw[b]) duw[b][p] = v3(0.0, 0.0, 0.0);
             tb_wall_geom wg = tb_wall_geometry(sc, b, pos[p], ap);
             if (!wg.touching) continue;
-            tb_vec3 n = wg.g.n;
-            int rough = wg.rough && s->has_transverse;
-            tb_vec3 w = tb_wall_contact_velocity(vel[p], om[p], ap, n, wg.vb);
-            tb_contact_result cr = contact_rate(&cp, sc->gamma_s_pair[c][c], sc->mu_pair[c][c], n,
-                                                wg.g.delta, v3_dot(n, w), w,
-                                                uw[b] ? &uw[b][p] : NULL, rough, &power);
-            a->f[p] = v3_add(a->f[p], cr.f);
-            a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));
-            if (duw[b] && rough) duw[b][p] = cr.vs;
-            work += v3_dot(cr.ft, wg.vb);
-            double ov = wg.g.delta / s->dcontact[p];
-            if (ov > a->overlap[p]) a->overlap[p] = ov;
+            tb_vec3 uc = uw[b] ? uw[b][p] : v3(0.0, 0.0, 0.0);
+            tb_contact_result cr = tb_boundary_contact(s, &cp, 0, p, &wg, vel[p], om[p], NULL, NULL,
+                                                       uw[b] ? &uc : NULL, &acc);
+            if (duw[b] && wg.rough && s->has_transverse) duw[b][p] = cr.vs;
         }
+        a->f[p] = acc.f;
+        a->tq[p] = acc.torque;
+        power = acc.diss;
+        work = acc.work;
+        a->overlap[p] = acc.overlap;
         a->f[p].y -= s->mass[p] * sc->gravity;
     }
 
@@ -244,29 +243,22 @@ static int reset_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user_dat
     tb_arkode *a = user_data;
     const tb_sim *s = a->s;
     const tb_scene *sc = &s->scene;
-    double reset2 = sc->history_reset * sc->history_reset;
+    double reset2 = tb_contact_params_of(sc, 0.0).reset2;
     int64_t nh = a->nroots / 2;
     const tb_vec3 *u = vecs(y, a->off_u), *pos = vecs(y, a->off_pos);
-    for (int64_t k = 0; k < nh; k++) g[k] = reset2 - v3_dot(u[k], u[k]);
-    /* the gaps: continuous in the state (no shortcut), zero where
-     * contact_geometry.h's overlaps are */
+    for (int64_t k = 0; k < nh; k++) g[k] = tb_history_margin(u[k], reset2);
+    /* the gaps of contact_geometry.h, in the order of the history slots */
     double *gap = g + nh;
     for (int64_t k = 0; k < a->npairs; k++) {
         int32_t i = s->pairs.i[k], j = s->pairs.j[k];
-        tb_vec3 r = v3_sub(pos[i], pos[j]);
-        double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
-        gap[k] = v3_dot(r, r) - dij * dij;
+        gap[k] = tb_pair_gap(v3_sub(pos[i], pos[j]), tb_pair_dij(s->dcontact[i], s->dcontact[j]));
     }
     int64_t k = a->npairs;
-    double R = 0.5 * sc->diameter;
-    if (s->wall_u)
-        for (int64_t p = 0; p < s->n; p++, k++)
-            gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];
-    for (int side = 0; side < 2; side++)
-        if (s->plate_u[side])
+    const tb_vec3 *hist[TB_NWALLS] = {s->wall_u, s->plate_u[0], s->plate_u[1]};
+    for (int b = 0; b < TB_NWALLS; b++)
+        if (hist[b])
             for (int64_t p = 0; p < s->n; p++, k++)
-                gap[k] = side == 0 ? pos[p].z - 0.5 * s->dcontact[p]
-                                   : sc->length - pos[p].z - 0.5 * s->dcontact[p];
+                gap[k] = tb_wall_gap(sc, b, pos[p], 0.5 * s->dcontact[p]);
     return 0;
 }
 
@@ -371,7 +363,7 @@ static int apply_resets(tb_arkode *a)
 {
     tb_sim *s = a->s;
     const tb_scene *sc = &s->scene;
-    double reset2 = sc->history_reset * sc->history_reset, kg = sc->kg;
+    double reset2 = tb_contact_params_of(sc, 0.0).reset2, kg = sc->kg;
     int changed = 0;
     if (a->npairs) {
         const tb_pairlist *pl = &s->pairs;
@@ -389,8 +381,11 @@ static int apply_resets(tb_arkode *a)
         for (int b = 0; b < TB_NWALLS; b++) {
             if (!hist[b]) continue;
             tb_vec3 *ub = &hist[b][p];
-            if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching || tb_history_over(*ub, reset2))
-                changed |= tb_history_separate(ub, kg, &s->dissipated);
+            tb_wall_geom wg = tb_wall_geometry(sc, b, s->pos[p], ap);
+            int reset = tb_wall_separate(&wg, ub, kg, &s->dissipated);
+            if (!reset && tb_history_over(*ub, reset2))
+                reset = tb_history_separate(ub, kg, &s->dissipated);
+            changed |= reset;
         }
     }
     return changed;

@@ -24,6 +24,7 @@
 #include <stddef.h>
 
 #include "scene.h"
+#include "sim.h"
 #include "vec3.h"
 
 #define TB_INLINE static inline __attribute__((always_inline))
@@ -73,6 +74,11 @@ TB_INLINE tb_vec3 tb_tangential(tb_vec3 w, tb_vec3 n) { return v3_sub(w, v3_scal
 TB_INLINE double tb_normal_energy(double kn, double delta) { return 0.5 * kn * delta * delta; }
 TB_INLINE double tb_history_energy(double kg, tb_vec3 u) { return 0.5 * kg * v3_dot(u, u); }
 
+/* The torque of a contact's transverse force f_t on a particle of contact
+ * radius a: f_t acts at -a n from the centre, tau = -a (n x f_t). For a
+ * pair the same on i and on j (-f_t at +a_j n); nxft = n x f_t. */
+TB_INLINE tb_vec3 tb_contact_torque(double a, tb_vec3 nxft) { return v3_scale(nxft, -a); }
+
 /* Whether a history is held (u = 0 between contacts). */
 TB_INLINE int tb_history_held(tb_vec3 u) { return u.x != 0.0 || u.y != 0.0 || u.z != 0.0; }
 
@@ -87,8 +93,23 @@ TB_INLINE int tb_history_separate(tb_vec3 *u, double kg, double *diss)
     return 1;
 }
 
-/* The reset within a contact: |u| > history_reset (0.1 in the paper). */
-TB_INLINE int tb_history_over(tb_vec3 u, double reset2) { return v3_dot(u, u) > reset2; }
+/* Pair k of the list found apart in a force pass (its contact[k] already
+ * TB_APART): the separation reset when it held a history, recorded for the
+ * gather pass (TB_SEPARATED, out[k].diss: the spring energy lost). The
+ * scalar path (forces.c) and the lane kernel's pass (pair_lanes.c). */
+TB_INLINE void tb_pair_separate(tb_pairlist *pl, int64_t k, double kg)
+{
+    double diss = 0.0;
+    if (!tb_history_separate(&pl->u[k], kg, &diss)) return;
+    pl->out[k].diss = diss;
+    pl->contact[k] = TB_SEPARATED;
+}
+
+/* The reset within a contact: |u| > history_reset (0.1 in the paper), as
+ * the sign of the margin history_reset^2 - |u|^2, which is also ARKODE's
+ * root function for it (falling through zero where the reset happens). */
+TB_INLINE double tb_history_margin(tb_vec3 u, double reset2) { return reset2 - v3_dot(u, u); }
+TB_INLINE int tb_history_over(tb_vec3 u, double reset2) { return tb_history_margin(u, reset2) < 0.0; }
 
 /* One contact. u: the history (read when history, and stepped when
  * advance). advance = 1: a Verlet step of length dt, in MODEL.md's order:

@@ -7,7 +7,7 @@
 #   sh tests/mutation/planted_errors.sh [WORKDIR]
 # WORKDIR (default: a new folder under ${TMPDIR:-/tmp}) receives the copy, its
 # build and one log per run (a WORKDIR used before is rebuilt in full).
-# TESTS="test_x test_y" picks the C tests (default: the seven that pin pair
+# TESTS="test_x test_y" picks the C tests (default: the eight that pin pair
 # friction with spin, the histories and their resets, the lane kernel and
 # ARKODE's rates and resets); ERRORS="a b" picks the errors; JOBS the
 # build's -j (default 2). Result and command: docs/accuracy.md, "Planted
@@ -24,8 +24,8 @@ set -eu
 
 src=$(cd "$(dirname "$0")/../.." && pwd)
 work=${1:-$(mktemp -d "${TMPDIR:-/tmp}/tumbler-planted.XXXXXX")}
-tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset test_history_reset test_pair_lanes test_arkode_forces test_arkode_resets"}
-errors=${ERRORS:-"a b c d e f g h i j k"}
+tests=${TESTS:-"test_pair_spin_friction test_pair_angular_momentum test_wall_history_reset test_history_reset test_pair_lanes test_arkode_forces test_arkode_resets test_arkode_wall_leave"}
+errors=${ERRORS:-"a b c d e f g i j k"}
 jobs=${JOBS:-2}
 
 describe() {
@@ -37,10 +37,9 @@ describe() {
     e) echo "curved-wall history kept when the sphere leaves the wall" ;;
     f) echo "no reset of u at |u| > 0.1 (pairs and boundaries)" ;;
     g) echo "ARKODE: torque on j with the wrong sign" ;;
-    h) echo "ARKODE: boundary torque with the wrong sign" ;;
     i) echo "ARKODE: |u| > 0.1 not root-found (reset at the interval's end)" ;;
     j) echo "ARKODE: curved-wall history kept when the sphere leaves the wall" ;;
-    k) echo "boundary torque with the wrong sign (Verlet)" ;;
+    k) echo "boundary torque with the wrong sign (Verlet and ARKODE)" ;;
     esac
 }
 
@@ -69,10 +68,12 @@ restore() {
 # After the one-contact-law refactor each term of the contact law and its
 # geometry lives in one place (contact.h, contact_geometry.h), used by the
 # scalar path, the lane kernel, the boundaries and ARKODE; a plant there
-# reaches them all. What still has copies of its own gets a plant per copy:
-# the torques (pairs: forces.c's gather pass and arkode.c's rates, b and g;
-# boundaries: wall.c and arkode.c, k and h) and ARKODE's root forms of the
-# two resets (|u| > history_reset: i; leaving the curved wall: j).
+# reaches them all. The boundary contact (wall.c) and the separation of a
+# boundary history (wall.h) are Verlet's and ARKODE's alike (e, k). What
+# still has a place of its own gets a plant per place: where the pair
+# torques are applied (forces.c's gather pass, b; arkode.c's rates, g) and
+# ARKODE's root functions of the two resets (|u| > history_reset: i;
+# leaving the curved wall: j).
 
 plant_a() {
     # the rolling term, for forces.c, pair_lanes.c and arkode.c alike
@@ -83,8 +84,8 @@ plant_a() {
 plant_b() {
     # Verlet: the torques are applied in the gather pass, shared by the
     # scalar path and the lane kernel (ARKODE's copy: g)
-    swap engine/physics/forces.c 'tb_vec3 tnew = v3_sub(t, v3_scale(tk, ap));' \
-        'tb_vec3 tnew = v3_sub(t, v3_scale(tk, mine ? ap : -ap));'
+    swap engine/physics/forces.c 'tb_vec3 tnew = v3_add(t, tb_contact_torque(ap, tk));' \
+        'tb_vec3 tnew = v3_add(t, tb_contact_torque(mine ? ap : -ap, tk));'
 }
 
 plant_c() {
@@ -99,47 +100,43 @@ plant_d() {
 }
 
 plant_e() {
-    # wall.c's separation reset, for the curved wall only
-    swap engine/physics/wall.c 'else if (u)' 'else if (u && b != TB_WALL_CURVED)'
+    # the separation reset of a boundary history (wall.h), for the curved
+    # wall only (n = 0 when it does not touch; the plates' n is +-z): Verlet's
+    # force pass and ARKODE's interval-end check alike (ARKODE's root: j)
+    swap engine/physics/wall.h 'return !wg->touching && u ?' 'return !wg->touching && u && wg->g.n.z != 0.0 ?'
 }
 
 plant_f() {
     # the reset test of contact.h: Verlet's pairs, lanes and boundaries,
     # and ARKODE's interval-end resets (its root form: i)
-    swap engine/physics/contact.h '{ return v3_dot(u, u) > reset2; }' '{ (void)u; (void)reset2; return 0; }'
+    swap engine/physics/contact.h '{ return tb_history_margin(u, reset2) < 0.0; }' '{ (void)u; (void)reset2; return 0; }'
 }
 
 plant_g() {
     # ARKODE's rates apply the pair torques themselves
-    swap engine/physics/arkode.c 'a->tq[j] = v3_sub(a->tq[j], v3_scale(nxft, aj));' \
-        'a->tq[j] = v3_add(a->tq[j], v3_scale(nxft, aj));'
-}
-
-plant_h() {
-    # ARKODE's rates apply the boundary torques themselves
-    swap engine/physics/arkode.c 'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), -ap));' \
-        'a->tq[p] = v3_add(a->tq[p], v3_scale(v3_cross(n, cr.ft), ap));'
+    swap engine/physics/arkode.c 'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(aj, nxft));' \
+        'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(-aj, nxft));'
 }
 
 plant_i() {
     # ARKODE's root form of |u| > history_reset: not found inside the
     # interval (the interval-end reset of apply_resets still acts)
-    swap engine/physics/arkode.c 'g[k] = reset2 - v3_dot(u[k], u[k]);' 'g[k] = 1.0 + 0.0 * (reset2 - v3_dot(u[k], u[k]));'
+    swap engine/physics/arkode.c 'g[k] = tb_history_margin(u[k], reset2);' 'g[k] = 1.0 + 0.0 * tb_history_margin(u[k], reset2);'
 }
 
 plant_j() {
-    # ARKODE's separation of the curved wall: its root (the gap) and its
-    # interval-end check
-    swap engine/physics/arkode.c 'gap[k] = R - sqrt(pos[p].x * pos[p].x + pos[p].y * pos[p].y) - 0.5 * s->dcontact[p];' \
-        'gap[k] = 1.0 + 0.0 * R;'
-    swap engine/physics/arkode.c 'if (!tb_wall_geometry(sc, b, s->pos[p], ap).touching ||' \
-        'if ((b != TB_WALL_CURVED && !tb_wall_geometry(sc, b, s->pos[p], ap).touching) ||'
+    # ARKODE's separation of the curved wall inside an interval: its root
+    # (the gap of contact_geometry.h, which only ARKODE's root finding
+    # uses); the interval-end check is wall.h's, shared with Verlet (e)
+    swap engine/physics/contact_geometry.h 'if (b == TB_WALL_CURVED) return 0.5 * sc->diameter - sqrt(r.x * r.x + r.y * r.y) - a;' \
+        'if (b == TB_WALL_CURVED) return 1.0;'
 }
 
 plant_k() {
-    # Verlet's boundary torque (wall.c; ARKODE's copy: h)
-    swap engine/physics/wall.c 'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), -a));' \
-        'acc->torque = v3_add(acc->torque, v3_scale(v3_cross(n, r.ft), a));'
+    # the boundary torque of wall.c's boundary contact, Verlet's and
+    # ARKODE's (which had a copy of its own, error h, until it called it)
+    swap engine/physics/wall.c 'acc->torque = v3_add(acc->torque, tb_contact_torque(a, v3_cross(n, r.ft)));' \
+        'acc->torque = v3_add(acc->torque, tb_contact_torque(-a, v3_cross(n, r.ft)));'
 }
 
 # run_tests LABEL: builds the tests in the copy and runs each; sets $row to
