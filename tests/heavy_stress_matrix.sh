@@ -10,9 +10,10 @@
 
 SPAN=${SPAN:-5.0}
 # |residual| bound over the span for every running case: the residual of a
-# stable run is a first-order integration error (1e-5 .. 1e-1 here, largest
-# for the violent soft and centrifuging cases); an unstable one grows
-# without bound (the forced case below passes 1 within 1200 steps).
+# stable run is a second-order integration error (the energy balance counts
+# each contact's dissipation and its spring's change exactly:
+# docs/accuracy.md), largest for the violent soft cases; an unstable one
+# grows without bound (the forced case below passes 1 within 1200 steps).
 RESIDUAL_MAX=0.2
 
 # The overlap bound of a case: 1.5 times the overlap of a sphere of diameter
@@ -79,17 +80,19 @@ for c in gamma0 overdamped mu0 mu1 omega0; do
 done
 # Centrifuging, the bed slides on the wall at up to omega R = 7.2: each wall
 # history u grows by v^s dt a step and resets at 0.1, a cycle of a few steps
-# only, so the sliding dissipation carries a first-order error that t_c does
-# not see (0.29 over the span). Stable all the same: at dt/2 the residual
-# halves (first order), which is what is asserted.
+# only. The balance counts a reset's spring energy and the spring's change
+# exactly, so the residual is second order even here (1.0e-3 over the span;
+# it was 0.29, first order, when the sliding dissipation was counted as
+# f_t . v^s dt): at dt/2 it falls by 4, which is what is asserted (a first-
+# order bookkeeping error would halve it only).
 bound=$(impact_bound 1000 $ds "$fall")
 run_case centrifuge "$bound" 0.6
 r1=$residual
 dt_half=$(awk -v d="$dt" 'BEGIN { printf "%.17g", d / 2 }')
 sed "s/^dt = auto/dt = $dt_half/" "$SRC/runs/stress/centrifuge.scene" > "$WORK/centrifuge-half.scene"
 run_case centrifuge-half-dt "$bound" 0.6 "$WORK/centrifuge-half.scene"
-ok; awk -v a="$r1" -v b="$residual" 'BEGIN { q = a / b; exit !(q > 1.6 && q < 2.5) }' ||
-    fail "centrifuge: residual $r1 at dt, $residual at dt/2: not first order"
+ok; awk -v a="$r1" -v b="$residual" 'BEGIN { q = a / b; exit !(q > 3.2 && q < 5.0) }' ||
+    fail "centrifuge: residual $r1 at dt, $residual at dt/2: not second order"
 # one particle falling from y = -2 to the bottom at y = -6 + d/2
 run_case single "$(impact_bound 1000 $ds "$(awk -v d=$ds 'BEGIN { print 4 - d / 2 }')")"
 # the fcc bed at rest slumps: at most a fall over its height (y -5 .. 3.44)
