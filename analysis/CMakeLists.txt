@@ -20,7 +20,7 @@ add_executable(tumbler-analyze main.c products.c report_plan.c frames.c h5_probe
                surface.c health.c report.c report_run.c report_html.c report_units.c version.c
                ${CMAKE_SOURCE_DIR}/engine/io/h5zstd.c)
 target_include_directories(tumbler-analyze PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                           ${CMAKE_SOURCE_DIR}/engine/io ${HDF5_INCLUDE_DIRS})
+                           ${CMAKE_SOURCE_DIR}/engine/io ${CMAKE_SOURCE_DIR}/engine/physics ${HDF5_INCLUDE_DIRS})
 target_link_libraries(tumbler-analyze PRIVATE tumbler_analysis_compute PkgConfig::PLPLOT PkgConfig::LIBPNG PkgConfig::ZSTD
                       PkgConfig::JANSSON ${HDF5_C_LIBRARIES} m)
 # --version: the build's identity (cmake/build_info.cmake)

@@ -1,15 +1,15 @@
 /* health (health.c): whether the run can be trusted, from the scalars it
  * records at every revolution end (docs/output.md): the energy residual,
  * the largest overlap and the contact counts, as a table, a plot and a
- * verdict against the engine's guards (engine/physics/guard.h). */
+ * verdict against the engine's guards (engine/physics/guard_limits.h). */
 #ifndef AN_HEALTH_H
 #define AN_HEALTH_H
 
-/* The limits the verdict reads against, as engine/physics/guard.h sets them (the
- * analysis shares no code with the engine: kept equal by hand, and
- * tests/test_analyze_report_health.py reads guard.h to check that). */
-#define AN_GUARD_RESIDUAL 1.0      /* TB_GUARD_RESIDUAL: |residual| over 1000 steps */
-#define AN_GUARD_OVERLAP 0.9       /* TB_BLOWUP_OVERLAP: overlap / d_ij */
+/* The limits the verdict reads against: the engine's guards themselves
+ * (engine/physics/guard_limits.h, a header with no dependencies). */
+#include "guard_limits.h"
+#define AN_GUARD_RESIDUAL TB_GUARD_RESIDUAL  /* |residual| over 1000 steps */
+#define AN_GUARD_OVERLAP TB_BLOWUP_OVERLAP   /* overlap / d_ij */
 /* The stress matrix's bound on a stable run's residual (docs/accuracy.md):
  * above it the residual is "large" though the guard has not tripped. */
 #define AN_HEALTH_RESIDUAL_OK 0.2

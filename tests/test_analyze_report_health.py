@@ -5,8 +5,8 @@ real tiny run (the 12-long demo drum at omega = 2, three revolutions).
   from observables/{energy_residual,max_overlap,pair_contacts,wall_contacts};
 - the verdict's largest |residual| and largest overlap, and their grades,
   are what numpy finds in those series against the limits read here from
-  engine/physics/guard.h (TB_GUARD_RESIDUAL, TB_BLOWUP_OVERLAP: the analysis keeps
-  its own copies, health.h) and docs/accuracy.md's 0.2;
+  engine/physics/guard_limits.h (TB_GUARD_RESIDUAL, TB_BLOWUP_OVERLAP, which
+  health.h includes) and docs/accuracy.md's 0.2;
 - the report has a "health" section, ok, with its plot, and the numbers
   table carries the verdict line;
 - a file without the scalars (frames only, written by h5py) exits 2 naming
@@ -29,9 +29,9 @@ SRC = os.environ.get("SRC") or ac.fail("SRC not set")
 
 
 def guard_limit(name):
-    text = open(os.path.join(SRC, "engine", "physics", "guard.h")).read()
+    text = open(os.path.join(SRC, "engine", "physics", "guard_limits.h")).read()
     m = re.search(r"#define %s ([0-9.]+)" % name, text)
-    check(m, "engine/physics/guard.h has no %s" % name)
+    check(m, "engine/physics/guard_limits.h has no %s" % name)
     return float(m.group(1))
 
 
@@ -87,7 +87,7 @@ def main():
     m = re.search(r"largest overlap (\S+) d", r.stdout)
     check(m and abs(float(m.group(1)) - ov) <= 1e-3 * ov, "overlap in %r, numpy %g" % (r.stdout, ov))
     check("guard trips at %g" % glim in r.stdout and "guard's %g d" % olim in r.stdout,
-          "the verdict's limits are not engine/physics/guard.h's %g, %g: %r" % (glim, olim, r.stdout))
+          "the verdict's limits are not engine/physics/guard_limits.h's %g, %g: %r" % (glim, olim, r.stdout))
     gr, go = grade(res, 0.2, glim), grade(ov, 0.5 * olim, olim)
     first = r.stdout.splitlines()[0]
     want = "health: %s: energy residual %s, largest overlap %s over 3 revolutions" % (
