@@ -26,9 +26,12 @@ for r in $(seq "$rounds"); do
             # the closing record (docs/json.md); an older binary: its done: line
             last=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" --json 2>/dev/null |
                    tail -n 1)
-            rate=$(printf '%s\n' "$last" | jq -r .particle_steps_per_second 2>/dev/null) ||
+            rate=$(printf '%s\n' "$last" | jq -r .particle_steps_per_second 2>/dev/null || :)
+            # a binary without --json refuses the option and leaves the run as it was
+            case $rate in ''|null)
                 rate=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" 2>/dev/null |
-                       tail -n 1 | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p')
+                       tail -n 1 | sed -n 's/.* \([0-9.e+]*\) particle-steps\/s.*/\1/p') ;;
+            esac
         fi
         echo "$k $rate" >> "$out"
         echo "round $r: $b: $rate"

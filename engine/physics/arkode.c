@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "contact_geometry.h"
+#include "pair_contact.h"
 #include "energy.h"
 #include "guard.h"
 #include "neighbor.h"
@@ -107,20 +107,6 @@ static void unpack(tb_arkode *a, N_Vector y)
     s->work_wall = a->w_base + acc[1];
 }
 
-/* What one pair contact adds to the rates: the force and torques from the
- * contact law (contact.h) at the state's u, du/dt = v^s, and the power that
- * leaves the particles' and springs' energy (the law's diss in rate form). */
-static tb_contact_result contact_rate(const tb_contact_params *cp, double gamma_s, double mu,
-                                      tb_vec3 n, double delta, double vn, tb_vec3 w,
-                                      const tb_vec3 *u, int transverse, double *power)
-{
-    tb_vec3 uc = u ? *u : v3(0.0, 0.0, 0.0);
-    tb_contact_result r = tb_contact_law(cp, gamma_s, mu, n, delta, vn, w, w, &uc, transverse,
-                                         u != NULL, 0);
-    *power += r.diss;
-    return r;
-}
-
 /* The rates of the whole state, with the geometry of contact_geometry.h
  * (the force pass's: tests/test_arkode_forces.c holds them equal). */
 static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
@@ -140,6 +126,8 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         a->overlap[p] = 0.0;
     }
 
+    /* the pairs: pair_contact.h's contact, the force pass's, at this state */
+    tb_pair_view pv = {pos, vel, om, NULL, NULL, s->dcontact, s->species, sc};
     const tb_pairlist *pl = &s->pairs;
     for (int64_t k = 0; k < pl->n; k++) {
         int32_t i = pl->i[k], j = pl->j[k];
@@ -147,23 +135,18 @@ static void rates(tb_arkode *a, N_Vector y, N_Vector ydot)
         tb_vec3 r = v3_sub(pos[i], pos[j]);
         double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
         if (!tb_pair_touching(r, dij)) continue;
-        tb_contact_geom g = tb_pair_geometry(r, dij);
-        tb_vec3 v = v3_sub(vel[i], vel[j]);
-        double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
-        tb_vec3 w = tb_pair_contact_velocity(v, tb_pair_spin(ai, om[i], aj, om[j]), g.n);
-        int ci = s->species[i], cj = s->species[j];
-        tb_contact_result c = contact_rate(&cp, sc->gamma_s_pair[ci][cj], sc->mu_pair[ci][cj], g.n,
-                                           g.delta, v3_dot(g.n, v), s->has_transverse ? w : v,
-                                           u ? &u[k] : NULL, s->has_transverse, &power);
+        tb_pair_in in = tb_pair_inputs(&pv, i, j, r, dij, s->has_transverse, 0);
+        tb_vec3 uc = u ? u[k] : v3(0.0, 0.0, 0.0);
+        tb_pair_out c;
+        tb_vec3 vs = tb_pair_eval(&cp, &in, u ? &uc : NULL, s->has_transverse, u != NULL, 0, &c);
+        power += c.diss;
         a->f[i] = v3_add(a->f[i], c.f);
         a->f[j] = v3_sub(a->f[j], c.f);
-        tb_vec3 nxft = v3_cross(g.n, c.ft);
-        a->tq[i] = v3_add(a->tq[i], tb_contact_torque(ai, nxft));
-        a->tq[j] = v3_add(a->tq[j], tb_contact_torque(aj, nxft));
-        if (du) du[k] = c.vs;
-        double ov = g.delta / dij;
-        if (ov > a->overlap[i]) a->overlap[i] = ov;
-        if (ov > a->overlap[j]) a->overlap[j] = ov;
+        a->tq[i] = v3_add(a->tq[i], tb_pair_torque(0.5 * s->dcontact[i], &c, 1));
+        a->tq[j] = v3_add(a->tq[j], tb_pair_torque(0.5 * s->dcontact[j], &c, 0));
+        if (du) du[k] = vs;
+        if (c.overlap > a->overlap[i]) a->overlap[i] = c.overlap;
+        if (c.overlap > a->overlap[j]) a->overlap[j] = c.overlap;
     }
 
     /* the boundaries (wall.h's tb_boundary_contact, Verlet's own), each

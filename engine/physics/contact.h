@@ -2,10 +2,11 @@
  * (transverse), the caps mu |f_n| on each of Eq. 2's terms, and the contact
  * history u with its two resets (|u| > history_reset within a contact, and
  * separation). Every contact of the engine is evaluated here: particle
- * pairs on the scalar path (forces.c) and in the lane kernel (pair_lanes.c
- * calls tb_contact_law lane by lane), the boundaries (wall.c), and ARKODE's
- * rates (arkode.c). The geometry that feeds it (n, overlap, the velocity of
- * the contact points) is contact_geometry.h's.
+ * pairs through pair_contact.h (the force pass's scalar path and lane
+ * kernel, and ARKODE's rates), the boundaries through wall.c's
+ * tb_boundary_contact (Verlet's force pass and ARKODE's rates). The
+ * geometry that feeds it (n, overlap, the velocity of the contact points)
+ * is contact_geometry.h's.
  *
  * Inputs: n from the partner to the particle, the overlap delta, the
  * contact points' relative velocity twice: w, which advances u (at the half
@@ -91,18 +92,6 @@ TB_INLINE int tb_history_separate(tb_vec3 *u, double kg, double *diss)
     *diss += tb_history_energy(kg, *u);
     *u = v3(0.0, 0.0, 0.0);
     return 1;
-}
-
-/* Pair k of the list found apart in a force pass (its contact[k] already
- * TB_APART): the separation reset when it held a history, recorded for the
- * gather pass (TB_SEPARATED, out[k].diss: the spring energy lost). The
- * scalar path (forces.c) and the lane kernel's pass (pair_lanes.c). */
-TB_INLINE void tb_pair_separate(tb_pairlist *pl, int64_t k, double kg)
-{
-    double diss = 0.0;
-    if (!tb_history_separate(&pl->u[k], kg, &diss)) return;
-    pl->out[k].diss = diss;
-    pl->contact[k] = TB_SEPARATED;
 }
 
 /* The reset within a contact: |u| > history_reset (0.1 in the paper), as

@@ -3,17 +3,17 @@
 #include <math.h>
 #include <omp.h>
 
-#include "contact_geometry.h"
+#include "pair_contact.h"
 #include "pair_lanes.h"
 #include "wall.h"
 
 tb_contact_params tb_forces_params(const tb_sim *s) { return tb_contact_params_of(&s->scene, s->dt); }
 
-/* Pair k: the contact law (contact.h) for particles i < j, result stored
- * in slot k. transverse/history/predicted are constants at each call site,
- * so the compiler drops what a scene does not need. predicted: the damping
- * terms see s->vel_damp/omega_damp (full step, predicted), otherwise the
- * half-step velocities that also advance u. */
+/* Pair k on the scalar path: pair_contact.h's contact for particles i < j,
+ * result stored in slot k. transverse/history/predicted are constants at
+ * each call site, so the compiler drops what a scene does not need.
+ * predicted: the damping terms see s->vel_damp/omega_damp (full step,
+ * predicted), otherwise the half-step velocities that also advance u. */
 static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
                               int transverse, int history, int predicted)
 {
@@ -26,29 +26,9 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
         if (history) tb_pair_separate(pl, k, cp->kg);
         return;
     }
-    tb_contact_geom g = tb_pair_geometry(r, dij);
-    tb_vec3 v = v3_sub(s->vel[i], s->vel[j]);
-    tb_vec3 vd = predicted ? v3_sub(s->vel_damp[i], s->vel_damp[j]) : v;
-    double vn = v3_dot(g.n, vd);
-    tb_vec3 w = v, wd = vd;
-    double gs = 0.0, mu = 0.0;
-    if (transverse) {
-        double ai = 0.5 * s->dcontact[i], aj = 0.5 * s->dcontact[j];
-        w = tb_pair_contact_velocity(v, tb_pair_spin(ai, s->omega[i], aj, s->omega[j]), g.n);
-        wd = w;
-        if (predicted)
-            wd = tb_pair_contact_velocity(vd, tb_pair_spin(ai, s->omega_damp[i], aj, s->omega_damp[j]), g.n);
-        int ci = s->species[i], cj = s->species[j];
-        gs = s->scene.gamma_s_pair[ci][cj];
-        mu = s->scene.mu_pair[ci][cj];
-    }
-    tb_contact_result res = tb_contact_law(cp, gs, mu, g.n, g.delta, vn, w, wd, history ? &pl->u[k] : NULL,
-                                           transverse, history, 1);
-    tb_pair_out *o = &pl->out[k];
-    o->f = res.f;
-    o->nxft = v3_cross(g.n, res.ft);
-    o->diss = res.diss;
-    o->overlap = g.delta / dij;
+    tb_pair_view pv = tb_pair_view_of(s);
+    tb_pair_in in = tb_pair_inputs(&pv, i, j, r, dij, transverse, predicted);
+    tb_pair_eval(cp, &in, history ? &pl->u[k] : NULL, transverse, history, 1, &pl->out[k]);
     pl->contact[k] = TB_TOUCH;
 }
 
@@ -97,9 +77,9 @@ static void gather_pass(tb_sim *s, const tb_contact_params *cp)
             diss = mine && state != TB_APART ? diss + dk : diss;
             double ok = o->overlap;
             over = mine && touch && ok > over ? ok : over;
-            tb_vec3 fk = o->f, tk = o->nxft;
+            tb_vec3 fk = o->f;
             tb_vec3 fplus = v3_add(f, fk), fminus = v3_sub(f, fk);
-            tb_vec3 tnew = v3_add(t, tb_contact_torque(ap, tk));   /* on both */
+            tb_vec3 tnew = v3_add(t, tb_pair_torque(ap, o, mine));
             f = touch ? (mine ? fplus : fminus) : f;
             t = touch ? tnew : t;
         }

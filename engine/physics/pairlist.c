@@ -3,6 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pair_contact.h"
+
 static int grow(void **p, size_t count, size_t size)
 {
     void *q = realloc(*p, count * size);

@@ -18,14 +18,6 @@
 /* Neighbour list of pairs i < j (by particle index) within d_ij + skin,
  * sorted by (i, j). Each entry carries the contact history u_ij of MODEL.md;
  * entries not in contact hold u = 0 (history resets on separation). */
-/* One pair's share of a force pass: a cache line. */
-typedef struct tb_pair_out {
-    tb_vec3 f;           /* total force on i (minus on j) */
-    tb_vec3 nxft;        /* n x f_t: torque on i is -a_i (n x f_t), on j -a_j (n x f_t) */
-    double diss;         /* energy dissipated in this contact in this step */
-    double overlap;      /* overlap / d_ij */
-} tb_pair_out;
-
 /* contact[k]: apart (out[k] not written), touching (out[k] whole), or
  * separated in this step with its history's spring energy dropped (only
  * out[k].diss). */
@@ -39,7 +31,7 @@ typedef struct tb_pairlist {
      * contact[k] says what out[k] holds, so that the ~half of the entries
      * that are apart cost one byte, not a cache line */
     uint8_t *contact;    /* TB_APART, TB_TOUCH, TB_SEPARATED */
-    struct tb_pair_out *out;
+    struct tb_pair_out *out;   /* the slots (physics/pair_contact.h) */
     /* per-particle gather index (CSR, partner-id order): for particle p the
      * entries gstart[p] .. gstart[p+1]-1 of gpair hold signed pair slots:
      * k+1 when p is the pair's i, -(k+1) when p is its j. */

@@ -83,9 +83,9 @@ plant_a() {
 
 plant_b() {
     # Verlet: the torques are applied in the gather pass, shared by the
-    # scalar path and the lane kernel (ARKODE's copy: g)
-    swap engine/physics/forces.c 'tb_vec3 tnew = v3_add(t, tb_contact_torque(ap, tk));' \
-        'tb_vec3 tnew = v3_add(t, tb_contact_torque(mine ? ap : -ap, tk));'
+    # scalar path and the lane kernel (ARKODE's sum: g)
+    swap engine/physics/forces.c 'tb_vec3 tnew = v3_add(t, tb_pair_torque(ap, o, mine));' \
+        'tb_vec3 tnew = v3_add(t, tb_pair_torque(mine ? ap : -ap, o, mine));'
 }
 
 plant_c() {
@@ -113,9 +113,11 @@ plant_f() {
 }
 
 plant_g() {
-    # ARKODE's rates apply the pair torques themselves
-    swap engine/physics/arkode.c 'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(aj, nxft));' \
-        'a->tq[j] = v3_add(a->tq[j], tb_contact_torque(-aj, nxft));'
+    # the torque on j of ARKODE's pair contacts with the wrong sign (the
+    # pair contact is pair_contact.h's, shared with Verlet; the torque on
+    # each particle is applied where the rates are summed)
+    swap engine/physics/arkode.c 'a->tq[j] = v3_add(a->tq[j], tb_pair_torque(0.5 * s->dcontact[j], &c, 0));' \
+        'a->tq[j] = v3_add(a->tq[j], tb_pair_torque(-0.5 * s->dcontact[j], &c, 0));'
 }
 
 plant_i() {
