@@ -12,19 +12,23 @@ set -eu
 state=$1; steps=$2; threads=$3; rounds=$4; shift 4
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+# --fixed-threads (binaries that have a thread governor, engine/threads.h):
+# timed runs keep the threads they are given
+fixed_of() { "$1" advance --help 2>/dev/null | grep -q -- --fixed-threads && echo --fixed-threads || :; }
 out=$work/rates
 for r in $(seq "$rounds"); do
     k=0
     for b in "$@"; do
         k=$((k + 1))
+        fixed=$(fixed_of "$b")
         rm -rf "$work/run" && cp -r "$state" "$work/run"
         if [ "${MEASURE:-rate}" = cpu ]; then
             OMP_WAIT_POLICY=passive /usr/bin/time -f '%U %S' -o "$work/time" \
-                "$b" advance "$work/run" --steps "$steps" --threads "$threads" > /dev/null 2>&1
+                "$b" advance "$work/run" --steps "$steps" --threads "$threads" $fixed > /dev/null 2>&1
             rate=$(awk '{print $1 + $2}' "$work/time")
         else
             # the closing record (docs/json.md); an older binary: its done: line
-            last=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" --json 2>/dev/null |
+            last=$(OMP_WAIT_POLICY=passive "$b" advance "$work/run" --steps "$steps" --threads "$threads" $fixed --json 2>/dev/null |
                    tail -n 1)
             rate=$(printf '%s\n' "$last" | jq -r .particle_steps_per_second 2>/dev/null || :)
             # a binary without --json refuses the option and leaves the run as it was

@@ -12,6 +12,9 @@ steps=${3:-2000}
 repeats=${4:-3}
 tumbler="$top/build/tumbler"
 [ -x "$tumbler" ] || sh "$top/scripts/build"
+# --fixed-threads (binaries that have a thread governor, engine/threads.h):
+# timed runs keep the threads they are given
+fixed=$("$tumbler" advance --help 2>/dev/null | grep -q -- --fixed-threads && echo --fixed-threads || :)
 name=$(basename "$scene" .scene)
 out="$top/bench/out/$name-settled"
 mkdir -p "$top/bench/out"
@@ -28,7 +31,7 @@ for threads in 1 2; do
         w="$top/bench/out/$name-t$threads"
         rm -rf "$w"
         cp -r "$out" "$w"
-        rate=$("$tumbler" advance "$w" --steps "$steps" --threads "$threads" --json | tail -n 1 |
+        rate=$("$tumbler" advance "$w" --steps "$steps" --threads "$threads" $fixed --json | tail -n 1 |
                jq -r .particle_steps_per_second)   # the closing record: docs/json.md
         rates="$rates $rate"
         rm -rf "$w"

@@ -15,6 +15,9 @@ rounds=${2:-3}
 lengths=${3:-"40 80 160 240 480 960 1520"}
 warm=${WARM:-300}
 tumbler=${TUMBLER:-"$top/build/tumbler"}
+# --fixed-threads (binaries that have a thread governor, engine/threads.h):
+# timed runs keep the threads they are given
+fixed=$("$tumbler" advance --help 2>/dev/null | grep -q -- --fixed-threads && echo --fixed-threads || :)
 [ -x "$tumbler" ] || sh "$top/scripts/build"
 if [ ! -d "$settled/checkpoints" ]; then
     "$tumbler" init "$top/runs/A.scene" "$settled"
@@ -45,7 +48,7 @@ for r in $(seq "$rounds"); do
         steps=$((20000000 / n)); [ "$steps" -ge 200 ] || steps=200
         for t in 1 2; do
             rm -rf "$d/copy" && cp -r "$d/run" "$d/copy"
-            x=$(OMP_WAIT_POLICY=passive "$tumbler" advance "$d/copy" --steps "$steps" --threads "$t" --json | tail -n 1 | rate)
+            x=$(OMP_WAIT_POLICY=passive "$tumbler" advance "$d/copy" --steps "$steps" --threads "$t" $fixed --json | tail -n 1 | rate)
             echo "$L $n $t $x" >> "$work/rates"
         done
         rm -rf "$d/copy"

@@ -1,9 +1,11 @@
 #include "advance.h"
 
+#include <omp.h>
 #include <time.h>
 
 #include "arkode.h"
 #include "energy.h"
+#include "threads.h"
 #include "verlet.h"
 
 static double now_seconds(void)
@@ -16,7 +18,7 @@ static double now_seconds(void)
 
 tb_advance_opts tb_advance_to(int64_t to_step)
 {
-    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL, NULL, 0.0, NULL, NULL, NULL};
+    tb_advance_opts o = {to_step, 0.0, 0.0, 0.0, NULL, NULL, NULL, NULL, 0.0, NULL, NULL, NULL, 0, 0};
     return o;
 }
 
@@ -41,9 +43,16 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
         tb_arkode_opts ao = tb_arkode_scene_opts(&s->scene);
         rc = tb_arkode_create(&ark, s, &ao, err);
     }
+    tb_threads gov;
+    tb_threads_init(&gov, opts->threads > 0 ? opts->threads : omp_get_max_threads(),
+                    !opts->threads_fixed, 0.0);
+    int threads_seen = 0;
     while (!rc && s->step < opts->to_step) {
+        double ts = now_seconds();
         rc = ark ? tb_arkode_step(ark, s, err) : tb_verlet_step(s, err);
         if (rc) break;
+        if (s->nthreads_used > threads_seen) threads_seen = s->nthreads_used;
+        tb_threads_step(&gov, now_seconds() - ts);
         if (s->step_overlap > max_overlap) max_overlap = s->step_overlap;
         if (opts->sample && (rc = opts->sample(s, opts->sample_ctx, err))) break;
         if (opts->stop && *opts->stop) {
@@ -83,7 +92,8 @@ int tb_advance(tb_sim *s, const tb_advance_opts *opts, tb_advance_report *rep, t
     rep->scale = tb_energy_scale(s);
     rep->residual = tb_energy_residual(tb_energy_total(rep->e1) - tb_energy_total(rep->e0),
                                        rep->work_wall, rep->work_growth, rep->dissipated, rep->scale);
-    rep->threads = s->nthreads_used;
+    rep->threads = threads_seen > 0 ? threads_seen : s->nthreads_used;
+    rep->steps_fewer_threads = gov.steps_reduced;
     rep->builds = s->builds - builds0;
     return rc;
 }
@@ -94,7 +104,7 @@ void tb_advance_print(const tb_advance_report *rep, FILE *out)
             "done: steps %lld..%lld, wall %.3f s (writing %.3f s, %.1f%%, %d checkpoints), "
             "%.4g particle-steps/s, threads %d, "
             "max overlap %.4g d, energy residual %.3e (dE %.6g, wall work %.6g, dissipated "
-            "%.6g, growth %.6g; scale N m g D = %.6g), list builds %lld\n",
+            "%.6g, growth %.6g; scale N m g D = %.6g), list builds %lld",
             (long long)rep->step0, (long long)rep->step1, rep->wall_seconds, rep->write_seconds,
             rep->wall_seconds > 0.0 ? 100.0 * rep->write_seconds / rep->wall_seconds : 0.0,
             rep->writes, rep->particle_steps_per_second, rep->threads, rep->max_overlap, rep->residual,
@@ -102,4 +112,9 @@ void tb_advance_print(const tb_advance_report *rep, FILE *out)
                 (rep->e0.kinetic + rep->e0.rotational + rep->e0.potential + rep->e0.elastic),
             rep->work_wall, rep->dissipated, rep->work_growth, rep->scale,
             (long long)rep->builds);
+    /* threads.h: the governor ran some steps on fewer threads (a busy core) */
+    if (rep->steps_fewer_threads > 0 && rep->step1 > rep->step0)
+        fprintf(out, ", fewer threads on %.1f%% of the steps",
+                100.0 * (double)rep->steps_fewer_threads / (double)(rep->step1 - rep->step0));
+    fputc('\n', out);
 }

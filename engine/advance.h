@@ -29,6 +29,9 @@ typedef struct tb_advance_opts {
     void *progress_ctx;
     tb_sample_fn sample;          /* after every step (NULL: nothing recorded) */
     void *sample_ctx;
+    int threads;                  /* at most this many (0: OpenMP's default) */
+    int threads_fixed;            /* 1: always that many (threads.h: otherwise
+                                     fewer while that is faster) */
 } tb_advance_opts;
 
 enum { TB_STOP_NONE = 0, TB_STOP_SIGNAL = 1, TB_STOP_WALL = 2 };
@@ -42,7 +45,8 @@ typedef struct tb_advance_report {
     double work_wall, work_growth, dissipated;
     double residual;             /* (dE - W + D) / scale */
     double scale;                /* N m_mean g D */
-    int threads;
+    int threads;                 /* the most threads a step ran with */
+    int64_t steps_fewer_threads; /* steps run with fewer (threads.h: a busy core) */
     int64_t builds;
     int stopped;                 /* TB_STOP_*: why it ended before to_step */
     double write_seconds;        /* of wall_seconds: writing output and checkpoints */

@@ -92,14 +92,18 @@ static const char *usage_init =
 
 static const char *usage_advance =
     "usage: tumbler advance RUNDIR (--to-rev K | --revs N | --to-step S | --steps N)\n"
-    "                       [--threads T] [--max-wall S] [--checkpoint-every S]\n"
-    "                       [--rebuild-output] [--progress S] [--json]\n"
+    "                       [--threads T] [--fixed-threads] [--max-wall S]\n"
+    "                       [--checkpoint-every S] [--rebuild-output] [--progress S]\n"
+    "                       [--json]\n"
     "Advances from the newest checkpoint and writes the next one.\n"
     "  --to-rev K    to the end of revolution K (absolute): step ceil(K T / dt)\n"
     "  --revs N      to the end of revolution (completed revolutions + N)\n"
     "  --to-step S   to step S (absolute)\n"
     "  --steps N     N more steps\n"
-    "  --threads T   OpenMP threads (results are identical for any T)\n"
+    "  --threads T   at most T OpenMP threads (results are identical for any T);\n"
+    "                fewer while that is faster, e.g. beside another process that\n"
+    "                holds a core (measured every second or so of stepping)\n"
+    "  --fixed-threads  always T threads (benchmarks)\n"
     "  --max-wall S  stop early so that the run has ended, checkpointed, within S\n"
     "                seconds of wall time (exit status 5)\n"
     "  --checkpoint-every S  also checkpoint every S seconds of wall time\n"
@@ -591,7 +595,7 @@ static int cmd_advance(int argc, char **argv)
     enum { NONE, TO_REV, REVS, TO_STEP, STEPS } mode = NONE;
     static const char *const mode_option[] = {"", "--to-rev", "--revs", "--to-step", "--steps"};
     int64_t value = 0, threads = 0;
-    int rebuild_output = 0, json = 0;
+    int rebuild_output = 0, json = 0, fixed_threads = 0;
     double max_wall = 0.0, checkpoint_every = 1800.0, progress_every = -1.0;
     for (int a = 1; a < argc; a++) {
         const char *opt = argv[a];
@@ -613,6 +617,10 @@ static int cmd_advance(int argc, char **argv)
         }
         if (!strcmp(opt, "--json")) {
             json = 1;
+            continue;
+        }
+        if (!strcmp(opt, "--fixed-threads")) {
+            fixed_threads = 1;
             continue;
         }
         int is_target = !strcmp(opt, "--to-rev") || !strcmp(opt, "--revs") ||
@@ -722,6 +730,8 @@ static int cmd_advance(int argc, char **argv)
         opts.checkpoint_every = checkpoint_every;
         opts.sample = tb_output_sample;
         opts.sample_ctx = out;
+        opts.threads = (int)threads;
+        opts.threads_fixed = fixed_threads;
         int tty = isatty(STDOUT_FILENO);
         opts.progress = print_progress;
         opts.progress_every = progress_every >= 0.0 ? progress_every : tty ? 0.5 : 60.0;

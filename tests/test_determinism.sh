@@ -1,11 +1,15 @@
 # Bit-identity: the state after a given step is the same for 1 or 2 threads
 # and for one invocation or a chain of them, compared 1500 steps after the
-# split (which falls inside the settling growth, the hardest case).
+# split (which falls inside the settling growth, the hardest case); and
+# when the thread governor (engine/threads.h) changes the count between
+# steps, here forced to try every few microseconds of stepping.
 . "$SRC/tests/lib.sh"
 
 "$TUMBLER" init "$SRC/runs/demo.scene" "$WORK/one" > /dev/null
 cp -r "$WORK/one" "$WORK/two"
 cp -r "$WORK/one" "$WORK/chain"
+cp -r "$WORK/one" "$WORK/switching"
+cp -r "$WORK/one" "$WORK/fixed"
 
 expect_status 0 "$TUMBLER" advance "$WORK/one" --to-step 2200 --threads 1
 grep -q "threads 1," "$WORK/out" || fail "one thread expected: $(tail -1 "$WORK/out")"
@@ -14,11 +18,23 @@ grep -q "threads 2," "$WORK/out" || fail "two threads did not really run: $(tail
 expect_status 0 "$TUMBLER" advance "$WORK/chain" --to-step 300 --threads 2
 expect_status 0 "$TUMBLER" advance "$WORK/chain" --steps 400 --threads 1
 expect_status 0 "$TUMBLER" advance "$WORK/chain" --to-step 2200 --threads 2
+export TUMBLER_THREAD_WINDOW=0.000001
+expect_status 0 "$TUMBLER" advance "$WORK/switching" --to-step 2200 --threads 2
+grep -q "threads 2," "$WORK/out" || fail "the switching run never ran two threads: $(tail -1 "$WORK/out")"
+share=$(sed -n 's/.*fewer threads on \([0-9.]*\)% of the steps.*/\1/p' "$WORK/out")
+ok; [ -n "$share" ] && awk -v x="$share" 'BEGIN {exit !(x > 5 && x < 95)}' ||
+    fail "the governor did not switch between 1 and 2 threads: $(tail -1 "$WORK/out")"
+expect_status 0 "$TUMBLER" advance "$WORK/fixed" --to-step 2200 --threads 2 --fixed-threads
+ok; ! grep -q "fewer threads" "$WORK/out" || fail "--fixed-threads ran fewer threads: $(tail -1 "$WORK/out")"
+unset TUMBLER_THREAD_WINDOW
 
 h1=$(state_hash "$WORK/one"); h2=$(state_hash "$WORK/two"); h3=$(state_hash "$WORK/chain")
+h4=$(state_hash "$WORK/switching"); h5=$(state_hash "$WORK/fixed")
 ok; [ -n "$h1" ] || fail "no state hash"
 ok; [ "$h1" = "$h2" ] || fail "1 vs 2 threads: $h1 != $h2"
 ok; [ "$h1" = "$h3" ] || fail "one invocation vs a chain: $h1 != $h3"
+ok; [ "$h1" = "$h4" ] || fail "1 thread vs the governor switching 1 <-> 2: $h1 != $h4"
+ok; [ "$h1" = "$h5" ] || fail "1 thread vs --fixed-threads 2: $h1 != $h5"
 # and the hash really depends on the state
 expect_status 0 "$TUMBLER" advance "$WORK/one" --steps 1
 ok; [ "$(state_hash "$WORK/one")" != "$h1" ] || fail "the hash did not change with the state"

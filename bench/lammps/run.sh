@@ -37,6 +37,10 @@ if ! command -v lmp > /dev/null 2>&1 || ! command -v mpirun > /dev/null 2>&1 || 
           apt-get -o DPkg::Lock::Timeout=300 install -y -q --no-install-recommends lammps openmpi-bin time > /dev/null; }
 fi
 [ -x "$tumbler" ] || sh "$top/scripts/build"
+# --fixed-threads (binaries that have a thread governor, engine/threads.h):
+# timed runs keep the threads they are given
+fixed_of() { "$1" advance --help 2>/dev/null | grep -q -- --fixed-threads && echo --fixed-threads || :; }
+fixed=$(fixed_of "$tumbler")
 
 # the settled state: shared with bench/engine_rate.sh (one revolution)
 name=$(basename "$scene" .scene)
@@ -131,7 +135,7 @@ for r in $(seq "$repeats"); do
             # threads for cores; CPU share from /usr/bin/time as LAMMPS's
             rm -rf "$out/tumbler-run" && cp -r "$settled" "$out/tumbler-run"
             $quiet /usr/bin/time -f 'time %e %U %S' -o "$log.time" env OMP_WAIT_POLICY=passive \
-                "$tumbler" advance "$out/tumbler-run" --steps "$steps" --threads "$np" --json > "$log" 2>&1 ||
+                "$tumbler" advance "$out/tumbler-run" --steps "$steps" --threads "$np" $fixed --json > "$log" 2>&1 ||
                 { echo "run.sh: tumbler failed, see $log" >&2; tail -n 5 "$log" >&2; exit 3; }
             # the closing record (docs/json.md): rate and list builds
             rb=$(grep '^{"format": "tumbler-advance"' "$log" | tail -n 1 | jq -r '"\(.particle_steps_per_second) \(.list_builds)"')

@@ -226,6 +226,7 @@ int tb_record_advance(FILE *f, const tb_build_id *b, const tb_advance_record *r)
         tb_json_int(&j, "intermediate_checkpoints", rep->intermediate_checkpoints);
         tb_json_num(&j, "particle_steps_per_second", rep->particle_steps_per_second);
         tb_json_int(&j, "threads", rep->threads);
+        tb_json_int(&j, "steps_fewer_threads", rep->steps_fewer_threads);
         tb_json_int(&j, "list_builds", rep->builds);
         tb_json_num(&j, "max_overlap", rep->max_overlap);
         tb_json_object(&j, "energy_balance");
@@ -242,7 +243,8 @@ int tb_record_advance(FILE *f, const tb_build_id *b, const tb_advance_record *r)
         tb_json_int(&j, "steps", 0);
         static const char *const none[] = {"wall_seconds", "write_seconds", "checkpoints_written",
                                            "intermediate_checkpoints", "particle_steps_per_second",
-                                           "threads", "list_builds", "max_overlap", "energy_balance"};
+                                           "threads", "steps_fewer_threads", "list_builds", "max_overlap",
+                                           "energy_balance"};
         for (size_t k = 0; k < sizeof none / sizeof none[0]; k++) tb_json_null(&j, none[k]);
     }
     return tb_json_finish(&j);
