@@ -116,6 +116,11 @@ static void identity_read(rp_identity *id, const char *rundir)
     id->omega = r.omega;
     id->nprofiles = r.nprofiles;
     id->nframes = r.nframes;
+    H5E_BEGIN_TRY {
+        id->has_health = H5Lexists((hid_t)r.file, "observables", H5P_DEFAULT) > 0 &&
+                         H5Lexists((hid_t)r.file, "observables/energy_residual", H5P_DEFAULT) > 0 &&
+                         H5Lexists((hid_t)r.file, "observables/max_overlap", H5P_DEFAULT) > 0;
+    } H5E_END_TRY;
 
     /* N per species: particles/all/species is written whether or not
      * frames are (the reader loads it only with frames) */

@@ -50,6 +50,9 @@ typedef struct {
     double rev_reached, target_revs;   /* < 0: unknown */
     long long step_reached;
     long long nprofiles, nframes;
+    int has_health;             /* run.h5 has the energy residual and overlap series
+                                   (observables/energy_residual, max_overlap): another
+                                   code's file may not */
     double last_frame_rev;      /* < 0: no frame */
     double length_mm;           /* the MD length unit in mm (report --length-mm); 0: MD units only */
     /* from the engine's `tumbler info --json RUNDIR` (docs/json.md): when

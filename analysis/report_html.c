@@ -206,7 +206,8 @@ static void numbers(FILE *f, const rp_product *ps, int n, int merge_events)
         if (strncmp(line, "ok", 2)) fputs("</strong>", f);
         fputs(" (<a href=\"#health\">health</a>)", f);
     } else {
-        fputs("not measured (<a href=\"#health\">health</a> did not succeed)", f);
+        fputs(p && p->skipped ? "not recorded in this file (<a href=\"#health\">health</a>)"
+                              : "not measured (<a href=\"#health\">health</a> did not succeed)", f);
     }
     fputs("</td></tr>\n</table></section>\n", f);
 }

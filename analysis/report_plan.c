@@ -232,4 +232,11 @@ void rp_section_health(rp_plan *plan)
     if (!p) return;
     product_args(p, "health", plan->rundir, NULL);
     if (plan->id->rev_reached < 0) p->not_run = "not run: the run has recorded no revolution yet";
+    else if (!plan->id->has_health) {
+        /* not a failure: the file was written by a code that records no such series */
+        p->not_run = "not run: the file has no energy residual or overlap series "
+                     "(observables/energy_residual, observables/max_overlap: tumbler writes them; "
+                     "another code's H5MD file may not)";
+        p->skipped = 1;
+    }
 }

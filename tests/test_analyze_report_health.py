@@ -10,7 +10,9 @@ real tiny run (the 12-long demo drum at omega = 2, three revolutions).
 - the report has a "health" section, ok, with its plot, and the numbers
   table carries the verdict line;
 - a file without the scalars (frames only, written by h5py) exits 2 naming
-  observables/energy_residual.
+  observables/energy_residual; in a report of a run whose run.h5 lacks them
+  (another code's file: the residual and overlap series removed, the
+  energies kept) the section says "not run" and why, never "FAILED".
 """
 import os
 import re
@@ -104,6 +106,27 @@ def main():
     num = re.search(r'<section id="numbers">(.*?)</section>', page, re.S).group(1)
     check("run health" in num and first[len("health: "):] in num.replace("&#39;", "'"),
           "numbers table lacks the verdict: %r" % num[-600:])
+
+    # a file with energies but no residual or overlap series: the report
+    # says the section is not run, not that it failed
+    other = os.path.join(WORK, "other")
+    shutil.rmtree(other, ignore_errors=True)
+    shutil.copytree(rd, other)
+    with h5py.File(os.path.join(other, "output", "run.h5"), "r+") as f:
+        check("observables/kinetic_energy" in f or "observables/energy" in f or len(f["observables"]) > 2,
+              "run.h5 has other observables: %s" % list(f["observables"]))
+        del f["observables/energy_residual"]
+        del f["observables/max_overlap"]
+    d2 = os.path.join(WORK, "rep_other")
+    analyze("report", other, "-o", d2)
+    page = open(os.path.join(d2, "index.html")).read()
+    sec = re.search(r'<section id="health"([^>]*)>(.*?)</section>', page, re.S)
+    check(sec and "not run" in sec.group(2) and "observables/energy_residual" in sec.group(2)
+          and "FAILED" not in sec.group(2) and "failed" not in sec.group(1) + sec.group(2),
+          "health section of a file without the series: %r" % (sec.group(0)[:600] if sec else None))
+    num = re.search(r'<section id="numbers">(.*?)</section>', page, re.S).group(1)
+    check("not recorded in this file" in num and "did not succeed" not in num.split("run health")[1],
+          "numbers table, run health of a file without the series: %r" % num[-400:])
 
     # frames only, no scalars
     path = os.path.join(WORK, "frames_only.h5")
