@@ -102,7 +102,7 @@ static const char *usage_advance =
     "  --steps N     N more steps\n"
     "  --threads T   at most T OpenMP threads (results are identical for any T);\n"
     "                fewer while that is faster, e.g. beside another process that\n"
-    "                holds a core (measured every second or so of stepping)\n"
+    "                holds a core (measured over quarter-second windows)\n"
     "  --fixed-threads  always T threads (benchmarks)\n"
     "  --max-wall S  stop early so that the run has ended, checkpointed, within S\n"
     "                seconds of wall time (exit status 5)\n"

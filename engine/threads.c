@@ -12,7 +12,6 @@
 
 static void apply(tb_threads *g, int count)
 {
-    if (count != g->current) g->changes++;
     g->current = count;
     omp_set_num_threads(count);
 }
@@ -41,7 +40,6 @@ void tb_threads_init(tb_threads *g, int max, int adaptive, double window)
     g->since_try = 0;
     g->tries_up = 0;
     g->steps_reduced = g->steps_total = 0;
-    g->changes = 0;
     omp_set_num_threads(g->max);
 }
 

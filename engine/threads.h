@@ -43,7 +43,6 @@ typedef struct tb_threads {
     /* for the closing record */
     int64_t steps_reduced;    /* steps run with fewer than max threads */
     int64_t steps_total;
-    int changes;              /* times the count changed */
 } tb_threads;
 
 /* max >= 1; window <= 0 picks the default (TB_THREADS_WINDOW, or
