@@ -39,7 +39,7 @@ void tb_threads_init(tb_threads *g, int max, int adaptive, double window)
     g->interval = 1;
     g->since_try = 0;
     g->tries_up = 0;
-    g->steps_reduced = g->steps_total = 0;
+    g->steps_reduced = 0;
     omp_set_num_threads(g->max);
 }
 
@@ -84,7 +84,6 @@ static void decide(tb_threads *g, double rate)
 
 void tb_threads_step(tb_threads *g, double seconds)
 {
-    g->steps_total++;
     if (g->current < g->max) g->steps_reduced++;
     if (!g->adaptive) return;
     g->win_seconds += seconds;

@@ -42,7 +42,6 @@ typedef struct tb_threads {
     int tries_up;         /* alternate between trying more and fewer */
     /* for the closing record */
     int64_t steps_reduced;    /* steps run with fewer than max threads */
-    int64_t steps_total;
 } tb_threads;
 
 /* max >= 1; window <= 0 picks the default (TB_THREADS_WINDOW, or

@@ -14,8 +14,9 @@ tb_contact_params tb_forces_params(const tb_sim *s) { return tb_contact_params_o
  * each call site, so the compiler drops what a scene does not need.
  * predicted: the damping terms see s->vel_damp/omega_damp (full step,
  * predicted), otherwise the half-step velocities that also advance u. */
-static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp, int64_t k,
-                              int transverse, int history, int predicted)
+static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp,
+                              const tb_pair_view *pv, int64_t k, int transverse, int history,
+                              int predicted)
 {
     tb_pairlist *pl = &s->pairs;
     int32_t i = pl->i[k], j = pl->j[k];
@@ -26,8 +27,7 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
         if (history) tb_pair_separate(pl, k, cp->kg);
         return;
     }
-    tb_pair_view pv = tb_pair_view_of(s);
-    tb_pair_in in = tb_pair_inputs(&pv, i, j, r, dij, transverse, predicted);
+    tb_pair_in in = tb_pair_inputs(pv, i, j, r, dij, transverse, predicted);
     tb_pair_eval(cp, &in, history ? &pl->u[k] : NULL, transverse, history, 1, &pl->out[k]);
     pl->contact[k] = TB_TOUCH;
 }
@@ -35,13 +35,14 @@ static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb
 #define PAIR_LOOP(T, H, P)                                        \
     do {                                                          \
         _Pragma("omp for schedule(static)")                       \
-        for (int64_t k = 0; k < m; k++) pair_force(s, cp, k, T, H, P); \
+        for (int64_t k = 0; k < m; k++) pair_force(s, cp, &pv, k, T, H, P); \
     } while (0)
 
 static void pair_pass(tb_sim *s, const tb_contact_params *cp)
 {
     int64_t m = s->pairs.n;
     int pred = s->vel_damp != NULL;
+    tb_pair_view pv = tb_pair_view_of(s);   /* once per pass, not per pair */
     if (s->has_history && !s->pairs_scalar) {
         tb_pair_lanes_pass(s, cp);
     } else if (s->has_history) {
