@@ -65,6 +65,7 @@ typedef struct ref_sys {
     double gamma_s[REF_MAX][REF_MAX], mu[REF_MAX][REF_MAX];  /* per pair; [p][p] at a boundary */
     double R, L, Omega, g;           /* drum radius, length, angular velocity, gravity */
     int wall_rough, plates_rough, predicted;
+    int cap_sum;      /* Eq. 2's two terms bounded as a whole (the reading MODEL.md did not choose) */
     /* particles */
     int n;
     double d[REF_MAX], m[REF_MAX], I[REF_MAX];
@@ -78,6 +79,7 @@ typedef struct ref_sys {
     long resets_threshold, resets_separation, wall_resets_threshold, wall_resets_separation;
     long plate_resets_threshold, plate_resets_separation;
     long damping_bound, spring_bound, free_steps;  /* Eq. 2 terms at / below the cap */
+    long sum_bound, sum_only_bound;  /* cap_sum: the sum at the cap; at it while each term is below */
     /* conditioning: the smallest relative distance of a discontinuity's test
      * (touching or not, |u| against the reset) from its threshold; a case
      * whose margin is at round-off level cannot be compared step by step */
@@ -121,9 +123,19 @@ static inline rv ref_eq2(ref_sys *S, double gs, double mu, double fn, rv vs, rv 
     }
     double cap = mu * fabs(fn);
     int bd = 0, bs = 0;
+    rv spring = u ? rv_times(-S->kg, *u) : rv_make(0.0, 0.0, 0.0);
+    if (S->cap_sum) {
+        /* the other reading: |f_t| as a whole bounded by mu |f_n| */
+        int bsum = 0;
+        rv f = rv_bounded(rv_plus(t, spring), cap, &bsum);
+        S->sum_bound += bsum;
+        S->sum_only_bound += bsum && rv_norm(t) <= cap && rv_norm(spring) <= cap;
+        S->free_steps += !bsum;
+        return f;
+    }
     rv fd = rv_bounded(t, cap, &bd);
     rv fs = rv_make(0.0, 0.0, 0.0);
-    if (u) fs = rv_bounded(rv_times(-S->kg, *u), cap, &bs);
+    if (u) fs = rv_bounded(spring, cap, &bs);
     S->damping_bound += bd;
     S->spring_bound += bs;
     S->free_steps += !bd && !bs;

@@ -24,6 +24,7 @@ static inline tb_scene ref_scene(const ref_sys *S, double gs, double mu)
     sc.wall_rough = S->wall_rough;
     sc.end_plates_rough = S->plates_rough;
     sc.damping_predicted = S->predicted;
+    sc.friction_cap_sum = S->cap_sum;
     return sc;
 }
 

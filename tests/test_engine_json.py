@@ -152,6 +152,8 @@ for k in ("wall", "end_plates"):
     check(sc["drum"][k] == ini["drum"][k], "drum %s: %r" % (k, sc["drum"][k]))
 for k in ("kn", "gamma_n", "kg", "history_reset"):
     check(sc["contact"][k] == float(ini["contact"][k]), "contact %s: %r" % (k, sc["contact"][k]))
+check(sc["contact"]["friction_cap"] == ini["contact"].get("friction_cap", "each"),
+      "contact friction_cap: %r" % sc["contact"].get("friction_cap"))
 names = [s.split()[1] for s in ini.sections() if s.startswith("species ")]
 check([s["name"] for s in sc["species"]] == names, "species %r vs %r" % (sc["species"], names))
 for sp in sc["species"]:

@@ -10,7 +10,7 @@
 int main(void)
 {
     /* kernel level: constant sliding 0.3 per unit time, dt 0.01 -> 0.003 a step */
-    tb_contact_params cp = {1000.0, 5.0, 500.0, 0.01, 0.01};
+    tb_contact_params cp = {1000.0, 5.0, 500.0, 0.01, 0.01, 0};
     tb_vec3 n = {0.0, 1.0, 0.0}, w = {0.3, 0.0, 0.0}, u = {0.0, 0.0, 0.0};
     int resets = 0, first_reset = -1;
     for (int k = 1; k <= 100; k++) {

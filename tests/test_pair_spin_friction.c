@@ -36,10 +36,13 @@
 
 /* Runs case c through the engine (scalar: the scalar pair kernel) and the
  * reference side by side; returns the largest deviation over the run. */
-static double run_case(const pair_case *c, int predicted, int scalar)
+static long sum_bound_total, sum_only_bound_total;   /* over the cap_sum runs */
+
+static double run_case(const pair_case *c, int predicted, int scalar, int cap_sum)
 {
     ref_sys S;
     case_system(&S, c, predicted);
+    S.cap_sum = cap_sum;
     tb_scene sc = ref_scene(&S, c->gs, c->mu);
     tb_sim s;
     CHECK(ref_engine_sim(&s, &sc, &S, scalar) == 0, "%s: engine start", c->name);
@@ -73,12 +76,13 @@ static double run_case(const pair_case *c, int predicted, int scalar)
     }
     ref_dev end = ref_compare(&s, &S, 1.0, wscale, fscale, tscale);
     long contact = S.pair_contact_steps;
-    printf("%-28s %s %s: %3ld contact steps (caps: damping %ld, spring %ld, free %ld; resets %ld), "
-           "margin %.1e; deviation: first contact step f %.1e tau %.1e; worst pos %.1e vel %.1e "
-           "spin %.1e f %.1e tau %.1e; worst %.1e\n",
+    printf("%-28s %s %s%s: %3ld contact steps (caps: damping %ld, spring %ld, sum %ld (%ld with each "
+           "term below), free %ld; resets %ld), margin %.1e; deviation: first contact step f %.1e tau %.1e; "
+           "worst pos %.1e vel %.1e spin %.1e f %.1e tau %.1e; worst %.1e\n",
            c->name, predicted ? "predicted" : "half     ",
-           c->kg == 0.0 ? "scalar, no history" : scalar ? "scalar" : "lanes ", contact,
-           S.damping_bound, S.spring_bound, S.free_steps, S.resets_threshold, S.margin, first.force,
+           c->kg == 0.0 ? "scalar, no history" : scalar ? "scalar" : "lanes ", cap_sum ? ", cap sum" : "",
+           contact, S.damping_bound, S.spring_bound, S.sum_bound, S.sum_only_bound, S.free_steps,
+           S.resets_threshold, S.margin, first.force,
            first.torque, worst.pos, worst.vel, worst.spin, worst.force, worst.torque, ref_dev_worst(worst));
     printf("    after: v_i (%+.6f %+.6f %+.6f) w_i (%+.6f %+.6f %+.6f) w_j (%+.6f %+.6f %+.6f)\n",
            S.v[0].x, S.v[0].y, S.v[0].z, S.w[0].x, S.w[0].y, S.w[0].z, S.w[1].x, S.w[1].y, S.w[1].z);
@@ -94,10 +98,13 @@ static double run_case(const pair_case *c, int predicted, int scalar)
     CHECK(ref_dev_worst(worst) <= tol, "%s: deviation %.3g during the run", c->name, ref_dev_worst(worst));
     /* the case is what its name says */
     long bound = S.damping_bound > S.spring_bound ? S.damping_bound : S.spring_bound;
+    if (cap_sum) bound = S.sum_bound;
     if (c->caps == 1) CHECK(2 * bound > contact, "%s: caps must bind (%ld of %ld)", c->name, bound, contact);
     if (c->caps == 0)
-        CHECK(S.damping_bound + S.spring_bound <= 2, "%s: caps must not bind (%ld, %ld)", c->name,
-              S.damping_bound, S.spring_bound);
+        CHECK(S.damping_bound + S.spring_bound + S.sum_bound <= 2, "%s: caps must not bind (%ld, %ld, %ld)",
+              c->name, S.damping_bound, S.spring_bound, S.sum_bound);
+    sum_bound_total += S.sum_bound;
+    sum_only_bound_total += S.sum_only_bound;
     CHECK(S.resets_threshold >= c->resets, "%s: %ld resets at |u| > 0.1, expected >= %d", c->name,
           S.resets_threshold, c->resets);
     /* the spins must have changed by the friction at the order of themselves */
@@ -123,6 +130,10 @@ int main(void)
         /* fast spins: |u| passes 0.1 within the contact */
         {"m-s, reset in contact", 6.0, 0.3, 500.0, dm, ds - 0.2, 0.4, -0.7,
          {0.0, 3.0, 9.0}, {-2.0, 0.0, 14.0}, -1, 1},
+        /* moderate friction: some steps where the two terms' sum passes
+         * mu |f_n| while each stays below (where the cap readings differ) */
+        {"b-m, sum over the cap", 10.0, 1.5, 500.0, db, dm, 0.6, 1.1,
+         {1.5, -2.0, 0.5}, {-3.0, 1.0, 2.0}, -1, 0},
         /* k_g = 0: the scalar kernel without history, as the scene selects it */
         {"b-s, k_g = 0 (no history)", 10.0, 0.5, 0.0, db, ds - 0.1, 0.6, 0.9,
          {0.5, 2.5, -1.0}, {3.0, -2.0, 4.0}, -1, 0},
@@ -133,8 +144,17 @@ int main(void)
         for (int predicted = 1; predicted >= 0; predicted--)
             for (int scalar = 0; scalar < 2; scalar++) {
                 if (cases[c].kg == 0.0 && scalar) continue;   /* one kernel only */
-                worst = fmax(worst, run_case(&cases[c], predicted, scalar));
+                worst = fmax(worst, run_case(&cases[c], predicted, scalar, 0));
             }
+    /* [contact] friction_cap = sum, the reading MODEL.md did not choose (its
+     * sensitivity runs, docs/validation.md): the cases with a history, where
+     * the two readings differ; the reference bounds the sum of its terms */
+    for (int c = 0; c < ncases; c++)
+        for (int predicted = 1; predicted >= 0; predicted--)
+            for (int scalar = 0; scalar < 2; scalar++)
+                if (cases[c].kg > 0.0) worst = fmax(worst, run_case(&cases[c], predicted, scalar, 1));
+    CHECK(sum_only_bound_total > 0, "cap sum: no step where the sum binds and each term does not (%ld)",
+          sum_only_bound_total);
     printf("largest deviation from the reference: %.2e (tolerance 1e-11)\n", worst);
     return check_report("test_pair_spin_friction");
 }

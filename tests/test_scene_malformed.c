@@ -97,6 +97,7 @@ static const bad_case bad[] = {
     {"negative gamma_n", 11, 11, "gamma_n = -5", 11, {"[contact] gamma_n", "must be >= 0"}},
     {"negative kg", 12, 12, "kg = -1", 12, {"[contact] kg", "must be >= 0"}},
     {"zero history_reset", 12, 12, "kg = 500\nhistory_reset = 0", 13, {"[contact] history_reset", "> 0"}},
+    {"unknown friction_cap", 12, 12, "kg = 500\nfriction_cap = both", 13, {"[contact] friction_cap", "each or sum"}},
     {"negative gamma_s", 16, 16, "gamma_s = -10", 16, {"[species b] gamma_s", "must be >= 0"}},
     {"negative mu", 22, 22, "mu = -0.1", 22, {"[species s] mu", "must be >= 0"}},
     {"negative pair mu", 25, 25, "mu = -0.05", 25, {"[pair b s] mu", "must be >= 0"}},
@@ -267,6 +268,7 @@ static void check_valid(void)
           sc.end_plates_rough);
     CHECK(sc.kn == 1000 && sc.gamma_n == 5 && sc.kg == 500, "contact");
     CHECK(sc.history_reset == 0.1, "history_reset default %g", sc.history_reset);
+    CHECK(sc.friction_cap_sum == 0, "friction_cap default: each (MODEL.md)");
     CHECK(sc.nspecies == 2, "nspecies %d", sc.nspecies);
     CHECK(!strcmp(sc.species[0].name, "b") && !strcmp(sc.species[1].name, "s"), "species order");
     CHECK(tb_scene_species_index(&sc, "s") == 1 && tb_scene_species_index(&sc, "m") == -1, "index");
@@ -326,6 +328,8 @@ static void check_valid(void)
     CHECK(strcmp(h0, h1) != 0, "hash blind to seed");
     t = sc; t.wall_rough = 0; tb_scene_physics_hash(&t, h1);
     CHECK(strcmp(h0, h1) != 0, "hash blind to wall");
+    t = sc; t.friction_cap_sum = 1; tb_scene_physics_hash(&t, h1);
+    CHECK(strcmp(h0, h1) != 0, "hash blind to friction_cap");
     t = sc; strcpy(t.species[1].name, "x"); tb_scene_physics_hash(&t, h1);
     CHECK(strcmp(h0, h1) != 0, "hash blind to species names");
 
@@ -341,6 +345,10 @@ static void check_valid(void)
     write_case(path, 25, 25, "gamma_s = 7");
     CHECK(tb_scene_load(path, &sc, &err) == TB_OK, "%s", err.msg);
     CHECK(sc.gamma_s_pair[1][0] == 7 && sc.mu_pair[1][0] == 0.1, "gamma_s override");
+    /* the other cap reading (sensitivity runs) */
+    write_case(path, 12, 12, "kg = 500\nfriction_cap = sum");
+    CHECK(tb_scene_load(path, &sc, &err) == TB_OK, "%s", err.msg);
+    CHECK(sc.friction_cap_sum == 1, "friction_cap = sum read as %d", sc.friction_cap_sum);
 
     /* CSV form: the path is resolved against the scene's folder */
     write_case(path, 27, 28, "particles = p.csv");

@@ -5,7 +5,7 @@
 
 int main(void)
 {
-    tb_contact_params cp = {1000.0, 5.0, 500.0, 0.01, 0.002};
+    tb_contact_params cp = {1000.0, 5.0, 500.0, 0.01, 0.002, 0};
     tb_vec3 n = {0.0, 1.0, 0.0};
     double delta = 0.01, mu = 0.3, gs = 6.0;
     double fn = cp.kn * delta;   /* vn = 0 */

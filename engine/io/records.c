@@ -65,6 +65,7 @@ static void scene_values(tb_json *j, const tb_scene *sc)
     tb_json_num(j, "gamma_n", sc->gamma_n);
     tb_json_num(j, "kg", sc->kg);
     tb_json_num(j, "history_reset", sc->history_reset);
+    tb_json_str(j, "friction_cap", sc->friction_cap_sum ? "sum" : "each");
     tb_json_end(j);
 
     tb_json_array(j, "species");

@@ -1,5 +1,6 @@
 /* The contact law, written once: MODEL.md's Eq. 1 (normal), Eq. 2
- * (transverse), the caps mu |f_n| on each of Eq. 2's terms, and the contact
+ * (transverse), the caps mu |f_n| on each of Eq. 2's terms (or on their sum,
+ * [contact] friction_cap = sum: a sensitivity reading), and the contact
  * history u with its two resets (|u| > history_reset within a contact, and
  * separation). Every contact of the engine is evaluated here: particle
  * pairs through pair_contact.h (the force pass's scalar path and lane
@@ -34,6 +35,7 @@ typedef struct tb_contact_params {
     double kn, gamma_n, kg;
     double reset2;      /* history_reset^2 */
     double dt;
+    int cap_sum;        /* friction_cap = sum: Eq. 2 bounded as a whole (0: each term) */
 } tb_contact_params;
 
 /* The scene's [contact] values for a step of dt (0 for ARKODE's rates). */
@@ -45,6 +47,7 @@ static inline tb_contact_params tb_contact_params_of(const tb_scene *sc, double 
     cp.kg = sc->kg;
     cp.reset2 = sc->history_reset * sc->history_reset;
     cp.dt = dt;
+    cp.cap_sum = sc->friction_cap_sum;
     return cp;
 }
 
@@ -135,12 +138,14 @@ TB_INLINE tb_contact_result tb_contact_law(const tb_contact_params *cp, double g
         return r;
     }
 
-    /* Eq. 2: f_t = -gamma_s v^s - k_g u, each term capped at mu |f_n| */
+    /* Eq. 2: f_t = -gamma_s v^s - k_g u, each term capped at mu |f_n|
+     * (MODEL.md's [choice]); cap_sum: the two terms' sum capped instead */
     tb_vec3 vs = tb_tangential(w, n);
     tb_vec3 vsd = tb_tangential(wd, n);
     r.vs = vs;
     double cap = mu * fabs(fn);
-    r.ft = tb_cap(v3_scale(vsd, -gamma_s), cap);         /* -gamma_s v^s */
+    tb_vec3 fd = v3_scale(vsd, -gamma_s);                 /* -gamma_s v^s */
+    r.ft = cp->cap_sum ? fd : tb_cap(fd, cap);
     double de = 0.0;          /* the spring's energy: its rate, or its change */
     if (history) {
         tb_vec3 uu = *u;
@@ -155,9 +160,10 @@ TB_INLINE tb_contact_result tb_contact_law(const tb_contact_params *cp, double g
         } else {
             de = cp->kg * v3_dot(uu, vs);
         }
-        tb_vec3 fs = tb_cap(v3_scale(v3_scale(uu, cp->kg), -1.0), cap);   /* -k_g u */
-        r.ft = v3_add(r.ft, fs);
+        tb_vec3 fs = v3_scale(v3_scale(uu, cp->kg), -1.0);               /* -k_g u */
+        r.ft = v3_add(r.ft, cp->cap_sum ? fs : tb_cap(fs, cap));
     }
+    if (cp->cap_sum) r.ft = tb_cap(r.ft, cap);
     r.f = v3_add(r.f, r.ft);
     r.diss = advance ? (pn - v3_dot(r.ft, wd)) * cp->dt - de : pn - v3_dot(r.ft, w) - de;
     return r;

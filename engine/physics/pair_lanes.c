@@ -41,11 +41,8 @@ TB_INLINE void lane_get_out(const lanes *L, int l, tb_pair_out *x) { TB_PAIR_OUT
  * inlined into a loop over the lanes that the compiler runs side by side
  * in vector registers (it has no branches on the data). Compiled for the
  * widest vectors the CPU has. */
-__attribute__((target_clones("avx512f", "avx2", "default")))
-static void lane_kernel(lanes *restrict L, double kn, double gamma_n, double kg,
-                        double reset2, double dt)
+TB_INLINE void lane_loop(lanes *restrict L, const tb_contact_params cp)
 {
-    const tb_contact_params cp = {kn, gamma_n, kg, reset2, dt};
     for (int l = 0; l < TB_LANES; l++) {
         tb_pair_in in;
         lane_get(L, l, &in);
@@ -55,6 +52,15 @@ static void lane_kernel(lanes *restrict L, double kn, double gamma_n, double kg,
         L->ux[l] = u.x; L->uy[l] = u.y; L->uz[l] = u.z;
         lane_put_out(L, l, &o);
     }
+}
+
+/* The cap reading is a constant in each clone, so no lane branches on it. */
+__attribute__((target_clones("avx512f", "avx2", "default")))
+static void lane_kernel(lanes *restrict L, double kn, double gamma_n, double kg,
+                        double reset2, double dt, int cap_sum)
+{
+    if (cap_sum) lane_loop(L, (tb_contact_params){kn, gamma_n, kg, reset2, dt, 1});
+    else lane_loop(L, (tb_contact_params){kn, gamma_n, kg, reset2, dt, 0});
 }
 
 /* An unused lane: a harmless contact (finite, not at zero distance) whose
@@ -114,7 +120,7 @@ void tb_pair_lanes_pass(tb_sim *s, const tb_contact_params *cp)
             int nl = nt - t0 < TB_LANES ? nt - t0 : TB_LANES;
             if (predicted) load_lanes(s, &L, lo, touch + t0, nl, 1);
             else load_lanes(s, &L, lo, touch + t0, nl, 0);
-            lane_kernel(&L, cp->kn, cp->gamma_n, cp->kg, cp->reset2, cp->dt);
+            lane_kernel(&L, cp->kn, cp->gamma_n, cp->kg, cp->reset2, cp->dt, cp->cap_sum);
             for (int l = 0; l < nl; l++) store_lane(pl, &L, l, lo + touch[t0 + l]);
         }
     }

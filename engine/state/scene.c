@@ -36,7 +36,8 @@ enum vtype {
     V_BOOL,    /* yes | no, stored as 1 | 0 */
     V_DAMPV,   /* predicted | half, stored as 1 | 0 */
     V_INTEGRATOR, /* verlet | arkode, stored as TB_INTEGRATOR_* */
-    V_COMPRESSION /* zstd | deflate, stored as TB_COMPRESSION_* */
+    V_COMPRESSION, /* zstd | deflate, stored as TB_COMPRESSION_* */
+    V_CAP      /* each | sum, stored as 0 | 1 */
 };
 
 enum bound { B_NONE, B_POS, B_NONNEG };
@@ -59,12 +60,13 @@ static const key_spec drum_keys[] = {
     {"end_plates", V_WORD, B_NONE, 0, 0},  /* smooth (MODEL.md) */
     {NULL, 0, 0, 0, 0}};
 
-enum { CONTACT_KN, CONTACT_GAMMA_N, CONTACT_KG, CONTACT_HISTORY_RESET };
+enum { CONTACT_KN, CONTACT_GAMMA_N, CONTACT_KG, CONTACT_HISTORY_RESET, CONTACT_FRICTION_CAP };
 static const key_spec contact_keys[] = {
     {"kn", V_NUM, B_POS, 1, 0},
     {"gamma_n", V_NUM, B_NONNEG, 1, 0},
     {"kg", V_NUM, B_NONNEG, 1, 0},
     {"history_reset", V_NUM, B_POS, 0, 0.1},
+    {"friction_cap", V_CAP, B_NONE, 0, 0},   /* each (MODEL.md); sum: a sensitivity reading */
     {NULL, 0, 0, 0, 0}};
 
 enum { SPECIES_DIAMETER, SPECIES_SPREAD, SPECIES_GAMMA_S, SPECIES_MU, SPECIES_VOLUME_SHARE };
@@ -415,6 +417,11 @@ static int handle_key(void *user, const char *sect, const char *key, const char 
         else if (!strcmp(value, "arkode")) s->num[k] = TB_INTEGRATOR_ARKODE;
         else bad = "verlet or arkode expected";
         break;
+    case V_CAP:
+        if (!strcmp(value, "each")) s->num[k] = 0.0;
+        else if (!strcmp(value, "sum")) s->num[k] = 1.0;
+        else bad = "each or sum expected";
+        break;
     case V_COMPRESSION:
         if (!strcmp(value, "zstd")) s->num[k] = TB_COMPRESSION_ZSTD;
         else if (!strcmp(value, "deflate")) s->num[k] = TB_COMPRESSION_DEFLATE;
@@ -738,6 +745,7 @@ static int build_scene(ctx *c, tb_scene *sc)
     sc->gamma_n = contact->num[CONTACT_GAMMA_N];
     sc->kg = contact->num[CONTACT_KG];
     sc->history_reset = contact->num[CONTACT_HISTORY_RESET];
+    sc->friction_cap_sum = contact->num[CONTACT_FRICTION_CAP] != 0.0;
 
     sc->revolutions = (int64_t)run->uint[RUN_REVOLUTIONS];
     sc->damping_predicted = run->num[RUN_DAMPING_VELOCITY] != 0.0;
@@ -889,6 +897,8 @@ void tb_scene_physics_hash(const tb_scene *sc, char hex[33])
     put_f64(b, sc->initial_speed); put_f64(b, sc->grow_time);
     put_f64(b, sc->dt);
     put_u64(b, (uint64_t)sc->damping_predicted);
+    /* only when not MODEL.md's reading, so that every earlier scene keeps its hash */
+    if (sc->friction_cap_sum) put_str(b, "friction_cap sum");
     /* only for ARKODE, so that every Verlet scene keeps its hash */
     if (sc->integrator == TB_INTEGRATOR_ARKODE) {
         put_str(b, "arkode");

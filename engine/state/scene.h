@@ -83,6 +83,8 @@ typedef struct tb_scene {
     /* [contact] */
     double kn, gamma_n, kg;
     double history_reset;     /* |u| beyond this resets u to zero (0.1) */
+    int friction_cap_sum;     /* friction_cap: 0 each of Eq. 2's terms bounded by mu |f_n|
+                                 (MODEL.md), 1 their sum (the other reading; sensitivity runs) */
 
     /* [species NAME], in file order; [pair A B] overrides */
     int nspecies;
