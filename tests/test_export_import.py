@@ -75,8 +75,8 @@ def read(p):
 
 base = read(os.path.join(SRC, "tests", "fixtures", "tiny.scene"))
 check("frame_every_steps = 100" in base and "\nomega = 2\n" in base, "tiny.scene changed")
-# omega 0.5: settled at the end of revolution 1 (no particle pressed into the
-# wall beyond what init accepts, so the frame can start a run)
+# omega 0.5: settled at the end of revolution 1 (calm: no particle pressed
+# into the wall beyond what init accepts, so the frame can start a run)
 scene_text = base.replace("frame_every_steps = 100",
                           "frame_every_steps = 100\nframe_every = 1\nframe_velocities = yes")
 scene_text = scene_text.replace("\nomega = 2\n", "\nomega = 0.5\n")
@@ -390,8 +390,9 @@ def data_file(name, atoms, natoms=None, ntypes=3, extra=""):
 
 
 dens = 6 / math.pi
-# a free particle, one touching the curved wall by 5% of d, one by 20%
-atoms = [[1, 3, 1.0, dens, 0, 0, 3], [2, 3, 1.0, dens, 3.55, 0, 3], [3, 3, 1.0, dens, 0, -3.7, 3]]
+# a free particle, one touching the curved wall by 5% of d, one by 45%
+# (init accepts up to 40 %: docs/scene.md)
+atoms = [[1, 3, 1.0, dens, 0, 0, 3], [2, 3, 1.0, dens, 3.55, 0, 3], [3, 3, 1.0, dens, 0, -3.95, 3]]
 ov = data_file("ov.data", atoms)
 r = run("import-lammps", ov, "--scene", scene, "-o", os.path.join(WORK, "ov.csv"), status=2)
 check("2 particle(s) overlap" in r.stderr and "ids: 2 3" in r.stderr and "1 of them" in r.stderr

@@ -346,9 +346,9 @@ static const csv_case bad_csv[] = {
     {"zero diameter", "s,0,3,0,10,0,0,0,0,0,0\n", 1, "d: must be > 0"},
     {"negative diameter", "s,-1,3,0,10,0,0,0,0,0,0\n", 1, "d: must be > 0"},
     {"centre outside", "s,1,3,0,10,0,0,0,0,0,0\ns,1,0,8.5,10,0,0,0,0,0,0\n", 2, "outside the drum"},
-    {"into the wall", "s,1,0,7.65,10,0,0,0,0,0,0\n", 1, "curved wall"},
-    {"into the plate z=0", "s,1,0,0,0.35,0,0,0,0,0,0\n", 1, "z = 0"},
-    {"into the plate z=L", "s,1,0,0,23.65,0,0,0,0,0,0\n", 1, "z = L"},
+    {"into the wall", "s,1,0,7.95,10,0,0,0,0,0,0\n", 1, "curved wall"},
+    {"into the plate z=0", "s,1,0,0,0.05,0,0,0,0,0,0\n", 1, "z = 0"},
+    {"into the plate z=L", "s,1,0,0,23.95,0,0,0,0,0,0\n", 1, "z = L"},
     {"behind a plate", "s,1,0,0,-0.1,0,0,0,0,0,0\n", 1, "outside the drum"},
     {"coincident", "s,1,3,0,10,0,0,0,0,0,0\nb,2,0,0,5,0,0,0,0,0,0\ns,1,3.04,0,10,0,0,0,0,0,0\n", 3,
      "coincides with the one on line 1"},
@@ -382,6 +382,13 @@ static void check_csv_bad(void)
     int rc = csv_scene(&sc, "apart", "s,1,3,0,10,0,0,0,0,0,0\ns,1,3.06,0,10,0,0,0,0,0,0\n", &err);
     if (rc == TB_OK) rc = tb_fill(&s, &sc, &err);
     CHECK(rc == TB_OK, "close but apart refused: %s", err.msg);
+    if (rc == TB_OK) tb_sim_free(&s);
+    /* pressed 0.35 d into the wall and each plate, as a settled bed's
+     * bottom layer can be (0.24 d in run A's cross-section): contacts */
+    rc = csv_scene(&sc, "pressed", "s,1,0,7.85,10,0,0,0,0,0,0\ns,1,3,0,0.15,0,0,0,0,0,0\n"
+                   "s,1,-3,0,23.85,0,0,0,0,0,0\n", &err);
+    if (rc == TB_OK) rc = tb_fill(&s, &sc, &err);
+    CHECK(rc == TB_OK, "a particle pressed 0.35 d into a boundary refused: %s", err.msg);
     if (rc == TB_OK) tb_sim_free(&s);
 
     /* empty files: an empty drum */

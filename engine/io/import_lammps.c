@@ -621,10 +621,12 @@ static overlap_of overlaps(const tb_scene *sc, const tb_lammps_atom *a)
 
 static int overlapping(const overlap_of *o) { return o->outside || o->wall > 0.0 || o->plate0 > 0.0 || o->plateL > 0.0; }
 
-/* beyond what init accepts: the centre outside, or more than 10% of d */
+/* beyond what init accepts (fill.c): the centre outside, or pressed deeper
+ * than TB_FILL_BOUNDARY_OVERLAP d */
 static int too_deep(const overlap_of *o, double d)
 {
-    return o->outside || o->wall > 0.1 * d || o->plate0 > 0.1 * d || o->plateL > 0.1 * d;
+    double deep = TB_FILL_BOUNDARY_OVERLAP * d;
+    return o->outside || o->wall > deep || o->plate0 > deep || o->plateL > deep;
 }
 
 static void list_ids(FILE *out, const tb_lammps *L, const char *mark, int64_t count)
@@ -687,7 +689,8 @@ static int check_overlaps(const tb_lammps *L, const tb_scene *sc, int mode, char
                      "refuse); --overlap drop leaves them out", L->path, (long long)nover);
     } else if (ndeep) {
         fprintf(stderr, "%s: %lld of them lie beyond what tumbler init accepts (centre outside the "
-                "drum, or an overlap above 10%% of the diameter)\n", L->path, (long long)ndeep);
+                "drum, or an overlap above %.0f%% of the diameter)\n", L->path, (long long)ndeep,
+                100.0 * TB_FILL_BOUNDARY_OVERLAP);
         list_ids(stderr, L, deep, ndeep);
         rc = tb_fail(err, TB_EINVAL, "%s: %lld particle(s) outside the drum or pressed into a boundary "
                      "by more than 10%% of their diameter; --overlap drop leaves out every overlapping "

@@ -239,7 +239,7 @@ static int csv_parse_row(const tb_scene *sc, const char *file, int line, char *t
 }
 
 /* Inside the drum: centre inside, and overlapping the curved wall or an end
- * plate by at most 10% of the diameter (a slight overlap is a contact). */
+ * plate by at most TB_FILL_BOUNDARY_OVERLAP of the diameter (a contact). */
 static int csv_check_inside(const tb_scene *sc, const char *file, const csv_row *r, tb_error *err)
 {
     double d = r->v[0], x = r->v[1], y = r->v[2], z = r->v[3];
@@ -249,15 +249,16 @@ static int csv_check_inside(const tb_scene *sc, const char *file, const csv_row 
     if (rho > R || z < 0.0 || z > L)
         return tb_fail(err, TB_EINVAL, "%s:%d: particle outside the drum: centre (%.6g, %.6g, %.6g), "
                        "drum radius %.6g, length %.6g", file, r->line, x, y, z, R, L);
-    if (rho + 0.5 * d - R > 0.1 * d)
+    const double deep = TB_FILL_BOUNDARY_OVERLAP * d, pct = 100.0 * TB_FILL_BOUNDARY_OVERLAP;
+    if (rho + 0.5 * d - R > deep)
         return tb_fail(err, TB_EINVAL, "%s:%d: particle outside the drum: overlaps the curved wall "
-                       "by %.6g, more than 10%% of its diameter", file, r->line, rho + 0.5 * d - R);
-    if (0.5 * d - z > 0.1 * d)
+                       "by %.6g, more than %.0f%% of its diameter", file, r->line, rho + 0.5 * d - R, pct);
+    if (0.5 * d - z > deep)
         return tb_fail(err, TB_EINVAL, "%s:%d: particle outside the drum: overlaps the end plate "
-                       "z = 0 by %.6g, more than 10%% of its diameter", file, r->line, 0.5 * d - z);
-    if (z + 0.5 * d - L > 0.1 * d)
+                       "z = 0 by %.6g, more than %.0f%% of its diameter", file, r->line, 0.5 * d - z, pct);
+    if (z + 0.5 * d - L > deep)
         return tb_fail(err, TB_EINVAL, "%s:%d: particle outside the drum: overlaps the end plate "
-                       "z = L by %.6g, more than 10%% of its diameter", file, r->line, z + 0.5 * d - L);
+                       "z = L by %.6g, more than %.0f%% of its diameter", file, r->line, z + 0.5 * d - L, pct);
     return TB_OK;
 }
 

@@ -12,4 +12,11 @@
  * outside the drum and coincident particles, writing nothing. */
 int tb_fill(tb_sim *s, const tb_scene *sc, tb_error *err);
 
+/* How deep a CSV particle with its centre inside may press into the curved
+ * wall or an end plate, as a fraction of its diameter: a contact, as deep as
+ * a settled bed gets under its own weight (0.24 d at the wall of run A's
+ * cross-section, k_n = 1000), so that any state the engine exports starts a
+ * run again; the engine calls an overlap of 0.9 d a blow-up (guard_limits.h). */
+#define TB_FILL_BOUNDARY_OVERLAP 0.4
+
 #endif
