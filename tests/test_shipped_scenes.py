@@ -35,6 +35,14 @@ EXPECTED = {
     "radial30-seed1": (2080, {"b": 148, "m": 578, "s": 1354}),
     "radial30-seed2": (2080, {"b": 148, "m": 578, "s": 1354}),
     "radial30-seed3": (2080, {"b": 148, "m": 578, "s": 1354}),
+    # sensitivity runs (docs/validation.md): the other cap reading, and the
+    # paper's particle count per length (paper_n_fill.py)
+    "radial30-capsum-seed1": (2080, {"b": 148, "m": 578, "s": 1354}),
+    "radial30-capsum-seed2": (2080, {"b": 148, "m": 578, "s": 1354}),
+    "radial30-capsum-seed3": (2080, {"b": 148, "m": 578, "s": 1354}),
+    "radial30-paperN-seed1": (1980, {"b": 141, "m": 550, "s": 1289}),
+    "radial30-paperN-seed2": (1980, {"b": 141, "m": 550, "s": 1289}),
+    "radial30-paperN-seed3": (1980, {"b": 141, "m": 550, "s": 1289}),
     "runC": (47520, {"b": 3375, "m": 13219, "s": 30926}),
 }
 failures = 0

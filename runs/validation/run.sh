@@ -7,7 +7,9 @@
 #   sh runs/validation/run.sh WORKDIR [LANE]
 # LANE: radial (the three radial seeds, then the two-component axial run),
 # axial (the three-species axial run), radial30 (the three D = 30 radial
-# seeds), any scene's name (that run alone), or both (default: the radial
+# seeds), sensitivity (the D = 30 seeds' sensitivity runs: radial30-capsum-
+# and radial30-paperN-seed1..3, labelled so in their scenes and in
+# docs/validation.md), any scene's name (that run alone), or both (default: the radial
 # and axial lanes at once, one thread each, niced). THREADS=N gives each
 # lane N threads (the result is the same bit for bit; `THREADS=2 ... axial`
 # puts both cores on one run).
@@ -24,7 +26,7 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
-work=${1:?usage: run.sh WORKDIR [radial|axial|radial30|both|save|NAME]}
+work=${1:?usage: run.sh WORKDIR [radial|axial|radial30|sensitivity|both|save|NAME]}
 lane=${2:-both}
 tumbler=${TUMBLER:-$src/build/tumbler}
 threads=${THREADS:-1}
@@ -130,9 +132,10 @@ case $lane in
 save) save_runs ;;
 radial) radial_lane ;;
 radial30) for s in 1 2 3; do one_run radial30-seed$s || :; done ;;
+sensitivity) for s in 1 2 3; do one_run radial30-capsum-seed$s || :; one_run radial30-paperN-seed$s || :; done ;;
 axial) one_run axial-3species ;;
 both) radial_lane & one_run axial-3species & wait ;;
 *) if [ -f "$here/$lane.scene" ]; then one_run "$lane"
-   else echo "run.sh: unknown lane $lane (radial, axial, radial30, both, save or a scene's name)" >&2; exit 1
+   else echo "run.sh: unknown lane $lane (radial, axial, radial30, sensitivity, both, save or a scene's name)" >&2; exit 1
    fi ;;
 esac
