@@ -14,6 +14,7 @@
 
 #include "checkpoint.h"
 #include "forces.h"
+#include "neighbor.h"
 #include "pair_lanes.h"
 #include "scene.h"
 #include "sim.h"
@@ -76,6 +77,17 @@ int main(int argc, char **argv)
     for (int r = 0; r < reps; r++) tb_forces_compute(&s);
     double t_forces = (now() - t0) / reps;
 
+    /* a list build at these positions (the list comes out the same each time) */
+    int64_t builds0 = s.builds;
+    t0 = now();
+    for (int r = 0; r < reps; r++)
+        if (tb_neighbor_build(&s, &err)) {
+            fprintf(stderr, "tumbler-kernel-rate: %s\n", err.msg);
+            return 4;
+        }
+    double t_build = (now() - t0) / reps;
+    s.builds = builds0;
+
     t0 = now();
     for (int r = 0; r < reps; r++)
         if (tb_verlet_step(&s, &err)) {
@@ -89,6 +101,8 @@ int main(int argc, char **argv)
            1e9 * t_kernel / n, n / t_kernel);
     printf("force pass (pairs, gather, walls): %7.1f ns/particle  %.3g particle-steps/s\n",
            1e9 * t_forces / n, n / t_forces);
+    printf("neighbour list build (%d grid%s): %7.1f ns/particle\n", s.ngrids, s.ngrids > 1 ? "s" : "",
+           1e9 * t_build / n);
     printf("whole step (with %lld list builds): %7.1f ns/particle  %.3g particle-steps/s\n",
            (long long)builds - 1, 1e9 * t_step / n, n / t_step);
     printf("whole step / kernel alone: %.2f\n", t_step / t_kernel);

@@ -9,22 +9,88 @@
 /* Partners kept per particle in the build's first scan; more are found by a
  * second scan of that particle only. A big sphere among small ones has
  * about 25 partners with j > i within d_ij + skin. */
-#define TB_NB_STRIDE 48
+#define TB_NB_STRIDE 48   /* 47 partners and the scan's spare slot */
+#define TB_NB_INLINE static inline __attribute__((always_inline))
 
-int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
+/* ---- size classes ------------------------------------------------------ */
+
+/* Cells of d_max + skin make a small particle scan ~27 big cells for
+ * partners mostly small. With two classes (the big species in a grid of
+ * their own) a small particle scans small cells for the small and medium
+ * ones and big cells for the few big ones. Run A settled, list build, 1
+ * thread CPU (bench/kernel): 680 ns/particle with one grid, 550 with the
+ * branch-free scan below, 475 with both; cells of half the small edge (5^3
+ * of them) took fewer instructions but 565 ns (more, shorter rows). */
+
+/* A particle scans reach cells on each side of its own in a grid, enough
+ * for its largest cut against the grid's class (|x_j - x_i| < cut spans at
+ * most ceil(cut / edge) cells). */
+static int grid_reach(double d_scanner, double d_grid_max, double skin, double edge)
+{
+    return (int)ceil((0.5 * (d_scanner + d_grid_max) + skin) / edge);
+}
+
+/* Candidates a build scans with the classes split at `split` (every
+ * particle of diameter <= split in grid 0), in units of the bed's number
+ * density: each particle scans (2 reach + 1)^3 cells of each grid, a cell
+ * holding edge^3 times that grid's share of the particles; a cell visit
+ * costs about half a candidate test. split >= dmax: one grid. */
+static double scan_cost(const double *d, int64_t n, double split, double dmax, double skin,
+                        double *dsmall_out)
+{
+    double dsmall = 0.0;
+    int64_t nbig = 0;
+    for (int64_t p = 0; p < n; p++) {
+        if (d[p] > split) nbig++;
+        else dsmall = fmax(dsmall, d[p]);
+    }
+    *dsmall_out = dsmall;
+    double fbig = (double)nbig / (double)n, fsmall = 1.0 - fbig;
+    double eb = dmax + skin, es = dsmall + skin;
+    if (nbig == 0 || nbig == n) return 27.0 * (eb * eb * eb + 0.5);
+    double cost = 0.0;
+    for (int c = 0; c < 2; c++) {          /* the scanning particle's class */
+        double dc = c ? dmax : dsmall, share = c ? fbig : fsmall;
+        int rs = grid_reach(dc, dsmall, skin, es), rb = grid_reach(dc, dmax, skin, eb);
+        double cs = (2.0 * rs + 1) * (2.0 * rs + 1) * (2.0 * rs + 1);
+        double cb = (2.0 * rb + 1) * (2.0 * rb + 1) * (2.0 * rb + 1);
+        cost += share * (cs * (es * es * es * fsmall + 0.5) + cb * (eb * eb * eb * fbig + 0.5));
+    }
+    return cost;
+}
+
+/* The split between the size classes that makes the scan cheapest, among
+ * the species' largest diameters (a CSV fill's species too); dmax (one
+ * grid) unless a split saves at least a fifth of the candidates. */
+static double choose_split(const tb_sim *s, double skin)
+{
+    double dmax_sp[TB_MAX_SPECIES] = {0};
+    for (int64_t p = 0; p < s->n; p++)
+        dmax_sp[s->species[p]] = fmax(dmax_sp[s->species[p]], s->diameter[p]);
+    double dsmall, best = s->dmax, one = scan_cost(s->diameter, s->n, s->dmax, s->dmax, skin, &dsmall);
+    double best_cost = one;
+    for (int c = 0; c < s->scene.nspecies; c++) {
+        double split = dmax_sp[c];
+        if (!(split > 0.0) || split >= s->dmax) continue;
+        double cost = scan_cost(s->diameter, s->n, split, s->dmax, skin, &dsmall);
+        if (cost < best_cost) { best_cost = cost; best = split; }
+    }
+    return best_cost < 0.8 * one ? best : s->dmax;
+}
+
+/* Grid g of cells of the given edge over the drum's bounding box; refused
+ * beyond TB_MAX_CELLS cells (a drum huge against its particles). */
+static int grid_setup(tb_sim *s, tb_cell_grid *g, double edge, tb_error *err)
 {
     const tb_scene *sc = &s->scene;
     double R = 0.5 * sc->diameter;
-    s->skin = skin;
-    /* a cell holds every partner within the largest d_ij + skin */
-    s->cell_size = s->dmax + skin;
-    double lo[3] = {-R - s->cell_size, -R - s->cell_size, -s->cell_size};
-    double hi[3] = {R + s->cell_size, R + s->cell_size, sc->length + s->cell_size};
+    double lo[3] = {-R - edge, -R - edge, -edge};
+    double hi[3] = {R + edge, R + edge, sc->length + edge};
     /* counted in double and range-checked before any cast: a drum huge
      * against its particles (or a NaN size) is refused, not wrapped */
     double cells = 1.0, along[3];
     for (int a = 0; a < 3; a++) {
-        along[a] = fmax(1.0, floor((hi[a] - lo[a]) / s->cell_size));
+        along[a] = fmax(1.0, floor((hi[a] - lo[a]) / edge));
         cells *= along[a];
     }
     if (!(cells <= (double)TB_MAX_CELLS))
@@ -32,100 +98,144 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
                        "most %.6g the neighbour grid would have %.3g cells, more than %lld (2^28)",
                        sc->path, sc->diameter, sc->length, s->dmax, cells, (long long)TB_MAX_CELLS);
     int64_t total = 1;
+    g->size = edge;
     for (int a = 0; a < 3; a++) {
-        s->cell_origin[a] = lo[a];
-        s->ncell[a] = (int)along[a];
-        total *= s->ncell[a];
+        g->origin[a] = lo[a];
+        g->n[a] = (int)along[a];
+        total *= g->n[a];
     }
-    free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
-    free(s->nb_scratch); free(s->cell_xyzd);
-    s->cell_xyzd = malloc(((size_t)s->n + 1) * 4 * sizeof *s->cell_xyzd);
-    s->nb_scratch = malloc(((size_t)s->n + 1) * TB_NB_STRIDE * sizeof *s->nb_scratch);
-    s->cell_start = calloc((size_t)total + 1, sizeof *s->cell_start);
-    s->cell_items = calloc((size_t)s->n + 1, sizeof *s->cell_items);
-    s->cell_of = calloc((size_t)s->n + 1, sizeof *s->cell_of);
-    s->pair_count = calloc((size_t)s->n + 1, sizeof *s->pair_count);
-    if (!s->cell_start || !s->cell_items || !s->cell_of || !s->pair_count || !s->nb_scratch ||
-        !s->cell_xyzd)
+    free(g->start); free(g->items); free(g->xyzd);
+    g->start = calloc((size_t)total + 1, sizeof *g->start);
+    g->items = calloc((size_t)s->n + 1, sizeof *g->items);
+    g->xyzd = malloc(((size_t)s->n + 1) * 4 * sizeof *g->xyzd);
+    if (!g->start || !g->items || !g->xyzd)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld cells", (long long)total);
     return TB_OK;
 }
 
+int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
+{
+    s->skin = skin;
+    s->class_split = s->n > 0 ? choose_split(s, skin) : s->dmax;
+    s->ngrids = s->class_split < s->dmax ? 2 : 1;
+    double dsmall = 0.0;
+    for (int64_t p = 0; p < s->n; p++)
+        if (s->diameter[p] <= s->class_split) dsmall = fmax(dsmall, s->diameter[p]);
+    double dgrid[2] = {s->ngrids == 2 ? dsmall : s->dmax, s->dmax};
+    for (int g = 0; g < s->ngrids; g++) {
+        int rc = grid_setup(s, &s->grid[g], dgrid[g] + skin, err);
+        if (rc == TB_EINVAL && g == 0 && s->ngrids == 2) {
+            /* the small cells would be too many: one grid of big cells */
+            s->ngrids = 1;
+            s->class_split = dgrid[0] = s->dmax;
+            rc = grid_setup(s, &s->grid[0], s->dmax + skin, err);
+        }
+        if (rc) return rc;
+    }
+    for (int g = 0; g < s->ngrids; g++)
+        for (int c = 0; c < s->ngrids; c++)
+            s->grid[g].reach[c] = grid_reach(dgrid[c], dgrid[g], skin, s->grid[g].size);
+
+    free(s->pair_count); free(s->nb_scratch);
+    s->nb_scratch = malloc(((size_t)s->n + 1) * TB_NB_STRIDE * sizeof *s->nb_scratch);
+    s->pair_count = calloc((size_t)s->n + 1, sizeof *s->pair_count);
+    if (!s->pair_count || !s->nb_scratch)
+        return tb_fail(err, TB_ENOMEM, "out of memory for the neighbour scan of %lld particles",
+                       (long long)s->n);
+    return TB_OK;
+}
+
+static inline int class_of(const tb_sim *s, int64_t p) { return s->diameter[p] > s->class_split; }
+
 /* A particle outside the grid (it has left the drum) is clamped into the
  * edge cells: it still finds its neighbours there, and the blow-up check
  * reports it. */
-static int cell_coord(const tb_sim *s, double x, int a)
+static int cell_coord(const tb_cell_grid *g, double x, int a)
 {
     /* clamped in double, before the cast: a particle far outside (or NaN)
      * must not overflow the conversion */
-    double c = floor((x - s->cell_origin[a]) / s->cell_size);
+    double c = floor((x - g->origin[a]) / g->size);
     if (!(c >= 0.0)) return 0;  /* also NaN */
-    if (c >= (double)s->ncell[a]) return s->ncell[a] - 1;
+    if (c >= (double)g->n[a]) return g->n[a] - 1;
     return (int)c;
 }
 
-static void bin_particles(tb_sim *s)
+static int32_t cell_index(const tb_cell_grid *g, tb_vec3 r)
 {
-    int nx = s->ncell[0], ny = s->ncell[1], nz = s->ncell[2];
-    int64_t ncells = (int64_t)nx * ny * nz;
-    memset(s->cell_start, 0, (size_t)(ncells + 1) * sizeof *s->cell_start);
+    int cx = cell_coord(g, r.x, 0), cy = cell_coord(g, r.y, 1), cz = cell_coord(g, r.z, 2);
+    return (int32_t)(((int64_t)cz * g->n[1] + cy) * g->n[0] + cx);
+}
+
+/* Counting sort of the particles of grid gi's class into its cells, each
+ * cell in index order; their coordinates and diameters copied beside, in
+ * that order, for the scan. cell_of: per-particle scratch. */
+static void bin_particles(tb_sim *s, int gi, int32_t *cell_of)
+{
+    tb_cell_grid *g = &s->grid[gi];
+    int64_t ncells = (int64_t)g->n[0] * g->n[1] * g->n[2];
+    int all = s->ngrids == 1;
+    memset(g->start, 0, (size_t)(ncells + 1) * sizeof *g->start);
     for (int64_t p = 0; p < s->n; p++) {
-        int cx = cell_coord(s, s->pos[p].x, 0), cy = cell_coord(s, s->pos[p].y, 1);
-        int cz = cell_coord(s, s->pos[p].z, 2);
-        int32_t c = (int32_t)(((int64_t)cz * ny + cy) * nx + cx);
-        s->cell_of[p] = c;
-        s->cell_start[c + 1]++;
+        if (!all && class_of(s, p) != gi) continue;
+        int32_t c = cell_index(g, s->pos[p]);
+        cell_of[p] = c;
+        g->start[c + 1]++;
     }
-    for (int64_t c = 0; c < ncells; c++) s->cell_start[c + 1] += s->cell_start[c];
-    /* counting sort, particles within a cell in index order */
-    int32_t *fillp = s->cell_start;  /* reuse: shift back afterwards */
-    for (int64_t p = 0; p < s->n; p++) s->cell_items[fillp[s->cell_of[p]]++] = (int32_t)p;
-    for (int64_t c = ncells; c > 0; c--) s->cell_start[c] = s->cell_start[c - 1];
-    s->cell_start[0] = 0;
-    /* the scan reads candidates cell by cell: give it their coordinates and
-     * diameters contiguously, in cell order */
-    for (int64_t q = 0; q < s->n; q++) {
-        int32_t p = s->cell_items[q];
-        s->cell_xyzd[4 * q + 0] = s->pos[p].x;
-        s->cell_xyzd[4 * q + 1] = s->pos[p].y;
-        s->cell_xyzd[4 * q + 2] = s->pos[p].z;
-        s->cell_xyzd[4 * q + 3] = s->diameter[p];
+    for (int64_t c = 0; c < ncells; c++) g->start[c + 1] += g->start[c];
+    int32_t *fillp = g->start;  /* reuse: shift back afterwards */
+    for (int64_t p = 0; p < s->n; p++)
+        if (all || class_of(s, p) == gi) g->items[fillp[cell_of[p]]++] = (int32_t)p;
+    for (int64_t c = ncells; c > 0; c--) g->start[c] = g->start[c - 1];
+    g->start[0] = 0;
+    for (int64_t q = 0; q < g->start[ncells]; q++) {
+        int32_t p = g->items[q];
+        g->xyzd[4 * q + 0] = s->pos[p].x;
+        g->xyzd[4 * q + 1] = s->pos[p].y;
+        g->xyzd[4 * q + 2] = s->pos[p].z;
+        g->xyzd[4 * q + 3] = s->diameter[p];
     }
 }
 
-/* Visits the partners j > i of particle i within d_ij + skin, storing the
- * first `cap` of them in out (out may be NULL). Returns the count. */
-static int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int64_t cap)
+/* Visits the partners j > i of particle i within d_ij + skin, in every
+ * grid, storing the first `cap` of them in out. Returns the count. Which
+ * grid finds a pair changes only the order in which it is found: the list
+ * is sorted afterwards, so it does not change a bit.
+ *
+ * spare = 1: out has a slot more than cap, and every candidate is written
+ * there before the count decides whether it stays: no branch on j > i,
+ * which is a coin flip (ids are random in space) that the predictor loses
+ * at every second candidate. spare = 0: the exact form, for a list slice
+ * whose next slot belongs to another particle. */
+TB_NB_INLINE int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int64_t cap, int spare)
 {
-    int nx = s->ncell[0], ny = s->ncell[1], nz = s->ncell[2];
-    int32_t c = s->cell_of[i];
-    int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
     tb_vec3 ri = s->pos[i];
     double di = s->diameter[i];
+    int ci = s->ngrids == 2 ? class_of(s, i) : 0;
     int64_t count = 0;
-    for (int dz = -1; dz <= 1; dz++) {
-        int z = cz + dz;
-        if (z < 0 || z >= nz) continue;
-        for (int dy = -1; dy <= 1; dy++) {
-            int y = cy + dy;
-            if (y < 0 || y >= ny) continue;
-            for (int dx = -1; dx <= 1; dx++) {
-                int x = cx + dx;
-                if (x < 0 || x >= nx) continue;
-                int32_t cc = (z * ny + y) * nx + x;
-                for (int32_t q = s->cell_start[cc]; q < s->cell_start[cc + 1]; q++) {
-                    int32_t j = s->cell_items[q];
-                    if (j <= i) continue;
-                    const double *c4 = s->cell_xyzd + 4 * (int64_t)q;
+    for (int gi = 0; gi < s->ngrids; gi++) {
+        const tb_cell_grid *g = &s->grid[gi];
+        int nx = g->n[0], ny = g->n[1], nz = g->n[2], k = g->reach[ci];
+        int cx = cell_coord(g, ri.x, 0), cy = cell_coord(g, ri.y, 1), cz = cell_coord(g, ri.z, 2);
+        for (int z = cz - k > 0 ? cz - k : 0; z <= cz + k && z < nz; z++)
+            for (int y = cy - k > 0 ? cy - k : 0; y <= cy + k && y < ny; y++) {
+                /* the cells x - k .. x + k of one row are contiguous */
+                int x0 = cx - k > 0 ? cx - k : 0, x1 = cx + k < nx - 1 ? cx + k : nx - 1;
+                int32_t row = (z * ny + y) * nx;
+                for (int32_t q = g->start[row + x0]; q < g->start[row + x1 + 1]; q++) {
+                    int32_t j = g->items[q];
+                    const double *c4 = g->xyzd + 4 * (int64_t)q;
                     double ddx = ri.x - c4[0], ddy = ri.y - c4[1], ddz = ri.z - c4[2];
                     double cut = 0.5 * (di + c4[3]) + s->skin;
-                    if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) {
-                        if (out && count < cap) out[count] = j;
+                    int near = ddx * ddx + ddy * ddy + ddz * ddz < cut * cut;
+                    if (spare) {
+                        out[count < cap ? count : cap] = j;
+                        count += near & (j > i);
+                    } else if (near && j > i) {
+                        if (count < cap) out[count] = j;
                         count++;
                     }
                 }
             }
-        }
     }
     return count;
 }
@@ -151,7 +261,8 @@ static void list_starts(const tb_pairlist *pl, int64_t n, int64_t *start)
 int tb_neighbor_build(tb_sim *s, tb_error *err)
 {
     int64_t n = s->n;
-    bin_particles(s);
+    int32_t *cell_of = s->nb_scratch;   /* free until the scan below */
+    for (int g = 0; g < s->ngrids; g++) bin_particles(s, g, cell_of);
 
     /* the current list becomes the previous one; its histories are looked up
      * by (i, j) while the new one is filled */
@@ -166,7 +277,7 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     int32_t *scratch = s->nb_scratch;
     const int64_t stride = TB_NB_STRIDE;
 #pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
-    for (int64_t i = 0; i < n; i++) count[i] = scan_partners(s, i, scratch + i * stride, stride);
+    for (int64_t i = 0; i < n; i++) count[i] = scan_partners(s, i, scratch + i * stride, stride - 1, 1);
     int64_t total = 0;
     for (int64_t i = 0; i < n; i++) { int64_t c = count[i]; count[i] = total; total += c; }
     if (tb_pairlist_reserve(pl, total + total / 4 + 16, s->has_history) != TB_OK)
@@ -182,10 +293,10 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     for (int64_t i = 0; i < n; i++) {
         int64_t b = count[i];
         int64_t m = (i + 1 < n ? count[i + 1] : total) - b;
-        if (m <= stride)
+        if (m <= stride - 1)
             memcpy(pl->j + b, scratch + i * stride, (size_t)m * sizeof *pl->j);
         else
-            scan_partners(s, i, pl->j + b, m);
+            scan_partners(s, i, pl->j + b, m, 0);
         sort_ints(pl->j + b, m);
         for (int64_t k = b; k < b + m; k++) pl->i[k] = (int32_t)i;
         if (pl->u) {

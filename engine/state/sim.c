@@ -84,8 +84,10 @@ void tb_sim_free(tb_sim *s)
     free(s->pos); free(s->vel); free(s->omega); free(s->force); free(s->torque);
     free(s->vel_damp); free(s->omega_damp);
     free(s->pos_at_build); free(s->wall_u); free(s->plate_u[0]); free(s->plate_u[1]);
-    free(s->cell_start); free(s->cell_items); free(s->cell_of); free(s->pair_count);
-    free(s->cell_xyzd);
+    for (int g = 0; g < 2; g++) {
+        free(s->grid[g].start); free(s->grid[g].items); free(s->grid[g].xyzd);
+    }
+    free(s->pair_count);
     free(s->nb_scratch);
     free(s->p_diss); free(s->p_work); free(s->p_overlap);
     free(s->segments);

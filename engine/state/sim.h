@@ -40,6 +40,19 @@ typedef struct tb_pairlist {
     int64_t gcap;
 } tb_pairlist;
 
+/* One cell grid: cubic cells of edge size over the drum's bounding box
+ * (origin at its low corner), holding the particles of one size class in
+ * cell order; reach[c]: how many cells on each side a particle of class c
+ * scans to find every partner here within d_ij + skin. */
+typedef struct tb_cell_grid {
+    int n[3];
+    double size, origin[3];
+    int reach[2];
+    int32_t *start;               /* n[0] n[1] n[2] + 1 offsets into items */
+    int32_t *items;               /* particle indices, cell by cell, each cell in index order */
+    double *xyzd;                 /* x, y, z, d of items[q] at 4q (the scan reads these) */
+} tb_cell_grid;
+
 typedef struct tb_sim {
     tb_scene scene;
 
@@ -80,11 +93,12 @@ typedef struct tb_sim {
     tb_pairlist pairs_prev;       /* the previous list, reused at each build */
     tb_vec3 *pos_at_build;        /* positions at the last list build */
     int64_t builds;               /* neighbour-list builds this invocation */
-    /* cell grid over the drum's bounding box */
-    int ncell[3];
-    double cell_size, cell_origin[3];
-    int32_t *cell_start, *cell_items, *cell_of;
-    double *cell_xyzd;            /* x, y, z, d of cell_items[q] at 4q (scan order) */
+    /* cell grids over the drum's bounding box, one per size class
+     * (neighbor.c): the big particles in cells sized for them, the others
+     * in smaller cells, so that a small particle scans fewer candidates */
+    int ngrids;
+    double class_split;           /* with 2 grids: diameters above it are in grid 1 */
+    tb_cell_grid grid[2];
     int64_t *pair_count;          /* per-particle scratch for list builds */
     int32_t *nb_scratch;          /* partners found by the build's scan */
     /* per-particle diagnostics of the last force pass */
