@@ -824,6 +824,7 @@ static int read_pairs(rctx *r, tb_sim *s, const tb_state_field *f, int64_t m)
         s->pairs.u[k] = e[k].u;
     }
     s->pairs.n = m;
+    s->pairs.istart_n = -1;   /* its per-i starts are computed at the first build */
 done:
     free(ids);
     free(u);

@@ -175,18 +175,18 @@ static void bin_particles(tb_sim *s, int gi, int32_t *cell_of)
     int64_t ncells = (int64_t)g->n[0] * g->n[1] * g->n[2];
     int all = s->ngrids == 1;
     memset(g->start, 0, (size_t)(ncells + 1) * sizeof *g->start);
-    for (int64_t p = 0; p < s->n; p++) {
-        if (!all && class_of(s, p) != gi) continue;
-        int32_t c = cell_index(g, s->pos[p]);
-        cell_of[p] = c;
-        g->start[c + 1]++;
-    }
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
+    for (int64_t p = 0; p < s->n; p++)
+        cell_of[p] = all || class_of(s, p) == gi ? cell_index(g, s->pos[p]) : -1;
+    for (int64_t p = 0; p < s->n; p++)
+        if (cell_of[p] >= 0) g->start[cell_of[p] + 1]++;
     for (int64_t c = 0; c < ncells; c++) g->start[c + 1] += g->start[c];
     int32_t *fillp = g->start;  /* reuse: shift back afterwards */
     for (int64_t p = 0; p < s->n; p++)
-        if (all || class_of(s, p) == gi) g->items[fillp[cell_of[p]]++] = (int32_t)p;
+        if (cell_of[p] >= 0) g->items[fillp[cell_of[p]]++] = (int32_t)p;
     for (int64_t c = ncells; c > 0; c--) g->start[c] = g->start[c - 1];
     g->start[0] = 0;
+#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
     for (int64_t q = 0; q < g->start[ncells]; q++) {
         int32_t p = g->items[q];
         g->xyzd[4 * q + 0] = s->pos[p].x;
@@ -287,10 +287,13 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld neighbour pairs", (long long)total);
     pl->n = total;
 
-    /* old list's per-i starts, in a scratch array of gstart's size */
-    int64_t *ostart = calloc((size_t)n + 1, sizeof *ostart);
-    if (!ostart) return tb_fail(err, TB_ENOMEM, "out of memory building the neighbour list");
-    list_starts(old, n, ostart);
+    /* the old list's per-i starts: kept by the build that made it, else
+     * (a list read from a checkpoint) counted now */
+    if (!pl->istart) pl->istart = malloc(((size_t)n + 1) * sizeof *pl->istart);
+    if (!old->istart) old->istart = malloc(((size_t)n + 1) * sizeof *old->istart);
+    if (!pl->istart || !old->istart) return tb_fail(err, TB_ENOMEM, "out of memory building the neighbour list");
+    if (old->istart_n != n) list_starts(old, n, old->istart);
+    const int64_t *ostart = old->istart;
 
 #pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
     for (int64_t i = 0; i < n; i++) {
@@ -312,7 +315,9 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
             }
         }
     }
-    free(ostart);
+    for (int64_t i = 0; i < n; i++) pl->istart[i] = count[i];
+    pl->istart[n] = total;
+    pl->istart_n = n;
 
     /* gather index: for each particle its pair slots in partner-id order
      * (partners below it, where it is j, then partners above, where it is i),
@@ -327,13 +332,20 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
         pl->gpair = malloc((size_t)pl->gcap * sizeof *pl->gpair);
         if (!pl->gpair) { pl->gcap = 0; return tb_fail(err, TB_ENOMEM, "out of memory for the gather index"); }
     }
-    int64_t *gs = pl->gstart;
-    for (int64_t p = 0; p <= n; p++) gs[p] = 0;
-    for (int64_t k = 0; k < total; k++) { gs[pl->i[k] + 1]++; gs[pl->j[k] + 1]++; }
-    for (int64_t p = 0; p < n; p++) gs[p + 1] += gs[p];
-    for (int64_t p = 0; p < n; p++) count[p] = gs[p];
-    for (int64_t k = 0; k < total; k++) pl->gpair[count[pl->j[k]]++] = -(k + 1);
-    for (int64_t k = 0; k < total; k++) pl->gpair[count[pl->i[k]]++] = k + 1;
+    int64_t *gs = pl->gstart, *below = count;   /* count: free again */
+    const int64_t *is = pl->istart;
+    memset(below, 0, (size_t)n * sizeof *below);
+    for (int64_t k = 0; k < total; k++) below[pl->j[k]]++;   /* p as j: serial, a scatter */
+    gs[0] = 0;
+    for (int64_t p = 0; p < n; p++) gs[p + 1] = gs[p] + below[p] + (is[p + 1] - is[p]);
+    /* partners below p (p is their j), in the list's order, which is their
+     * id order; then those above (p is their i), p's own entries */
+    for (int64_t p = 0; p < n; p++) below[p] = gs[p];
+    for (int64_t k = 0; k < total; k++) pl->gpair[below[pl->j[k]]++] = -(k + 1);
+#pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
+    for (int64_t p = 0; p < n; p++)
+        for (int64_t k = is[p], e = gs[p + 1] - (is[p + 1] - is[p]); k < is[p + 1]; k++, e++)
+            pl->gpair[e] = k + 1;
 
     memcpy(s->pos_at_build, s->pos, (size_t)n * sizeof *s->pos);
     s->builds++;

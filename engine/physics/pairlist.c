@@ -38,8 +38,9 @@ int tb_pairlist_reserve(tb_pairlist *pl, int64_t cap, int with_history)
 void tb_pairlist_free(tb_pairlist *pl)
 {
     free(pl->i); free(pl->j); free(pl->u); free(pl->contact); free(pl->out);
-    free(pl->gstart); free(pl->gpair);
+    free(pl->gstart); free(pl->gpair); free(pl->istart);
     pl->i = pl->j = NULL; pl->u = NULL;
-    pl->contact = NULL; pl->out = NULL; pl->gstart = pl->gpair = NULL;
+    pl->contact = NULL; pl->out = NULL; pl->gstart = pl->gpair = pl->istart = NULL;
+    pl->istart_n = -1;
     pl->n = pl->cap = pl->gcap = 0;
 }

@@ -38,6 +38,11 @@ typedef struct tb_pairlist {
     int64_t *gstart;
     int64_t *gpair;
     int64_t gcap;
+    /* istart[i] .. istart[i+1]-1: the entries of i, kept by the build for
+     * the next one (its merge-join of the histories); istart_n: the n it
+     * was built for, -1 when the list came from elsewhere (a checkpoint) */
+    int64_t *istart;
+    int64_t istart_n;
 } tb_pairlist;
 
 /* One cell grid: cubic cells of edge size over the drum's bounding box
