@@ -77,8 +77,13 @@ int main(int argc, char **argv)
     for (int r = 0; r < reps; r++) tb_forces_compute(&s);
     double t_forces = (now() - t0) / reps;
 
-    /* a list build at these positions (the list comes out the same each time) */
+    /* a list build at these positions (the list comes out the same each
+     * time); the first, untimed, allocates the second list */
     int64_t builds0 = s.builds;
+    if (tb_neighbor_build(&s, &err)) {
+        fprintf(stderr, "tumbler-kernel-rate: %s\n", err.msg);
+        return 4;
+    }
     t0 = now();
     for (int r = 0; r < reps; r++)
         if (tb_neighbor_build(&s, &err)) {
