@@ -80,26 +80,19 @@ int main(int argc, char **argv)
     /* a list build at these positions (the list comes out the same each
      * time); the first, untimed, allocates the second list */
     int64_t builds0 = s.builds;
-    if (tb_neighbor_build(&s, &err)) {
-        fprintf(stderr, "tumbler-kernel-rate: %s\n", err.msg);
-        return 4;
-    }
+    int rc = tb_neighbor_build(&s, &err);
     t0 = now();
-    for (int r = 0; r < reps; r++)
-        if (tb_neighbor_build(&s, &err)) {
-            fprintf(stderr, "tumbler-kernel-rate: %s\n", err.msg);
-            return 4;
-        }
+    for (int r = 0; r < reps && !rc; r++) rc = tb_neighbor_build(&s, &err);
     double t_build = (now() - t0) / reps;
     s.builds = builds0;
 
     t0 = now();
-    for (int r = 0; r < reps; r++)
-        if (tb_verlet_step(&s, &err)) {
-            fprintf(stderr, "tumbler-kernel-rate: %s\n", err.msg);
-            return 4;
-        }
+    for (int r = 0; r < reps && !rc; r++) rc = tb_verlet_step(&s, &err);
     double t_step = (now() - t0) / reps;
+    if (rc) {
+        fprintf(stderr, "tumbler-kernel-rate: %s\n", err.msg);
+        return 4;
+    }
     int64_t builds = s.builds;
 
     printf("pair kernel alone (fixed list): %7.1f ns/particle  %.3g particle-steps/s\n",
