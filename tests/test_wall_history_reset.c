@@ -7,7 +7,8 @@
  * leaves the boundary; the run goes through several of each (counted by the
  * reference and required), and the engine's trajectory and its stored
  * histories (sim.wall_u, sim.plate_u: checkpointed state) must follow the
- * reference step by step.
+ * reference step by step; and the rough wall and plates with [contact]
+ * friction_cap = sum, the reference bounding the sum of Eq. 2's terms.
  *
  * Tolerance 1e-10 of each quantity's scale, for the reasons given in
  * test_pair_spin_friction.c: the same arithmetic in another order, round-off
@@ -29,10 +30,11 @@ typedef struct wall_case {
     int wall_thr, wall_sep, plate_thr, plate_sep, plate_contacts;
 } wall_case;
 
-static void run(const wall_case *c, int predicted)
+static void run(const wall_case *c, int predicted, int cap_sum)
 {
     ref_sys S;
     memset(&S, 0, sizeof S);
+    S.cap_sum = cap_sum;   /* [contact] friction_cap = sum: the reference bounds the sum */
     S.kn = 1000.0;
     S.gamma_n = 5.0;
     S.kg = 500.0;
@@ -90,7 +92,7 @@ static void run(const wall_case *c, int predicted)
     printf("%-30s %s: wall %ld contact steps (resets: %ld at |u| > 0.1, %ld on separation), plates %ld "
            "(%ld, %ld), margin %.1e; deviation pos %.1e vel %.1e spin %.1e f %.1e tau %.1e u %.1e; "
            "worst %.1e\n",
-           c->name, predicted ? "predicted" : "half     ", S.wall_contact_steps, S.wall_resets_threshold,
+           c->name, predicted ? (cap_sum ? "predicted, cap sum" : "predicted") : "half     ", S.wall_contact_steps, S.wall_resets_threshold,
            S.wall_resets_separation, S.plate_contact_steps, S.plate_resets_threshold,
            S.plate_resets_separation, S.margin, worst.pos, worst.vel, worst.spin, worst.force, worst.torque,
            worst_u, fmax(ref_dev_worst(worst), worst_u));
@@ -99,6 +101,14 @@ static void run(const wall_case *c, int predicted)
           S.margin);
     CHECK(ref_dev_worst(worst) <= tol, "%s: trajectory deviates by %.3g", c->name, ref_dev_worst(worst));
     CHECK(worst_u <= tol, "%s: history deviates by %.3g of 0.1", c->name, worst_u);
+    if (cap_sum) {
+        /* another trajectory: what the case is for (its resets, a separation
+         * from one boundary while touching no other) is the each-term run's;
+         * here the sum must have been bounded */
+        CHECK(S.sum_bound > 0, "%s, cap sum: the sum never reached mu |f_n|", c->name);
+        tb_sim_free(&s);
+        return;
+    }
     CHECK(sep_zero == sep_seen, "%s: %ld of %ld separations left a non-zero history", c->name,
           sep_seen - sep_zero, sep_seen);
     CHECK(S.wall_resets_threshold >= c->wall_thr && S.wall_resets_separation >= c->wall_sep &&
@@ -128,6 +138,9 @@ int main(void)
          {2.0, 1.0, 1.2}, {0.2, -0.1, -1.3}, {-1.0, 4.0, 3.0}, 1500, 0, 0, 0, 0, 20},
     };
     for (int c = 0; c < 3; c++)
-        for (int predicted = 1; predicted >= 0; predicted--) run(&cases[c], predicted);
+        for (int predicted = 1; predicted >= 0; predicted--) run(&cases[c], predicted, 0);
+    /* the other cap reading at the rough wall and plates (wall.c's contacts
+     * go through the same law) */
+    for (int c = 0; c < 2; c++) run(&cases[c], 1, 1);
     return check_report("test_wall_history_reset");
 }
