@@ -9,24 +9,13 @@
 
 /* The first particle (lowest index, so the report does not depend on the
  * threads) whose state is not finite or that has left the drum. */
-static int64_t first_bad_particle(const tb_sim *s, const char **what)
+static int64_t first_bad_particle(const tb_sim *s)
 {
     double R = 0.5 * s->scene.diameter, L = s->scene.length;
     int64_t bad = s->n;
 #pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN) reduction(min : bad)
-    for (int64_t p = 0; p < s->n; p++) {
-        tb_vec3 r = s->pos[p], v = s->vel[p], w = s->omega[p];
-        double sum = r.x + r.y + r.z + v.x + v.y + v.z + w.x + w.y + w.z;
-        double rho2 = r.x * r.x + r.y * r.y;
-        double a = s->diameter[p];
-        if (!isfinite(sum) || rho2 > (R + a) * (R + a) || r.z < -a || r.z > L + a)
-            if (p < bad) bad = p;
-    }
-    if (bad < s->n) {
-        tb_vec3 r = s->pos[bad];
-        double rho2 = r.x * r.x + r.y * r.y;
-        *what = isfinite(rho2 + r.z) ? "position outside the drum" : "non-finite position/velocity/spin";
-    }
+    for (int64_t p = 0; p < s->n; p++)
+        if (tb_guard_particle_bad(s, p, R, L) && p < bad) bad = p;
     return bad;
 }
 
@@ -88,12 +77,18 @@ static int check_energy(tb_sim *s, tb_error *err)
 
 int tb_guard_check(tb_sim *s, double step_overlap, tb_error *err)
 {
-    const char *what = NULL;
-    int64_t bad = first_bad_particle(s, &what);
-    if (bad < s->n)
+    return tb_guard_check_found(s, first_bad_particle(s), step_overlap, err);
+}
+
+int tb_guard_check_found(tb_sim *s, int64_t bad, double step_overlap, tb_error *err)
+{
+    if (bad < s->n) {
+        tb_vec3 r = s->pos[bad];
+        const char *what = isfinite(r.x * r.x + r.y * r.y + r.z) ? "position outside the drum"
+                                                                : "non-finite position/velocity/spin";
         return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: particle id %d: %s "
-                       "(x %.6g %.6g %.6g)", (long long)s->step, s->id[bad], what,
-                       s->pos[bad].x, s->pos[bad].y, s->pos[bad].z);
+                       "(x %.6g %.6g %.6g)", (long long)s->step, s->id[bad], what, r.x, r.y, r.z);
+    }
     if (step_overlap > TB_BLOWUP_OVERLAP) {
         int64_t worst = 0;
         for (int64_t p = 1; p < s->n; p++)

@@ -357,10 +357,7 @@ double tb_neighbor_max_disp2(const tb_sim *s)
     double m = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : m) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++) {
-        double dx = s->pos[p].x - s->pos_at_build[p].x, dy = s->pos[p].y - s->pos_at_build[p].y,
-               dz = s->pos[p].z - s->pos_at_build[p].z;
-        double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 != d2) d2 = INFINITY;  /* a NaN position forces a rebuild and the check */
+        double d2 = tb_neighbor_disp2(s, p);
         if (d2 > m) m = d2;
     }
     return m;

@@ -69,44 +69,65 @@ void tb_verlet_initial_forces(tb_sim *s)
     tb_forces_compute(s);
 }
 
-/* [run] damping_velocity = predicted: v(n+1) ~ v(n+1/2) + dt/2 F(n)/m (and
- * the same for the spin), from the forces of the last step, which s->force
- * still holds; second order in dt where the half-step velocity is first. */
-static void predict_damping_velocities(tb_sim *s)
+/* A half kick of p: v += dt/2 F/m, omega += dt/2 tau/I (hm, hi: dt/2 over
+ * the mass and the moment of inertia). */
+static inline void half_kick(tb_sim *s, int64_t p, double hm, double hi)
 {
-    double h = 0.5 * s->dt;
-#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
-    for (int64_t p = 0; p < s->n; p++) {
-        double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
-        s->vel_damp[p] = v3_add(s->vel[p], v3_scale(s->force[p], hm));
-        s->omega_damp[p] = v3_add(s->omega[p], v3_scale(s->torque[p], hi));
-    }
+    s->vel[p].x += hm * s->force[p].x;
+    s->vel[p].y += hm * s->force[p].y;
+    s->vel[p].z += hm * s->force[p].z;
+    s->omega[p].x += hi * s->torque[p].x;
+    s->omega[p].y += hi * s->torque[p].y;
+    s->omega[p].z += hi * s->torque[p].z;
 }
 
-static void half_kick(tb_sim *s)
+/* The particle passes of a step, each fused into one loop over the
+ * particles so that the arrays are streamed once and the threads meet once
+ * (every particle's arithmetic is what it was as separate loops, in the
+ * same order: the same bits).
+ *
+ * Opening: the half kick v(n+1/2) = v(n) + dt/2 F(n)/m (and the spin),
+ * the drift, the displacement since the last list build (returned, its
+ * largest square), and with [run] damping_velocity = predicted the
+ * damping's velocities v(n+1) ~ v(n+1/2) + dt/2 F(n)/m from the last
+ * forces, second order in dt where the half-step velocity is first (they
+ * do not depend on the positions, so the list build between does not
+ * change them). */
+static double open_step(tb_sim *s)
 {
-    double h = 0.5 * s->dt;
-#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
+    double h = 0.5 * s->dt, dt = s->dt, m = 0.0;
+    int predict = s->vel_damp != NULL;
+#pragma omp parallel for schedule(static) reduction(max : m) if (s->n > TB_PARALLEL_MIN)
     for (int64_t p = 0; p < s->n; p++) {
         double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
-        s->vel[p].x += hm * s->force[p].x;
-        s->vel[p].y += hm * s->force[p].y;
-        s->vel[p].z += hm * s->force[p].z;
-        s->omega[p].x += hi * s->torque[p].x;
-        s->omega[p].y += hi * s->torque[p].y;
-        s->omega[p].z += hi * s->torque[p].z;
-    }
-}
-
-static void drift(tb_sim *s)
-{
-    double dt = s->dt;
-#pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
-    for (int64_t p = 0; p < s->n; p++) {
+        half_kick(s, p, hm, hi);
         s->pos[p].x += dt * s->vel[p].x;
         s->pos[p].y += dt * s->vel[p].y;
         s->pos[p].z += dt * s->vel[p].z;
+        double d2 = tb_neighbor_disp2(s, p);
+        if (d2 > m) m = d2;
+        if (predict) {
+            s->vel_damp[p] = v3_add(s->vel[p], v3_scale(s->force[p], hm));
+            s->omega_damp[p] = v3_add(s->omega[p], v3_scale(s->torque[p], hi));
+        }
     }
+    return m;
+}
+
+/* Closing: the half kick to v(n+1) with the new forces, and the guard's
+ * look for the first particle not finite or out of the drum (returned; n
+ * for none). */
+static int64_t close_step(tb_sim *s)
+{
+    double h = 0.5 * s->dt, R = 0.5 * s->scene.diameter, L = s->scene.length;
+    int64_t bad = s->n;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (s->n > TB_PARALLEL_MIN)
+    for (int64_t p = 0; p < s->n; p++) {
+        double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
+        half_kick(s, p, hm, hi);
+        if (tb_guard_particle_bad(s, p, R, L) && p < bad) bad = p;
+    }
+    return bad;
 }
 
 /* The settling growth: new contact diameters at this step, and the elastic
@@ -122,19 +143,16 @@ static void grow(tb_sim *s)
 
 int tb_verlet_step(tb_sim *s, tb_error *err)
 {
-    half_kick(s);
-    drift(s);
+    double disp2 = open_step(s);
     s->step++;
     double half_skin = 0.5 * s->skin;
-    if (tb_neighbor_max_disp2(s) > half_skin * half_skin) {
+    if (disp2 > half_skin * half_skin) {
         int rc = tb_neighbor_build(s, err);
         if (rc) return rc;
     }
     if (s->step <= s->grow_steps) grow(s);
-    if (s->vel_damp) predict_damping_velocities(s);
     tb_forces_compute(s);
     double step_overlap = s->step_overlap;
-    half_kick(s);
-
-    return tb_guard_check(s, step_overlap, err);
+    int64_t bad = close_step(s);
+    return tb_guard_check_found(s, bad, step_overlap, err);
 }
