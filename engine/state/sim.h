@@ -106,6 +106,8 @@ typedef struct tb_sim {
     tb_cell_grid grid[2];
     int64_t *pair_count;          /* per-particle scratch for list builds */
     int32_t *nb_scratch;          /* partners found by the build's scan */
+    int32_t *nb_counts;           /* per-thread counts of the gather index's build */
+    int64_t nb_counts_size;
     /* per-particle diagnostics of the last force pass */
     double *p_diss, *p_work, *p_overlap;
     double dmax;                  /* largest final diameter */
