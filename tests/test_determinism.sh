@@ -1,4 +1,4 @@
-# Bit-identity: the state after a given step is the same for 1 or 2 threads
+# Bit-identity: the state after a given step is the same for 1, 2 or 3 threads
 # and for one invocation or a chain of them, compared 1500 steps after the
 # split (which falls inside the settling growth, the hardest case); and
 # when the thread governor (engine/threads.h) changes the count between
@@ -10,6 +10,7 @@ cp -r "$WORK/one" "$WORK/two"
 cp -r "$WORK/one" "$WORK/chain"
 cp -r "$WORK/one" "$WORK/switching"
 cp -r "$WORK/one" "$WORK/fixed"
+cp -r "$WORK/one" "$WORK/three"
 
 expect_status 0 "$TUMBLER" advance "$WORK/one" --to-step 2200 --threads 1
 grep -q "threads 1," "$WORK/out" || fail "one thread expected: $(tail -1 "$WORK/out")"
@@ -30,6 +31,10 @@ ok; [ -n "$share" ] && awk -v x="$share" 'BEGIN {exit !(x > 0)}' ||
 expect_status 0 "$TUMBLER" advance "$WORK/fixed" --to-step 2200 --threads 2 --fixed-threads
 ok; ! grep -q "fewer threads" "$WORK/out" || fail "--fixed-threads ran fewer threads: $(tail -1 "$WORK/out")"
 unset TUMBLER_THREAD_WINDOW
+# three threads (more than this machine's two cores, so shares of uneven
+# length: the gather index's per-thread scatter, the list build's shares)
+expect_status 0 "$TUMBLER" advance "$WORK/three" --to-step 2200 --threads 3 --fixed-threads
+grep -q "threads 3," "$WORK/out" || fail "three threads did not run: $(tail -1 "$WORK/out")"
 
 h1=$(state_hash "$WORK/one"); h2=$(state_hash "$WORK/two"); h3=$(state_hash "$WORK/chain")
 h4=$(state_hash "$WORK/switching"); h5=$(state_hash "$WORK/fixed")
@@ -38,6 +43,7 @@ ok; [ "$h1" = "$h2" ] || fail "1 vs 2 threads: $h1 != $h2"
 ok; [ "$h1" = "$h3" ] || fail "one invocation vs a chain: $h1 != $h3"
 ok; [ "$h1" = "$h4" ] || fail "1 thread vs the governor switching 1 <-> 2: $h1 != $h4"
 ok; [ "$h1" = "$h5" ] || fail "1 thread vs --fixed-threads 2: $h1 != $h5"
+ok; [ "$h1" = "$(state_hash "$WORK/three")" ] || fail "1 vs 3 threads: $h1 != $(state_hash "$WORK/three")"
 # and the hash really depends on the state
 expect_status 0 "$TUMBLER" advance "$WORK/one" --steps 1
 ok; [ "$(state_hash "$WORK/one")" != "$h1" ] || fail "the hash did not change with the state"
