@@ -18,7 +18,7 @@ import re
 import sys
 
 GAP = 0.5  # between copies: the bed's particles overlap its plates by < 0.25
-WALL_OVERLAP = 0.099  # of d: a CSV fill refuses more than 0.1 (docs/scene.md)
+WALL_OVERLAP = 0.399  # of d: a CSV fill refuses more than 0.4 (docs/scene.md)
 
 
 def read_scene_length(text):
