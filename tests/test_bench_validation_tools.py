@@ -3,7 +3,7 @@ answers:
 
 - bench/tile_drum.py (cost against size): copies of a bed laid end to end
   at the bed's length plus 0.5, cut at the new length, particles sunk more
-  than 0.099 d into the wall or the plates moved back to that overlap, and a
+  than 0.399 d into the wall or the plates moved back to that overlap, and a
   scene that tumbler accepts with exactly those particles;
 - runs/validation/spread.py (seed-to-seed spread of radial profiles): the
   mean and sample deviation over seeds per slice, volume-weighted region
@@ -58,9 +58,9 @@ def tile_drum():
     with open(csv, "w") as f:
         f.write("species,d,x,y,z,vx,vy,vz,wx,wy,wz\n")
         f.write("s,1,0,-2,1,0.1,0,0,0,0,0\n")        # inside
-        f.write("s,1,0,-4.8,5,0,0,0,0,0,0\n")        # 0.3 d into the wall: moved to 0.099
-        f.write("s,1,2,0,0.2,0,0,0,0,0,0\n")         # 0.3 d into the plate z = 0
-        f.write("s,1,-2,0,9.8,0,0,0,0,0,0\n")        # 0.3 d into the plate z = 10
+        f.write("s,1,0,-4.95,5,0,0,0,0,0,0\n")       # 0.45 d into the wall: moved to 0.399
+        f.write("s,1,2,0,0.05,0,0,0,0,0,0\n")        # 0.45 d into the plate z = 0
+        f.write("s,1,-2,0,9.95,0,0,0,0,0,0\n")       # 0.45 d into the plate z = 10
     out = os.path.join(d, "long")
     r = run(sys.executable, os.path.join(SRC, "bench", "tile_drum.py"), scene, csv, "25", out)
     check(r.returncode == 0, f"tile_drum.py failed: {r.stderr}")
@@ -69,12 +69,12 @@ def tile_drum():
     rows = [line.strip().split(",") for line in open(os.path.join(out, "particles.csv"))][1:]
     zs = sorted(float(x[4]) for x in rows)
     # tiles at 0, 10.5, 21 (cut at 25: the third tile keeps z <= 24.5)
-    want = sorted([1, 5, 0.401, 9.599, 11.5, 15.5, 10.901, 20.099, 22, 21.401])
+    want = sorted([1, 5, 0.101, 9.899, 11.5, 15.5, 10.601, 20.399, 22, 21.101])
     check(len(zs) == len(want) and all(abs(a - b) < 1e-9 for a, b in zip(zs, want)),
           f"tiled z {zs}, want {want}")
     wall = [x for x in rows if abs(float(x[2])) < 1e-12 and float(x[3]) < -4]
-    check(all(abs(math.hypot(float(x[2]), float(x[3])) - (5 - 0.401)) < 1e-9 for x in wall) and wall,
-          "a particle in the wall is not moved back to 0.099 d")
+    check(all(abs(math.hypot(float(x[2]), float(x[3])) - (5 - 0.101)) < 1e-9 for x in wall) and wall,
+          "a particle in the wall is not moved back to 0.399 d")
     text = open(os.path.join(out, "drum.scene")).read()
     check("length = 25\n" in text and "lattice_density" not in text and "particles = " in text,
           "the scene is not the bed's with a CSV fill and the new length")

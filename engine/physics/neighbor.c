@@ -352,7 +352,8 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     /* a quarter more room only when the list no longer fits: asking for it
      * at every build regrew (and zeroed 64 bytes a slot of) the list at
      * each build of a bed whose pair count creeps up as it settles */
-    if (total > pl->cap && tb_pairlist_reserve(pl, total + total / 4 + 16, s->has_history) != TB_OK)
+    if ((total > pl->cap || pl->cap == 0) &&
+        tb_pairlist_reserve(pl, total + total / 4 + 16, s->has_history) != TB_OK)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld neighbour pairs", (long long)total);
     pl->n = total;
 
