@@ -124,6 +124,7 @@ typedef struct {
     int merging;              /* 1: the merging species, 0: a vanishing one */
     char bands[512];          /* description of the tracked ranges */
     long long n, in_merged, in_left, in_right, elsewhere;
+    long long gap_left, gap_right;   /* of elsewhere: between the merged band and a neighbour */
 } track_set;
 
 static int in_band(const an_band *b, double z)
@@ -387,7 +388,13 @@ static int merge_compute(const an_run *r, const merge_args *a, merge_result *x)
         if (in_band(x->M, za)) t->in_merged++;
         else if (in_band(x->Lb, za)) t->in_left++;
         else if (in_band(x->Rb, za)) t->in_right++;
-        else t->elsewhere++;
+        else {
+            t->elsewhere++;
+            /* not in a band, but next to the merged one: in a gap that no
+             * band fills (the default rules' bands need contrast) */
+            if (x->Lb && za >= x->Lb->z_hi && za < x->M->z_lo) t->gap_left++;
+            else if (x->Rb && za >= x->M->z_hi && za < x->Rb->z_lo) t->gap_right++;
+        }
     }
     return AN_OK;
 }
@@ -409,13 +416,15 @@ static int write_csv(const merge_args *a, const an_run *r, const merge_result *x
     else fprintf(f, "none\n");
     fprintf(f, "# tracked: particles of the species inside these axial ranges before (m: inner halves only)\n");
     fprintf(f, "species,role,tracked_ranges,particles [1],in_merged [1],in_left [1],in_right [1],elsewhere [1],"
-               "frac_merged [1],frac_left [1],frac_right [1],frac_elsewhere [1]\n");
+               "frac_merged [1],frac_left [1],frac_right [1],frac_elsewhere [1],in_gap_left [1],in_gap_right [1],"
+               "frac_gap_left [1],frac_gap_right [1]\n");
     for (int k = 0; k < x->nset; k++) {
         const track_set *t = &x->set[k];
         double d = t->n > 0 ? (double)t->n : 1;
-        fprintf(f, "%s,%s,%s,%lld,%lld,%lld,%lld,%lld,%.6f,%.6f,%.6f,%.6f\n", r->species[t->species],
-                t->merging ? "merging" : "vanishing", t->bands, t->n, t->in_merged, t->in_left, t->in_right,
-                t->elsewhere, t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
+        fprintf(f, "%s,%s,%s,%lld,%lld,%lld,%lld,%lld,%.6f,%.6f,%.6f,%.6f,%lld,%lld,%.6f,%.6f\n",
+                r->species[t->species], t->merging ? "merging" : "vanishing", t->bands, t->n, t->in_merged,
+                t->in_left, t->in_right, t->elsewhere, t->in_merged / d, t->in_left / d, t->in_right / d,
+                t->elsewhere / d, t->gap_left, t->gap_right, t->gap_left / d, t->gap_right / d);
     }
     if (fclose(f) != 0) { perror(a->csv); return AN_IO; }
     return AN_OK;
@@ -439,8 +448,9 @@ static int merge_draw(merge_args *a, const an_run *r, const merge_result *x)
         const track_set *t = &x->set[k];
         double d = t->n > 0 ? (double)t->n : 1;
         printf("merge: %s (%s, %lld particles): %.3f in the merged band, %.3f in the left neighbour, %.3f in the right, "
-               "%.3f elsewhere\n", r->species[t->species], t->merging ? "merging" : "vanishing", t->n,
-               t->in_merged / d, t->in_left / d, t->in_right / d, t->elsewhere / d);
+               "%.3f elsewhere (%.3f in the gaps beside the merged band)\n", r->species[t->species],
+               t->merging ? "merging" : "vanishing", t->n, t->in_merged / d, t->in_left / d, t->in_right / d,
+               t->elsewhere / d, (t->gap_left + t->gap_right) / d);
     }
     long long N = r->nparticles;
     unsigned char *col = malloc(3 * (size_t)N), *keep = malloc((size_t)N);

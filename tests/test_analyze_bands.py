@@ -228,7 +228,7 @@ def test_merge():
         out = os.path.join(WORK, "m-" + tag)
         r = analyze("merge", path, *args, "-o", out)
         comments, head, rows = read_csv(out + ".csv")
-        check(head[:4] == ["species", "role", "tracked_ranges", "particles [1]"] and head[-1] == "frac_elsewhere [1]",
+        check(head[:4] == ["species", "role", "tracked_ranges", "particles [1]"] and head[11] == "frac_elsewhere [1]",
               "merge CSV header %s" % head)
         got = {row[0]: row for row in rows}
         check(sorted(got) == ["m", "s"], "%s: tracked sets %s, want m and s" % (tag, sorted(got)))
@@ -273,6 +273,37 @@ def test_merge():
     analyze("merge", path, "--event", 1, "--from", 1, "-o", out, status=1)
     analyze("merge", path, "--from", 5, "--to", 2, "--z", "1,2", "-o", out, status=1)
     analyze("merge", path, "--event", 0, "-o", out, status=1)
+
+
+def test_merge_gap():
+    """After the merge the right b band has drawn back to 42-48: slices 38-42
+    hold no band; what lands there is counted in the right gap."""
+    def layout(t):
+        if t < 15:
+            return merge_layout(t)
+        v = profile([(0, 6, "s"), (6, 16, "b"), (16, 38, "m"), (42, 48, "b"), (48, 60, "s")])
+        # 4 d of s-rich bed with next to no solid: a run of s (not absorbed:
+        # 4 d is wide enough), but its excess is far under the sampling
+        # noise of 0.4 d^3 of solid: mixed bed, no band
+        v[:, 38:42] = 0.01
+        v[SP["s"], 38:42] = 0.08
+        return v
+    path = os.path.join(WORK, "merging-gap.h5")
+    species, frames = merge_frames()
+    write_run(path, [layout(t) for t in range(30)], frames, species, [10, 30])
+    out = os.path.join(WORK, "m-gap")
+    r = analyze("merge", path, "--from", 10, "--to", 30, "--z", "16,38", "-o", out)
+    comments, head, rows = read_csv(out + ".csv")
+    check(head[4:8] == ["in_merged [1]", "in_left [1]", "in_right [1]", "elsewhere [1]"] and
+          head[12:] == ["in_gap_left [1]", "in_gap_right [1]", "frac_gap_left [1]", "frac_gap_right [1]"],
+          "merge CSV header %s" % head)
+    check(any("right neighbour: b" in c and "z 42..48" in c for c in comments), "right neighbour: %s" % comments)
+    got = {row[0]: [int(x) for x in row[3:8] + row[12:14]] for row in rows}
+    # s (40): 20 merged, 6 left, 4 in b 42-48, 10 elsewhere of which 2 (z 38.8, 40.5) in the gap
+    # m (20): 14 merged, 4 left, 1 right (z 45.5), 1 elsewhere, in the gap (z 40.5)
+    check(got.get("s") == [40, 20, 6, 4, 10, 0, 2], "s counts %s, built [40, 20, 6, 4, 10, 0, 2]" % got.get("s"))
+    check(got.get("m") == [20, 14, 4, 1, 1, 0, 1], "m counts %s, built [20, 14, 4, 1, 1, 0, 1]" % got.get("m"))
+    check(r.stdout.count("0.050 in the gaps beside the merged band") == 2, "gaps on stdout: %r" % r.stdout)
 
 
 def test_two_merges():
@@ -367,6 +398,7 @@ def test_bad_input():
 def main():
     test_banded()
     test_merge()
+    test_merge_gap()
     test_noise()
     test_two_merges()
     test_flicker()
