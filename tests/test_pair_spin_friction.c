@@ -31,6 +31,9 @@
  *   (d) u projected on the tangent plane at each step          16/18 runs, >= 1.0e-3
  *       (the two k_g = 0 runs keep no u)
  *   (f) no reset at |u| > 0.1                                   8/18 runs (those with a reset)
+ * (counted over the 18 runs of the first five cases; the sixth case and the
+ * friction_cap = sum runs came later and are not in these counts: ignoring
+ * friction_cap in the engine fails 48 checks here, measured by hand)
  * The table with the other tests is in docs/accuracy.md "Planted errors". */
 #include "pair_cases.h"
 
