@@ -26,7 +26,7 @@ while [ "$r" -le "$rounds" ]; do
     for t in 1 2; do
         OMP_WAIT_POLICY=passive "$bin" "$run" "$reps" "$t" > "$tmp/out" 2>/dev/null
         # part name, ns/particle
-        sed -n 's/^\(pair kernel alone\).*: *\([0-9.]*\) ns.*/kernel \2/p;
+        sed -n 's/^\(pair pass alone\).*: *\([0-9.]*\) ns.*/kernel \2/p;
                 s/^\(force pass\).*: *\([0-9.]*\) ns.*/forces \2/p;
                 s/^neighbour list build.*: *\([0-9.]*\) ns.*/build \1/p;
                 s/^whole step.*: *\([0-9.]*\) ns.*/step \1/p' "$tmp/out" >> "$tmp/t$t"

@@ -44,6 +44,36 @@ ok; [ "$h1" = "$h3" ] || fail "one invocation vs a chain: $h1 != $h3"
 ok; [ "$h1" = "$h4" ] || fail "1 thread vs the governor switching 1 <-> 2: $h1 != $h4"
 ok; [ "$h1" = "$h5" ] || fail "1 thread vs --fixed-threads 2: $h1 != $h5"
 ok; [ "$h1" = "$(state_hash "$WORK/three")" ] || fail "1 vs 3 threads: $h1 != $(state_hash "$WORK/three")"
+# ids shuffled in space: the demo's settled state as a CSV in a random row
+# order (ids are the file order), so that about half the pairs join two
+# threads' shares (their results added through their slots after the
+# force pass's barrier) instead of the few per cent of a lattice fill,
+# whose ids follow the drum's axis
+expect_status 0 "$TUMBLER" export "$WORK/one" --csv "$WORK/settled.csv"
+grep -v '^#' "$WORK/settled.csv" | sed 1d | awk 'BEGIN { srand(7) } { print rand() "\t" $0 }' |
+    sort -k1,1 | cut -f2- > "$WORK/shuffled.csv"
+sed '/^\[fill\]/,/^\[run\]/{/^\[run\]/!d}' "$SRC/runs/demo.scene" > "$WORK/shuffled.scene"
+printf '[fill]\nparticles = %s\nseed = 1\n' "$WORK/shuffled.csv" >> "$WORK/shuffled.scene"
+expect_status 0 "$TUMBLER" init "$WORK/shuffled.scene" "$WORK/shuf1"
+cp -r "$WORK/shuf1" "$WORK/shuf2"; cp -r "$WORK/shuf1" "$WORK/shuf3"
+# the energy balance's dissipation and wall work and the largest overlap
+# (diagnostics, not in the state hash) must agree to the bit as well
+diagnostics() {
+    grep -o '"\(dissipated\|wall_work\|max_overlap\)": *[^,}]*' "$1" | tr -d ' '
+}
+for t in 1 2 3; do
+    expect_status 0 "$TUMBLER" advance "$WORK/shuf$t" --steps 800 --threads $t --fixed-threads --json
+    grep -q "\"threads\": *$t," "$WORK/out" || fail "shuffled ids: $t threads did not run: $(tail -c 300 "$WORK/out")"
+    diagnostics "$WORK/out" > "$WORK/shuf$t.diag"
+done
+hs=$(state_hash "$WORK/shuf1")
+ok; [ -n "$hs" ] && [ "$hs" = "$(state_hash "$WORK/shuf2")" ] || fail "shuffled ids, 1 vs 2 threads"
+ok; [ "$hs" = "$(state_hash "$WORK/shuf3")" ] || fail "shuffled ids, 1 vs 3 threads"
+ok; [ "$(wc -l < "$WORK/shuf1.diag")" = 3 ] || fail "shuffled ids: diagnostics not found: $(cat "$WORK/shuf1.diag")"
+for t in 2 3; do
+    ok; cmp -s "$WORK/shuf1.diag" "$WORK/shuf$t.diag" ||
+        fail "shuffled ids, 1 vs $t threads: $(cat "$WORK/shuf1.diag") against $(cat "$WORK/shuf$t.diag")"
+done
 # and the hash really depends on the state
 expect_status 0 "$TUMBLER" advance "$WORK/one" --steps 1
 ok; [ "$(state_hash "$WORK/one")" != "$h1" ] || fail "the hash did not change with the state"

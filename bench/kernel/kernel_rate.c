@@ -1,4 +1,4 @@
-/* The kernel limit (issue 7): how fast is the pair-force kernel alone on a
+/* The kernel limit (issue 7): how fast is the pair pass alone on a
  * fixed neighbour list, against the whole force pass and a whole step, on
  * a run's newest checkpoint. Prints nanoseconds per particle for each and
  * the rates as particle-steps per second.
@@ -15,7 +15,7 @@
 #include "checkpoint.h"
 #include "forces.h"
 #include "neighbor.h"
-#include "pair_lanes.h"
+#include "pair_pass.h"
 #include "scene.h"
 #include "sim.h"
 #include "verlet.h"
@@ -68,8 +68,18 @@ int main(int argc, char **argv)
 
     double t0 = now();
     for (int r = 0; r < reps; r++) {
+        /* the pair pass alone: shares of equal particle counts, the pairs
+         * between shares into their slots, then each share's own summed */
 #pragma omp parallel
-        tb_pair_lanes_pass(&s, &cp);
+        {
+            int T = omp_get_num_threads(), t = omp_get_thread_num();
+            int64_t p0 = s.n * t / T, p1 = s.n * (t + 1) / T;
+            if (T > 1) {
+                tb_pair_pass_share(&s, &cp, p0, p1, 1);
+#pragma omp barrier
+            }
+            tb_pair_pass_share(&s, &cp, p0, p1, 0);
+        }
     }
     double t_kernel = (now() - t0) / reps;
 
@@ -95,9 +105,9 @@ int main(int argc, char **argv)
     }
     int64_t builds = s.builds;
 
-    printf("pair kernel alone (fixed list): %7.1f ns/particle  %.3g particle-steps/s\n",
+    printf("pair pass alone (fixed list, summed): %7.1f ns/particle  %.3g particle-steps/s\n",
            1e9 * t_kernel / n, n / t_kernel);
-    printf("force pass (pairs, gather, walls): %7.1f ns/particle  %.3g particle-steps/s\n",
+    printf("force pass (pairs, sums, walls): %7.1f ns/particle  %.3g particle-steps/s\n",
            1e9 * t_forces / n, n / t_forces);
     printf("neighbour list build (%d grid%s): %7.1f ns/particle\n", s.ngrids, s.ngrids > 1 ? "s" : "",
            1e9 * t_build / n);

@@ -37,8 +37,7 @@ tb_energy tb_energy_compute(const tb_sim *s)
         pe[p] = s->mass[p] * s->scene.gravity * s->pos[p].y;
         double epair = 0.0;
         /* each pair counted at its i */
-        for (int64_t q = pl->gstart[p]; q < pl->gstart[p + 1]; q++)
-            if (pl->gpair[q] > 0) epair += pair_elastic(s, pl->gpair[q] - 1);
+        for (int64_t k = pl->istart[p]; k < pl->istart[p + 1]; k++) epair += pair_elastic(s, k);
         el[p] = epair + tb_wall_elastic_energy(s, p);
     }
     e.kinetic = tb_det_sum(ke, n);

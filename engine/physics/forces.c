@@ -1,110 +1,103 @@
 #include "forces.h"
 
-#include <math.h>
 #include <omp.h>
 
 #include "pair_contact.h"
-#include "pair_lanes.h"
+#include "pair_pass.h"
 #include "wall.h"
 
 tb_contact_params tb_forces_params(const tb_sim *s) { return tb_contact_params_of(&s->scene, s->dt); }
 
-/* Pair k on the scalar path: pair_contact.h's contact for particles i < j,
- * result stored in slot k. transverse/history/predicted are constants at
- * each call site, so the compiler drops what a scene does not need.
- * predicted: the damping terms see s->vel_damp/omega_damp (full step,
- * predicted), otherwise the half-step velocities that also advance u. */
-static inline __attribute__((always_inline)) void pair_force(tb_sim *s, const tb_contact_params *cp,
-                              const tb_pair_view *pv, int64_t k, int transverse, int history,
-                              int predicted)
+/* Where thread t of T's share of the particles starts: the particles are
+ * cut into contiguous shares where the list's entries (most of a pass's
+ * work) split evenly. */
+static int64_t share_start(const tb_sim *s, int t, int T)
 {
-    tb_pairlist *pl = &s->pairs;
-    int32_t i = pl->i[k], j = pl->j[k];
-    tb_vec3 r = v3_sub(s->pos[i], s->pos[j]);
-    double dij = tb_pair_dij(s->dcontact[i], s->dcontact[j]);
-    if (!tb_pair_touching(r, dij)) {
-        pl->contact[k] = TB_APART;
-        if (history) tb_pair_separate(pl, k, cp->kg);
-        return;
+    if (t == 0) return 0;
+    if (t == T) return s->n;
+    const int64_t *is = s->pairs.istart;
+    int64_t want = is[s->n] * t / T, lo = 0, hi = s->n;
+    while (lo < hi) {   /* the first p with istart[p] >= want */
+        int64_t mid = lo + (hi - lo) / 2;
+        if (is[mid] < want) lo = mid + 1;
+        else hi = mid;
     }
-    tb_pair_in in = tb_pair_inputs(pv, i, j, r, dij, transverse, predicted);
-    tb_pair_eval(cp, &in, history ? &pl->u[k] : NULL, transverse, history, 1, &pl->out[k]);
-    pl->contact[k] = TB_TOUCH;
+    return lo;
 }
 
-#define PAIR_LOOP(T, H, P)                                        \
-    do {                                                          \
-        _Pragma("omp for schedule(static)")                       \
-        for (int64_t k = 0; k < m; k++) pair_force(s, cp, &pv, k, T, H, P); \
-    } while (0)
-
-static void pair_pass(tb_sim *s, const tb_contact_params *cp)
-{
-    int64_t m = s->pairs.n;
-    int pred = s->vel_damp != NULL;
-    tb_pair_view pv = tb_pair_view_of(s);   /* once per pass, not per pair */
-    if (s->has_history && !s->pairs_scalar) {
-        tb_pair_lanes_pass(s, cp);
-    } else if (s->has_history) {
-        if (pred) PAIR_LOOP(1, 1, 1); else PAIR_LOOP(1, 1, 0);
-    } else if (s->has_transverse) {
-        if (pred) PAIR_LOOP(1, 0, 1); else PAIR_LOOP(1, 0, 0);
-    } else {
-        if (pred) PAIR_LOOP(0, 0, 1); else PAIR_LOOP(0, 0, 0);
-    }
-}
-
-/* Per particle: pair forces in partner-id order, then the boundaries, then
- * gravity; the same order whatever the threads or the list. */
-static void gather_pass(tb_sim *s, const tb_contact_params *cp)
+/* The sums of the share's particles opened with the pairs whose i lies in
+ * an earlier share (their slots, written before the barrier): these
+ * partners have the lowest ids, so they come first. */
+static void open_sums(tb_sim *s, int64_t p0, int64_t p1)
 {
     const tb_pairlist *pl = &s->pairs;
-    double g = s->scene.gravity;
-#pragma omp for schedule(static)
-    for (int64_t p = 0; p < s->n; p++) {
-        tb_vec3 f = {0.0, 0.0, 0.0}, t = {0.0, 0.0, 0.0};
-        double ap = 0.5 * s->dcontact[p];
-        double diss = 0.0, over = 0.0;
-        for (int64_t e = pl->gstart[p]; e < pl->gstart[p + 1]; e++) {
-            int64_t sk = pl->gpair[e];
-            int64_t k = sk > 0 ? sk - 1 : -sk - 1;
-            /* selects, not branches: whether a pair touches is a coin flip
-             * the branch predictor loses; out[k] is always initialised */
-            uint8_t state = pl->contact[k];
-            const tb_pair_out *o = &pl->out[k];
-            int touch = state == TB_TOUCH, mine = sk > 0;
-            /* each pair's dissipation and overlap counted once, at its i */
-            double dk = o->diss;
-            diss = mine && state != TB_APART ? diss + dk : diss;
-            double ok = o->overlap;
-            over = mine && touch && ok > over ? ok : over;
-            tb_vec3 fk = o->f;
-            tb_vec3 fplus = v3_add(f, fk), fminus = v3_sub(f, fk);
-            tb_vec3 tnew = v3_add(t, tb_pair_torque(ap, o, mine));
-            f = touch ? (mine ? fplus : fminus) : f;
-            t = touch ? tnew : t;
+    const int64_t *gs = pl->gstart, *gp = pl->gpair, *is = pl->istart;
+    for (int64_t p = p0; p < p1; p++) {
+        tb_pair_sum q = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0, 0.0};
+        if (p0 > 0) {
+            double a = 0.5 * s->dcontact[p];
+            /* p's pairs as j, in its partners' order */
+            int64_t below_end = gs[p + 1] - (is[p + 1] - is[p]);
+            for (int64_t e = gs[p]; e < below_end; e++) {
+                int64_t k = -gp[e] - 1;
+                if (pl->i[k] >= p0) break;
+                if (pl->contact[k] == TB_TOUCH) tb_pair_add_to_j(&q, a, &pl->out[k]);
+            }
         }
-        tb_wall_result wr = tb_wall_forces(s, cp, p);
-        f = v3_add(f, wr.f);
-        t = v3_add(t, wr.torque);
-        f.y -= s->mass[p] * g;
-        s->force[p] = f;
-        s->torque[p] = t;
-        s->p_diss[p] = diss + wr.diss;
-        s->p_work[p] = wr.work;
-        s->p_overlap[p] = over > wr.overlap ? over : wr.overlap;
+        s->pair_sum[p] = q;
     }
 }
 
+/* The share's particles closed: the pairs whose j lies in a later share
+ * (their slots; the highest partner ids, so last), then the boundaries,
+ * then gravity; the same order whatever the threads or the list. */
+static void close_sums(tb_sim *s, const tb_contact_params *cp, int64_t p0, int64_t p1)
+{
+    const tb_pairlist *pl = &s->pairs;
+    const int64_t *is = pl->istart;
+    double g = s->scene.gravity;
+    for (int64_t p = p0; p < p1; p++) {
+        tb_pair_sum q = s->pair_sum[p];
+        if (p1 < s->n) {
+            double a = 0.5 * s->dcontact[p];
+            int64_t k = is[p + 1];
+            while (k > is[p] && pl->j[k - 1] >= p1) k--;
+            for (; k < is[p + 1]; k++) {
+                uint8_t state = pl->contact[k];
+                if (state == TB_TOUCH) tb_pair_add_to_i(&q, a, &pl->out[k]);
+                else if (state == TB_SEPARATED) q.diss += pl->out[k].diss;
+            }
+        }
+        tb_wall_result wr = tb_wall_forces(s, cp, p);
+        tb_vec3 f = v3_add(q.f, wr.f);
+        f.y -= s->mass[p] * g;
+        s->force[p] = f;
+        s->torque[p] = v3_add(q.t, wr.torque);
+        s->p_diss[p] = q.diss + wr.diss;
+        s->p_work[p] = wr.work;
+        s->p_overlap[p] = q.over > wr.overlap ? q.over : wr.overlap;
+    }
+}
+
+/* Every pair once (pair_pass.c), each particle's sums in partner-id order,
+ * then its boundaries and gravity. A share's pairs reaching into later
+ * shares (a few per cent: the ids follow the drum's axis) go first,
+ * through their slots; one barrier. */
 void tb_forces_compute(tb_sim *s)
 {
     tb_contact_params cp = tb_forces_params(s);
 #pragma omp parallel if (s->n > TB_PARALLEL_MIN)
     {
-#pragma omp single
-        s->nthreads_used = omp_get_num_threads();
-        pair_pass(s, &cp);   /* implicit barrier at the end of each omp for */
-        gather_pass(s, &cp);
+        int T = omp_get_num_threads(), t = omp_get_thread_num();
+        if (t == 0) s->nthreads_used = T;
+        int64_t p0 = share_start(s, t, T), p1 = share_start(s, t + 1, T);
+        if (T > 1) {
+            tb_pair_pass_share(s, &cp, p0, p1, 1);
+#pragma omp barrier
+        }
+        open_sums(s, p0, p1);
+        tb_pair_pass_share(s, &cp, p0, p1, 0);
+        close_sums(s, &cp, p0, p1);
     }
     s->dissipated += tb_det_sum(s->p_diss, s->n);
     s->work_wall += tb_det_sum(s->p_work, s->n);

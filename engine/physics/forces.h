@@ -1,7 +1,8 @@
-/* The force pass of one step: every pair once (Eq. 1, Eq. 2, history), then
- * per particle the gather in partner-id order, the boundaries and gravity.
- * Leaves force/torque for the second half-kick and adds this step's
- * dissipated energy and boundary work to the sim's accumulators. */
+/* The force pass of one step: every pair once (Eq. 1, Eq. 2, history, in
+ * pair_pass.c), each particle's pair forces summed in partner-id order as
+ * they come, then its boundaries and gravity. Leaves force/torque for the
+ * second half-kick and adds this step's dissipated energy and boundary
+ * work to the sim's accumulators. */
 #ifndef TB_FORCES_H
 #define TB_FORCES_H
 

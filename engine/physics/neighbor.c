@@ -390,8 +390,9 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     pl->istart_n = n;
 
     /* gather index: for each particle its pair slots in partner-id order
-     * (partners below it, where it is j, then partners above, where it is i),
-     * so that force sums never depend on the list or the thread count */
+     * (partners below it, where it is j, then partners above, where it is
+     * i): the force pass finds there the pairs that reach a share's
+     * particles from an earlier share (forces.c) */
     if (!pl->gstart) {
         pl->gstart = calloc((size_t)n + 1, sizeof *pl->gstart);
         if (!pl->gstart) return tb_fail(err, TB_ENOMEM, "out of memory for the gather index");

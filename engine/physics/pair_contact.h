@@ -46,8 +46,9 @@ typedef struct tb_pair_in {
  * arrays are generated from it). */
 #define TB_PAIR_IN_FIELDS(V3, S) V3(r) S(dij) V3(v) V3(vd) V3(s) V3(sd) S(gs) S(mu)
 
-/* One pair's share of a force pass, its slot in the pair list (a cache
- * line): what the gather pass adds to each of the two particles. */
+/* One pair's share of a force pass: what it adds to each of its two
+ * particles' sums (tb_pair_add_to_i/_j), and its slot in the pair list (a
+ * cache line) when the two lie in different threads' shares. */
 typedef struct tb_pair_out {
     tb_vec3 f;          /* total force on i (minus on j) */
     tb_vec3 nxft;       /* n x f_t: the torques' lever (tb_pair_torque) */
@@ -125,16 +126,29 @@ TB_INLINE tb_vec3 tb_pair_torque(double a, const tb_pair_out *o, int is_i)
     return tb_contact_torque(a, o->nxft);
 }
 
-/* Pair k of the list found apart in a force pass (its contact[k] already
- * TB_APART): the separation reset when it held a history, recorded for the
- * gather pass (TB_SEPARATED, out[k].diss: the spring energy lost). The
- * scalar path (forces.c) and the lane kernel's pass (pair_lanes.c). */
-TB_INLINE void tb_pair_separate(tb_pairlist *pl, int64_t k, double kg)
+/* A particle's sums over its pair contacts in one force pass, taken in
+ * partner-id order (forces.c): force, torque, the dissipation and the
+ * largest overlap of the pairs where it is i. One cache line. */
+typedef struct tb_pair_sum {
+    tb_vec3 f, t;
+    double diss, over;
+} tb_pair_sum;
+
+/* A touching pair's slot o added to the sums q of its i (contact radius
+ * a): each pair's dissipation and overlap are counted once, at its i. */
+TB_INLINE void tb_pair_add_to_i(tb_pair_sum *q, double a, const tb_pair_out *o)
 {
-    double diss = 0.0;
-    if (!tb_history_separate(&pl->u[k], kg, &diss)) return;
-    pl->out[k].diss = diss;
-    pl->contact[k] = TB_SEPARATED;
+    q->f = v3_add(q->f, o->f);
+    q->t = v3_add(q->t, tb_pair_torque(a, o, 1));
+    q->diss += o->diss;
+    q->over = o->overlap > q->over ? o->overlap : q->over;
+}
+
+/* The same slot added to the sums of its j: the opposite force. */
+TB_INLINE void tb_pair_add_to_j(tb_pair_sum *q, double a, const tb_pair_out *o)
+{
+    q->f = v3_sub(q->f, o->f);
+    q->t = v3_add(q->t, tb_pair_torque(a, o, 0));
 }
 
 #endif

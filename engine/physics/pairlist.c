@@ -23,8 +23,8 @@ int tb_pairlist_reserve(tb_pairlist *pl, int64_t cap, int with_history)
     if (ok && with_history) ok = grow((void **)&pl->u, c, sizeof *pl->u);
     /* the result slots are rewritten at every force pass, so they need no
      * copying: a fresh block on a cache-line boundary (a 64-byte slot that
-     * straddled two lines would cost the gather two), zeroed because the
-     * gather reads every slot and selects */
+     * straddled two lines would cost two), zeroed so that no slot is ever
+     * undefined (a slot is read only where contact[k] says it was written) */
     void *out = NULL;
     if (ok && posix_memalign(&out, 64, c * sizeof *pl->out) != 0) ok = 0;
     if (!ok) return TB_ENOMEM;

@@ -7,6 +7,7 @@
 #include "forces.h"
 #include "guard.h"
 #include "neighbor.h"
+#include "pair_contact.h"
 
 /* [choice] skin 0.3 (about a quarter of a small diameter): rebuilds every
  * ~17 steps at the paper's speeds. The trajectory does not depend on it
@@ -37,7 +38,9 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     int rc = tb_sim_check_clock(s, err);
     if (rc) return rc;
     size_t n = (size_t)s->n + 1;
-    free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    free(s->pair_sum); free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    s->pair_sum = NULL;
+    s->p_diss = s->p_work = s->p_overlap = NULL;
     free(s->vel_damp); free(s->omega_damp);
     s->vel_damp = s->omega_damp = NULL;
     if (s->scene.damping_predicted) {
@@ -46,6 +49,11 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
         if (!s->vel_damp || !s->omega_damp)
             return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     }
+    /* one cache line per particle's sums (a read-modify-write per pair) */
+    void *sums = NULL;
+    if (posix_memalign(&sums, 64, n * sizeof *s->pair_sum) != 0)
+        return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
+    s->pair_sum = sums;
     s->p_diss = calloc(n, sizeof(double));
     s->p_work = calloc(n, sizeof(double));
     s->p_overlap = calloc(n, sizeof(double));

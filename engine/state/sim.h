@@ -27,14 +27,15 @@ typedef struct tb_pairlist {
     int64_t n, cap;
     int32_t *i, *j;
     tb_vec3 *u;          /* transverse history u_ij (NULL when not kept) */
-    /* per-pair results of the force pass, gathered per particle afterwards:
-     * contact[k] says what out[k] holds, so that the ~half of the entries
-     * that are apart cost one byte, not a cache line */
+    /* what each entry was in the last force pass (contact[k]); the slot
+     * out[k] holds the results of a pair whose particles lie in two
+     * threads' shares (forces.c), added by the second after a barrier */
     uint8_t *contact;    /* TB_APART, TB_TOUCH, TB_SEPARATED */
     struct tb_pair_out *out;   /* the slots (physics/pair_contact.h) */
-    /* per-particle gather index (CSR, partner-id order): for particle p the
+    /* per-particle index (CSR, partner-id order): for particle p the
      * entries gstart[p] .. gstart[p+1]-1 of gpair hold signed pair slots:
-     * k+1 when p is the pair's i, -(k+1) when p is its j. */
+     * k+1 when p is the pair's i, -(k+1) when p is its j (forces.c reads
+     * the first kind: where a share's particle is j of an earlier one's) */
     int64_t *gstart;
     int64_t *gpair;
     int64_t gcap;
@@ -108,7 +109,9 @@ typedef struct tb_sim {
     int32_t *nb_scratch;          /* partners found by the build's scan */
     int32_t *nb_counts;           /* per-thread counts of the gather index's build */
     int64_t nb_counts_size;
-    /* per-particle diagnostics of the last force pass */
+    /* per-particle sums of the force pass's pairs (physics/pair_contact.h)
+     * and its diagnostics */
+    struct tb_pair_sum *pair_sum;
     double *p_diss, *p_work, *p_overlap;
     double dmax;                  /* largest final diameter */
     int nthreads_used;            /* threads that really ran the last parallel pass */

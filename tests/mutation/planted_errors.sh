@@ -71,7 +71,7 @@ restore() {
 # reaches them all. The boundary contact (wall.c) and the separation of a
 # boundary history (wall.h) are Verlet's and ARKODE's alike (e, k). What
 # still has a place of its own gets a plant per place: where the pair
-# torques are applied (forces.c's gather pass, b; arkode.c's rates, g) and
+# torques are applied (pair_contact.h's sums of a pair's j, b; arkode.c's rates, g) and
 # ARKODE's root functions of the two resets (|u| > history_reset: i;
 # leaving the curved wall: j).
 
@@ -82,10 +82,11 @@ plant_a() {
 }
 
 plant_b() {
-    # Verlet: the torques are applied in the gather pass, shared by the
-    # scalar path and the lane kernel (ARKODE's sum: g)
-    swap engine/physics/forces.c 'tb_vec3 tnew = v3_add(t, tb_pair_torque(ap, o, mine));' \
-        'tb_vec3 tnew = v3_add(t, tb_pair_torque(mine ? ap : -ap, o, mine));'
+    # Verlet: the torque on a pair's j, added to its sums (pair_contact.h),
+    # shared by the scalar path, the lane kernel and the pairs between two
+    # threads' shares (ARKODE's sum: g)
+    swap engine/physics/pair_contact.h 'q->t = v3_add(q->t, tb_pair_torque(a, o, 0));' \
+        'q->t = v3_add(q->t, tb_pair_torque(-a, o, 0));'
 }
 
 plant_c() {
