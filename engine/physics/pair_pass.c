@@ -42,7 +42,7 @@ TB_INLINE void add_touching(tb_sim *s, int64_t k, const tb_pair_out *o, int beyo
  * (beyond: j >= p1, else j < p1): their offsets from lo into touch (the
  * count returned), contact[k] for each, and the separation reset of those
  * that came apart holding a history (into sp, or the slot when beyond).
- * Branch-free but for the rare step at which a contact ends. */
+ * Branch-free but for the rare entry whose contact ends. */
 TB_INLINE int touching_entries(tb_sim *s, const tb_contact_params *cp, int64_t lo, int64_t hi,
                                int64_t p1, int beyond, int history, int32_t *touch, separated *sp)
 {
@@ -57,7 +57,15 @@ TB_INLINE int touching_entries(tb_sim *s, const tb_contact_params *cp, int64_t l
         touch[nt] = (int32_t)(k - lo);
         nt += touching;
         pl->contact[k] = touching ? TB_TOUCH : TB_APART;
-        if (history && !touching && tb_history_held(pl->u[k])) {
+        /* the history read and tested for every entry, the two tests
+         * combined without a branch: a branch on touching (a coin flip)
+         * would be mispredicted at every other entry */
+        int held = 0;
+        if (history) {
+            tb_vec3 u = pl->u[k];
+            held = (u.x != 0.0) | (u.y != 0.0) | (u.z != 0.0);
+        }
+        if ((!touching) & held) {
             double d = 0.0;
             tb_history_separate(&pl->u[k], cp->kg, &d);
             pl->contact[k] = TB_SEPARATED;
