@@ -1,5 +1,7 @@
 #include "pair_pass.h"
 
+#include <string.h>
+
 #include "pair_contact.h"
 #include "pair_lanes.h"
 
@@ -44,32 +46,41 @@ TB_INLINE void add_touching(tb_sim *s, int64_t k, const tb_pair_out *o, int beyo
  * that came apart holding a history (into sp, or the slot when beyond).
  * Branch-free but for the rare entry whose contact ends. */
 TB_INLINE int touching_entries(tb_sim *s, const tb_contact_params *cp, int64_t lo, int64_t hi,
-                               int64_t p1, int beyond, int history, int32_t *touch, separated *sp)
+                               int64_t p1, int beyond, int history, int32_t *restrict touch,
+                               separated *restrict sp)
 {
-    tb_pairlist *pl = &s->pairs;
+    /* the arrays in locals, restrict: the byte stores to contact would
+     * otherwise make the compiler reload every pointer at each entry */
+    const int32_t *restrict pi = s->pairs.i, *restrict pj = s->pairs.j;
+    const tb_vec3 *restrict pos = s->pos;
+    const double *restrict dc = s->dcontact;
+    uint8_t *restrict contact = s->pairs.contact;
+    tb_vec3 *restrict u = s->pairs.u;
     int nt = 0;
     sp->n = sp->next = 0;
     for (int64_t k = lo; k < hi; k++) {
-        int32_t i = pl->i[k], j = pl->j[k];
+        int32_t i = pi[k], j = pj[k];
         if ((j >= p1) != beyond) continue;   /* the other pass's: a tail of i's entries */
-        int touching = tb_pair_touching(v3_sub(s->pos[i], s->pos[j]),
-                                        tb_pair_dij(s->dcontact[i], s->dcontact[j]));
+        int touching = tb_pair_touching(v3_sub(pos[i], pos[j]), tb_pair_dij(dc[i], dc[j]));
         touch[nt] = (int32_t)(k - lo);
         nt += touching;
-        pl->contact[k] = touching ? TB_TOUCH : TB_APART;
+        contact[k] = touching ? TB_TOUCH : TB_APART;
         /* the history read and tested for every entry, the two tests
-         * combined without a branch: a branch on touching (a coin flip)
-         * would be mispredicted at every other entry */
-        int held = 0;
+         * combined as integers into one rarely taken branch: GCC turns
+         * boolean forms back into a branch on touching or on held, coin
+         * flips mispredicted at every other entry. held: some component
+         * is not +-0 (its bits without the sign), as tb_history_held. */
+        uint64_t held = 0;
         if (history) {
-            tb_vec3 u = pl->u[k];
-            held = (u.x != 0.0) | (u.y != 0.0) | (u.z != 0.0);
+            uint64_t bx, by, bz;
+            memcpy(&bx, &u[k].x, 8); memcpy(&by, &u[k].y, 8); memcpy(&bz, &u[k].z, 8);
+            held = (bx | by | bz) << 1;
         }
-        if ((!touching) & held) {
+        if (__builtin_expect((held & ((uint64_t)touching - 1)) != 0, 0)) {
             double d = 0.0;
-            tb_history_separate(&pl->u[k], cp->kg, &d);
-            pl->contact[k] = TB_SEPARATED;
-            if (beyond) pl->out[k].diss = d;
+            tb_history_separate(&u[k], cp->kg, &d);
+            contact[k] = TB_SEPARATED;
+            if (beyond) s->pairs.out[k].diss = d;
             else { sp->at[sp->n] = (int32_t)(k - lo); sp->diss[sp->n++] = d; }
         }
     }
