@@ -24,6 +24,8 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "scene.h"
 #include "sim.h"
@@ -85,6 +87,18 @@ TB_INLINE tb_vec3 tb_contact_torque(double a, tb_vec3 nxft) { return v3_scale(nx
 
 /* Whether a history is held (u = 0 between contacts). */
 TB_INLINE int tb_history_held(tb_vec3 u) { return u.x != 0.0 || u.y != 0.0 || u.z != 0.0; }
+
+/* The same as bits, non-zero when held: some component's bits without the
+ * sign are not zero (+-0 is not held, a NaN is, as above). For hot loops:
+ * GCC turns the comparisons into branches, coin flips over a list. */
+TB_INLINE uint64_t tb_history_held_bits(const tb_vec3 *u)
+{
+    uint64_t bx, by, bz;
+    memcpy(&bx, &u->x, 8);
+    memcpy(&by, &u->y, 8);
+    memcpy(&bz, &u->z, 8);
+    return (bx | by | bz) << 1;
+}
 
 /* The reset on separation (MODEL.md: u resets "when the pair is no longer in
  * contact"), the one for pairs, boundaries and ARKODE: u to zero, its spring

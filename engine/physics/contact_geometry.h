@@ -59,6 +59,15 @@ typedef struct tb_wall_geom {
     tb_vec3 vb;         /* the boundary's velocity at the contact point */
 } tb_wall_geom;
 
+/* Whether a particle at r of radius a is well clear of the curved wall,
+ * known without a root (the margin keeps the exact test's answer for the
+ * particles it passes): most particles are. */
+TB_INLINE int tb_curved_wall_clear(const tb_scene *sc, tb_vec3 r, double a)
+{
+    double inner = 0.5 * sc->diameter - a;
+    return (inner > 0.0) & (r.x * r.x + r.y * r.y < inner * inner * (1.0 - 1e-12));
+}
+
 /* The curved wall against a particle at r of radius a: with rho the
  * distance from the axis and rho_hat its direction, n = -rho_hat,
  * delta = rho + a - R, the contact point R rho_hat moving at
@@ -67,11 +76,8 @@ TB_INLINE tb_wall_geom tb_curved_wall_geometry(const tb_scene *sc, tb_vec3 r, do
 {
     tb_wall_geom w;
     double R = 0.5 * sc->diameter, omega = sc->omega;
-    /* most particles are well inside, known without a root (the margin
-     * keeps the exact test's answer for those it skips) */
     double rho2 = r.x * r.x + r.y * r.y;
-    double inner = R - a;
-    double rho = inner > 0.0 && rho2 < inner * inner * (1.0 - 1e-12) ? 0.0 : sqrt(rho2);
+    double rho = tb_curved_wall_clear(sc, r, a) ? 0.0 : sqrt(rho2);
     w.g.delta = rho + a - R;
     w.touching = rho > 0.0 && w.g.delta > 0.0;
     w.rough = sc->wall_rough;

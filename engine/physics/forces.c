@@ -50,32 +50,55 @@ static void open_sums(tb_sim *s, int64_t p0, int64_t p1)
 
 /* The share's particles closed: the pairs whose j lies in a later share
  * (their slots; the highest partner ids, so last), then the boundaries,
- * then gravity; the same order whatever the threads or the list. */
+ * then gravity; the same order whatever the threads or the list. In
+ * chunks: every particle as if no boundary acted (a boundary that does
+ * not act adds exact zeros), the few that a boundary may act on listed
+ * without a branch and redone with theirs. */
 static void close_sums(tb_sim *s, const tb_contact_params *cp, int64_t p0, int64_t p1)
 {
+    enum { CHUNK = 256 };
     const tb_pairlist *pl = &s->pairs;
     const int64_t *is = pl->istart;
     double g = s->scene.gravity;
-    for (int64_t p = p0; p < p1; p++) {
-        tb_pair_sum q = s->pair_sum[p];
-        if (p1 < s->n) {
-            double a = 0.5 * s->dcontact[p];
-            int64_t k = is[p + 1];
-            while (k > is[p] && pl->j[k - 1] >= p1) k--;
-            for (; k < is[p + 1]; k++) {
-                uint8_t state = pl->contact[k];
-                if (state == TB_TOUCH) tb_pair_add_to_i(&q, a, &pl->out[k]);
-                else if (state == TB_SEPARATED) q.diss += pl->out[k].diss;
+    for (int64_t c0 = p0; c0 < p1; c0 += CHUNK) {
+        int64_t c1 = c0 + CHUNK < p1 ? c0 + CHUNK : p1;
+        int32_t at_wall[CHUNK];
+        int nw = 0;
+        for (int64_t p = c0; p < c1; p++) {
+            tb_pair_sum q = s->pair_sum[p];
+            if (p1 < s->n) {
+                double a = 0.5 * s->dcontact[p];
+                int64_t k = is[p + 1];
+                while (k > is[p] && pl->j[k - 1] >= p1) k--;
+                for (; k < is[p + 1]; k++) {
+                    uint8_t state = pl->contact[k];
+                    if (state == TB_TOUCH) tb_pair_add_to_i(&q, a, &pl->out[k]);
+                    else if (state == TB_SEPARATED) q.diss += pl->out[k].diss;
+                }
+                s->pair_sum[p] = q;
             }
+            at_wall[nw] = (int32_t)(p - c0);
+            nw += tb_wall_may_act(s, p);
+            tb_vec3 f = q.f;
+            f.y -= s->mass[p] * g;
+            s->force[p] = f;
+            s->torque[p] = q.t;
+            s->p_diss[p] = q.diss;
+            s->p_work[p] = 0.0;
+            s->p_overlap[p] = q.over;
         }
-        tb_wall_result wr = tb_wall_forces(s, cp, p);
-        tb_vec3 f = v3_add(q.f, wr.f);
-        f.y -= s->mass[p] * g;
-        s->force[p] = f;
-        s->torque[p] = v3_add(q.t, wr.torque);
-        s->p_diss[p] = q.diss + wr.diss;
-        s->p_work[p] = wr.work;
-        s->p_overlap[p] = q.over > wr.overlap ? q.over : wr.overlap;
+        for (int w = 0; w < nw; w++) {
+            int64_t p = c0 + at_wall[w];
+            tb_pair_sum q = s->pair_sum[p];
+            tb_wall_result wr = tb_wall_forces(s, cp, p);
+            tb_vec3 f = v3_add(q.f, wr.f);
+            f.y -= s->mass[p] * g;
+            s->force[p] = f;
+            s->torque[p] = v3_add(q.t, wr.torque);
+            s->p_diss[p] = q.diss + wr.diss;
+            s->p_work[p] = wr.work;
+            s->p_overlap[p] = q.over > wr.overlap ? q.over : wr.overlap;
+        }
     }
 }
 

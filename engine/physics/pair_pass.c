@@ -1,7 +1,5 @@
 #include "pair_pass.h"
 
-#include <string.h>
-
 #include "pair_contact.h"
 #include "pair_lanes.h"
 
@@ -68,14 +66,8 @@ TB_INLINE int touching_entries(tb_sim *s, const tb_contact_params *cp, int64_t l
         /* the history read and tested for every entry, the two tests
          * combined as integers into one rarely taken branch: GCC turns
          * boolean forms back into a branch on touching or on held, coin
-         * flips mispredicted at every other entry. held: some component
-         * is not +-0 (its bits without the sign), as tb_history_held. */
-        uint64_t held = 0;
-        if (history) {
-            uint64_t bx, by, bz;
-            memcpy(&bx, &u[k].x, 8); memcpy(&by, &u[k].y, 8); memcpy(&bz, &u[k].z, 8);
-            held = (bx | by | bz) << 1;
-        }
+         * flips mispredicted at every other entry */
+        uint64_t held = history ? tb_history_held_bits(&u[k]) : 0;
         if (__builtin_expect((held & ((uint64_t)touching - 1)) != 0, 0)) {
             double d = 0.0;
             tb_history_separate(&u[k], cp->kg, &d);

@@ -36,6 +36,22 @@ tb_contact_result tb_boundary_contact(const tb_sim *s, const tb_contact_params *
                                       const tb_vec3 *vd, const tb_vec3 *omd, tb_vec3 *u,
                                       tb_wall_result *acc);
 
+/* Whether tb_wall_forces can do anything for p: it is not clear of the
+ * curved wall, touches a plate or holds a boundary history (to be reset
+ * on separation). Zero: its result is all zeros. Branch-free, for a pass
+ * that lists the few particles at the boundaries (forces.c). */
+TB_INLINE int tb_wall_may_act(const tb_sim *s, int64_t p)
+{
+    tb_vec3 r = s->pos[p];
+    double a = 0.5 * s->dcontact[p];
+    uint64_t held = 0;
+    if (s->wall_u) held |= tb_history_held_bits(&s->wall_u[p]);
+    for (int side = 0; side < 2; side++)
+        if (s->plate_u[side]) held |= tb_history_held_bits(&s->plate_u[side][p]);
+    return (!tb_curved_wall_clear(&s->scene, r, a)) | tb_end_plate_geometry(&s->scene, 0, r, a).touching |
+           tb_end_plate_geometry(&s->scene, 1, r, a).touching | (held != 0);
+}
+
 /* All boundary forces on particle p at the current positions and velocities;
  * updates its wall histories. */
 tb_wall_result tb_wall_forces(tb_sim *s, const tb_contact_params *cp, int64_t p);
