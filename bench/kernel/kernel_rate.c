@@ -68,17 +68,13 @@ int main(int argc, char **argv)
 
     double t0 = now();
     for (int r = 0; r < reps; r++) {
-        /* the pair pass alone: shares of equal particle counts, the pairs
-         * between shares into their slots, then each share's own summed */
+        /* the pair pass alone: shares of equal particle counts, each
+         * with the pairs inside it (the ~1 % between shares, which the
+         * force pass adds through their slots, are left out) */
 #pragma omp parallel
         {
             int T = omp_get_num_threads(), t = omp_get_thread_num();
-            int64_t p0 = s.n * t / T, p1 = s.n * (t + 1) / T;
-            if (T > 1) {
-                tb_pair_pass_share(&s, &cp, p0, p1, 1);
-#pragma omp barrier
-            }
-            tb_pair_pass_share(&s, &cp, p0, p1, 0);
+            tb_pair_pass_inside(&s, &cp, s.n * t / T, s.n * (t + 1) / T);
         }
     }
     double t_kernel = (now() - t0) / reps;
@@ -105,7 +101,7 @@ int main(int argc, char **argv)
     }
     int64_t builds = s.builds;
 
-    printf("pair pass alone (fixed list, summed): %7.1f ns/particle  %.3g particle-steps/s\n",
+    printf("pair pass alone (fixed list, inside the shares, summed): %7.1f ns/particle  %.3g particle-steps/s\n",
            1e9 * t_kernel / n, n / t_kernel);
     printf("force pass (pairs, sums, walls): %7.1f ns/particle  %.3g particle-steps/s\n",
            1e9 * t_forces / n, n / t_forces);

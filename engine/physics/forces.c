@@ -25,40 +25,60 @@ static int64_t share_start(const tb_sim *s, int t, int T)
     return lo;
 }
 
+/* The entries of the share p0 .. p1-1 whose j lies beyond it (the tail of
+ * each i's entries, sorted by j), in list order, into ks (room: the
+ * share's entries); returns their count. */
+static int64_t list_beyond(const tb_sim *s, int64_t p0, int64_t p1, int64_t *ks)
+{
+    const int64_t *is = s->pairs.istart;
+    const int32_t *pj = s->pairs.j;
+    int64_t n = 0;
+    for (int64_t p = p0; p < p1; p++) {
+        int64_t k = is[p + 1];
+        while (k > is[p] && pj[k - 1] >= p1) k--;
+        for (; k < is[p + 1]; k++) ks[n++] = k;
+    }
+    return n;
+}
+
 /* The sums of the share's particles opened with the pairs whose i lies in
- * an earlier share (their slots, written before the barrier): these
- * partners have the lowest ids, so they come first. */
-static void open_sums(tb_sim *s, int64_t p0, int64_t p1)
+ * an earlier share (the listed pairs of threads 0 .. t-1, written before
+ * the barrier): these partners have the lowest ids, so they come first,
+ * and the lists in thread order are in i order. */
+static void open_sums(tb_sim *s, int t, int64_t p0, int64_t p1)
 {
     const tb_pairlist *pl = &s->pairs;
-    const int64_t *gs = pl->gstart, *gp = pl->gpair, *is = pl->istart;
-    for (int64_t p = p0; p < p1; p++) {
-        tb_pair_sum q = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0, 0.0};
-        if (p0 > 0) {
-            double a = 0.5 * s->dcontact[p];
-            /* p's pairs as j, in its partners' order */
-            int64_t below_end = gs[p + 1] - (is[p + 1] - is[p]);
-            for (int64_t e = gs[p]; e < below_end; e++) {
-                int64_t k = -gp[e] - 1;
-                if (pl->i[k] >= p0) break;
-                if (pl->contact[k] == TB_TOUCH) tb_pair_add_to_j(&q, a, &pl->out[k]);
-            }
+    for (int64_t p = p0; p < p1; p++)
+        s->pair_sum[p] = (tb_pair_sum){{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0, 0.0};
+    for (int u = 0; u < t; u++) {
+        const int64_t *ks = pl->beyond + pl->istart[s->share_start[u]];
+        for (int64_t c = 0; c < s->beyond_n[u]; c++) {
+            int64_t k = ks[c];
+            int32_t j = pl->j[k];
+            if (j >= p0 && j < p1 && pl->contact[k] == TB_TOUCH)
+                tb_pair_add_to_j(&s->pair_sum[j], 0.5 * s->dcontact[j], &pl->out[k]);
         }
-        s->pair_sum[p] = q;
     }
 }
 
-/* The share's particles closed: the pairs whose j lies in a later share
- * (their slots; the highest partner ids, so last), then the boundaries,
- * then gravity; the same order whatever the threads or the list. In
- * chunks: every particle as if no boundary acted (a boundary that does
- * not act adds exact zeros), the few that a boundary may act on listed
- * without a branch and redone with theirs. */
-static void close_sums(tb_sim *s, const tb_contact_params *cp, int64_t p0, int64_t p1)
+/* The share's particles closed: their pairs whose j lies in a later share
+ * (their slots; the highest partner ids, so last; the list is in (i, j)
+ * order), then the boundaries, then gravity; the same order whatever the
+ * threads or the list. In chunks: every particle as if no boundary acted
+ * (a boundary that does not act adds exact zeros), the few that a
+ * boundary may act on listed without a branch and redone with theirs. */
+static void close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0, int64_t p1)
 {
     enum { CHUNK = 256 };
     const tb_pairlist *pl = &s->pairs;
-    const int64_t *is = pl->istart;
+    const int64_t *ks = pl->beyond + pl->istart[p0];
+    for (int64_t c = 0; c < s->beyond_n[t]; c++) {
+        int64_t k = ks[c];
+        int32_t i = pl->i[k];
+        uint8_t state = pl->contact[k];
+        if (state == TB_TOUCH) tb_pair_add_to_i(&s->pair_sum[i], 0.5 * s->dcontact[i], &pl->out[k]);
+        else if (state == TB_SEPARATED) s->pair_sum[i].diss += pl->out[k].diss;
+    }
     double g = s->scene.gravity;
     for (int64_t c0 = p0; c0 < p1; c0 += CHUNK) {
         int64_t c1 = c0 + CHUNK < p1 ? c0 + CHUNK : p1;
@@ -66,17 +86,6 @@ static void close_sums(tb_sim *s, const tb_contact_params *cp, int64_t p0, int64
         int nw = 0;
         for (int64_t p = c0; p < c1; p++) {
             tb_pair_sum q = s->pair_sum[p];
-            if (p1 < s->n) {
-                double a = 0.5 * s->dcontact[p];
-                int64_t k = is[p + 1];
-                while (k > is[p] && pl->j[k - 1] >= p1) k--;
-                for (; k < is[p + 1]; k++) {
-                    uint8_t state = pl->contact[k];
-                    if (state == TB_TOUCH) tb_pair_add_to_i(&q, a, &pl->out[k]);
-                    else if (state == TB_SEPARATED) q.diss += pl->out[k].diss;
-                }
-                s->pair_sum[p] = q;
-            }
             at_wall[nw] = (int32_t)(p - c0);
             nw += tb_wall_may_act(s, p);
             tb_vec3 f = q.f;
@@ -105,22 +114,27 @@ static void close_sums(tb_sim *s, const tb_contact_params *cp, int64_t p0, int64
 /* Every pair once (pair_pass.c), each particle's sums in partner-id order,
  * then its boundaries and gravity. A share's pairs reaching into later
  * shares (a few per cent: the ids follow the drum's axis) go first,
- * through their slots; one barrier. */
+ * through their slots; one barrier. At most TB_MAX_SHARES threads. */
 void tb_forces_compute(tb_sim *s)
 {
     tb_contact_params cp = tb_forces_params(s);
-#pragma omp parallel if (s->n > TB_PARALLEL_MIN)
+    int nt = omp_get_max_threads() < TB_MAX_SHARES ? omp_get_max_threads() : TB_MAX_SHARES;
+#pragma omp parallel if (s->n > TB_PARALLEL_MIN) num_threads(nt)
     {
         int T = omp_get_num_threads(), t = omp_get_thread_num();
         if (t == 0) s->nthreads_used = T;
         int64_t p0 = share_start(s, t, T), p1 = share_start(s, t + 1, T);
+        s->share_start[t] = p0;
+        s->beyond_n[t] = 0;
         if (T > 1) {
-            tb_pair_pass_share(s, &cp, p0, p1, 1);
+            int64_t *ks = s->pairs.beyond + s->pairs.istart[p0];
+            s->beyond_n[t] = list_beyond(s, p0, p1, ks);
+            tb_pair_pass_listed(s, &cp, ks, s->beyond_n[t]);
 #pragma omp barrier
         }
-        open_sums(s, p0, p1);
-        tb_pair_pass_share(s, &cp, p0, p1, 0);
-        close_sums(s, &cp, p0, p1);
+        open_sums(s, t, p0, p1);
+        tb_pair_pass_inside(s, &cp, p0, p1);
+        close_sums(s, &cp, t, p0, p1);
     }
     s->dissipated += tb_det_sum(s->p_diss, s->n);
     s->work_wall += tb_det_sum(s->p_work, s->n);

@@ -2,7 +2,6 @@
 
 #include <math.h>
 #include <stdint.h>
-#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -260,73 +259,6 @@ static void list_starts(const tb_pairlist *pl, int64_t n, int64_t *start)
     for (int64_t p = 0; p < n; p++) start[p + 1] += start[p];
 }
 
-/* The gather index of pl (its gstart and gpair, allocated): for each p
- * the pairs where p is j (partners below it), in the list's order, which
- * is their i's order, then p's own pairs. The first half is a scatter by
- * j: each thread counts the j of a contiguous share of the list, the
- * counts become write offsets share by share (so each p's entries stay in
- * list order), and each thread writes its share. On one thread (or when
- * the 2 total offsets would pass int32, or the per-thread arrays of n
- * int32 cannot be had) the same serially. below: n int64 of scratch. */
-static void gather_index(tb_sim *s, tb_pairlist *pl, int64_t *below, int64_t total)
-{
-    int64_t n = s->n, *gs = pl->gstart, *gp = pl->gpair;
-    const int64_t *is = pl->istart;
-    const int32_t *pj = pl->j;
-    int nt = n > TB_PARALLEL_MIN ? omp_get_max_threads() : 1;
-    if (nt > 1 && (total >= INT32_MAX / 2 || s->nb_counts_size < nt * n)) {
-        free(s->nb_counts);
-        s->nb_counts = total < INT32_MAX / 2 ? malloc((size_t)(nt * n) * sizeof *s->nb_counts) : NULL;
-        s->nb_counts_size = s->nb_counts ? nt * n : 0;
-        if (!s->nb_counts) nt = 1;
-    }
-    int32_t *cnt = s->nb_counts;
-#pragma omp parallel if (nt > 1)
-    {
-        int T = omp_get_num_threads(), t = omp_get_thread_num();
-        int64_t k0 = total * t / T, k1 = total * (t + 1) / T;
-        int32_t *c = T > 1 ? cnt + (int64_t)t * n : NULL;
-        if (T > 1) {
-            memset(c, 0, (size_t)n * sizeof *c);
-            for (int64_t k = k0; k < k1; k++) c[pj[k]]++;
-#pragma omp barrier
-#pragma omp for schedule(static)
-            for (int64_t p = 0; p < n; p++) {
-                int64_t b = 0;
-                for (int u = 0; u < T; u++) b += cnt[(int64_t)u * n + p];
-                below[p] = b;
-            }
-        } else {
-            memset(below, 0, (size_t)n * sizeof *below);
-            for (int64_t k = 0; k < total; k++) below[pj[k]]++;
-        }
-#pragma omp single
-        {
-            gs[0] = 0;
-            for (int64_t p = 0; p < n; p++) gs[p + 1] = gs[p] + below[p] + (is[p + 1] - is[p]);
-        }
-        if (T > 1) {
-#pragma omp for schedule(static)
-            for (int64_t p = 0; p < n; p++) {
-                int64_t off = gs[p];
-                for (int u = 0; u < T; u++) {
-                    int32_t m = cnt[(int64_t)u * n + p];
-                    cnt[(int64_t)u * n + p] = (int32_t)off;
-                    off += m;
-                }
-            }
-            for (int64_t k = k0; k < k1; k++) gp[c[pj[k]]++] = -(k + 1);
-        } else {
-            for (int64_t p = 0; p < n; p++) below[p] = gs[p];
-            for (int64_t k = 0; k < total; k++) gp[below[pj[k]]++] = -(k + 1);
-        }
-#pragma omp for schedule(static)
-        for (int64_t p = 0; p < n; p++)
-            for (int64_t k = is[p], e = gs[p + 1] - (is[p + 1] - is[p]); k < is[p + 1]; k++, e++)
-                gp[e] = k + 1;
-    }
-}
-
 int tb_neighbor_build(tb_sim *s, tb_error *err)
 {
     int64_t n = s->n;
@@ -388,22 +320,6 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     for (int64_t i = 0; i < n; i++) pl->istart[i] = count[i];
     pl->istart[n] = total;
     pl->istart_n = n;
-
-    /* gather index: for each particle its pair slots in partner-id order
-     * (partners below it, where it is j, then partners above, where it is
-     * i): the force pass finds there the pairs that reach a share's
-     * particles from an earlier share (forces.c) */
-    if (!pl->gstart) {
-        pl->gstart = calloc((size_t)n + 1, sizeof *pl->gstart);
-        if (!pl->gstart) return tb_fail(err, TB_ENOMEM, "out of memory for the gather index");
-    }
-    if (pl->gcap < 2 * pl->cap) {
-        free(pl->gpair);
-        pl->gcap = 2 * pl->cap;
-        pl->gpair = malloc((size_t)pl->gcap * sizeof *pl->gpair);
-        if (!pl->gpair) { pl->gcap = 0; return tb_fail(err, TB_ENOMEM, "out of memory for the gather index"); }
-    }
-    gather_index(s, pl, count, total);
 
     memcpy(s->pos_at_build, s->pos, (size_t)n * sizeof *s->pos);
     s->builds++;

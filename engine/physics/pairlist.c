@@ -21,6 +21,7 @@ int tb_pairlist_reserve(tb_pairlist *pl, int64_t cap, int with_history)
           && grow((void **)&pl->j, c, sizeof *pl->j)
           && grow((void **)&pl->contact, c, sizeof *pl->contact);
     if (ok && with_history) ok = grow((void **)&pl->u, c, sizeof *pl->u);
+    if (ok) ok = grow((void **)&pl->beyond, c, sizeof *pl->beyond);
     /* the result slots are rewritten at every force pass, so they need no
      * copying: a fresh block on a cache-line boundary (a 64-byte slot that
      * straddled two lines would cost two), zeroed so that no slot is ever
@@ -38,9 +39,9 @@ int tb_pairlist_reserve(tb_pairlist *pl, int64_t cap, int with_history)
 void tb_pairlist_free(tb_pairlist *pl)
 {
     free(pl->i); free(pl->j); free(pl->u); free(pl->contact); free(pl->out);
-    free(pl->gstart); free(pl->gpair); free(pl->istart);
+    free(pl->beyond); free(pl->istart);
     pl->i = pl->j = NULL; pl->u = NULL;
-    pl->contact = NULL; pl->out = NULL; pl->gstart = pl->gpair = pl->istart = NULL;
+    pl->contact = NULL; pl->out = NULL; pl->beyond = NULL; pl->istart = NULL;
     pl->istart_n = -1;
-    pl->n = pl->cap = pl->gcap = 0;
+    pl->n = pl->cap = 0;
 }

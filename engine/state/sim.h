@@ -15,6 +15,9 @@
  * it (nor on the thread count). */
 #define TB_PARALLEL_MIN 256
 
+/* The most threads a force pass shares its particles among. */
+#define TB_MAX_SHARES 256
+
 /* Neighbour list of pairs i < j (by particle index) within d_ij + skin,
  * sorted by (i, j). Each entry carries the contact history u_ij of MODEL.md;
  * entries not in contact hold u = 0 (history resets on separation). */
@@ -32,13 +35,10 @@ typedef struct tb_pairlist {
      * threads' shares (forces.c), added by the second after a barrier */
     uint8_t *contact;    /* TB_APART, TB_TOUCH, TB_SEPARATED */
     struct tb_pair_out *out;   /* the slots (physics/pair_contact.h) */
-    /* per-particle index (CSR, partner-id order): for particle p the
-     * entries gstart[p] .. gstart[p+1]-1 of gpair hold signed pair slots:
-     * k+1 when p is the pair's i, -(k+1) when p is its j (forces.c reads
-     * the first kind: where a share's particle is j of an earlier one's) */
-    int64_t *gstart;
-    int64_t *gpair;
-    int64_t gcap;
+    /* the force pass's lists of the entries whose j lies beyond their i's
+     * thread share (forces.c): thread t's at beyond + istart[its first
+     * particle], room for cap entries in all */
+    int64_t *beyond;
     /* istart[i] .. istart[i+1]-1: the entries of i, kept by the build for
      * the next one (its merge-join of the histories); istart_n: the n it
      * was built for, -1 when the list came from elsewhere (a checkpoint) */
@@ -107,11 +107,12 @@ typedef struct tb_sim {
     tb_cell_grid grid[2];
     int64_t *pair_count;          /* per-particle scratch for list builds */
     int32_t *nb_scratch;          /* partners found by the build's scan */
-    int32_t *nb_counts;           /* per-thread counts of the gather index's build */
-    int64_t nb_counts_size;
     /* per-particle sums of the force pass's pairs (physics/pair_contact.h)
      * and its diagnostics */
     struct tb_pair_sum *pair_sum;
+    /* the force pass's thread shares: first particle, entries listed in
+     * pairs.beyond (forces.c) */
+    int64_t share_start[TB_MAX_SHARES], beyond_n[TB_MAX_SHARES];
     double *p_diss, *p_work, *p_overlap;
     double dmax;                  /* largest final diameter */
     int nthreads_used;            /* threads that really ran the last parallel pass */
