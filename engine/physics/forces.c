@@ -8,6 +8,15 @@
 
 tb_contact_params tb_forces_params(const tb_sim *s) { return tb_contact_params_of(&s->scene, s->dt); }
 
+/* Block b of x[0 .. n-1], summed in order. */
+static double det_block(const double *x, int64_t n, int64_t b)
+{
+    int64_t lo = b * TB_DET_BLOCK, hi = lo + TB_DET_BLOCK < n ? lo + TB_DET_BLOCK : n;
+    double acc = 0.0;
+    for (int64_t q = lo; q < hi; q++) acc += x[q];
+    return acc;
+}
+
 /* Where thread t of T's share of the particles starts: the particles are
  * cut into contiguous shares where the list's entries (most of a pass's
  * work) split evenly. */
@@ -67,7 +76,7 @@ static void open_sums(tb_sim *s, int t, int64_t p0, int64_t p1)
  * threads or the list. In chunks: every particle as if no boundary acted
  * (a boundary that does not act adds exact zeros), the few that a
  * boundary may act on listed without a branch and redone with theirs. */
-static void close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0, int64_t p1)
+static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0, int64_t p1)
 {
     enum { CHUNK = 256 };
     const tb_pairlist *pl = &s->pairs;
@@ -109,6 +118,9 @@ static void close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0
             s->p_overlap[p] = q.over > wr.overlap ? q.over : wr.overlap;
         }
     }
+    double over = 0.0;
+    for (int64_t p = p0; p < p1; p++) over = s->p_overlap[p] > over ? s->p_overlap[p] : over;
+    return over;
 }
 
 /* Every pair once (pair_pass.c), each particle's sums in partner-id order,
@@ -119,6 +131,7 @@ void tb_forces_compute(tb_sim *s)
 {
     tb_contact_params cp = tb_forces_params(s);
     int nt = omp_get_max_threads() < TB_MAX_SHARES ? omp_get_max_threads() : TB_MAX_SHARES;
+    int64_t nb = tb_det_blocks(s->n);
 #pragma omp parallel if (s->n > TB_PARALLEL_MIN) num_threads(nt)
     {
         int T = omp_get_num_threads(), t = omp_get_thread_num();
@@ -134,34 +147,37 @@ void tb_forces_compute(tb_sim *s)
         }
         open_sums(s, t, p0, p1);
         tb_pair_pass_inside(s, &cp, p0, p1);
-        close_sums(s, &cp, t, p0, p1);
+        s->share_over[t] = close_sums(s, &cp, t, p0, p1);
+#pragma omp barrier
+        /* the step's dissipation and wall work: tb_det_sum's blocks */
+#pragma omp for schedule(static)
+        for (int64_t b = 0; b < nb; b++) {
+            s->block_sums[2 * b] = det_block(s->p_diss, s->n, b);
+            s->block_sums[2 * b + 1] = det_block(s->p_work, s->n, b);
+        }
     }
-    s->dissipated += tb_det_sum(s->p_diss, s->n);
-    s->work_wall += tb_det_sum(s->p_work, s->n);
-    double over = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : over) if (s->n > TB_PARALLEL_MIN)
-    for (int64_t p = 0; p < s->n; p++)
-        if (s->p_overlap[p] > over) over = s->p_overlap[p];
+    double diss = 0.0, work = 0.0, over = 0.0;
+    for (int64_t b = 0; b < nb; b++) {
+        diss += s->block_sums[2 * b];
+        work += s->block_sums[2 * b + 1];
+    }
+    s->dissipated += diss;
+    s->work_wall += work;
+    for (int t = 0; t < s->nthreads_used; t++) over = s->share_over[t] > over ? s->share_over[t] : over;
     s->step_overlap = over;
     if (over > s->max_overlap) s->max_overlap = over;
 }
 
 double tb_det_sum(const double *x, int64_t n)
 {
-    enum { BLOCK = 4096 };
-    int64_t nb = (n + BLOCK - 1) / BLOCK;
+    int64_t nb = tb_det_blocks(n);
     double total = 0.0;
     /* blocks are summed in parallel, block sums in order: fixed rounding */
     double partial[64];
     for (int64_t b0 = 0; b0 < nb; b0 += 64) {
         int64_t bn = nb - b0 < 64 ? nb - b0 : 64;
-#pragma omp parallel for schedule(static) if (n > 16 * BLOCK)
-        for (int64_t b = 0; b < bn; b++) {
-            int64_t lo = (b0 + b) * BLOCK, hi = lo + BLOCK < n ? lo + BLOCK : n;
-            double acc = 0.0;
-            for (int64_t q = lo; q < hi; q++) acc += x[q];
-            partial[b] = acc;
-        }
+#pragma omp parallel for schedule(static) if (n > 16 * TB_DET_BLOCK)
+        for (int64_t b = 0; b < bn; b++) partial[b] = det_block(x, n, b0 + b);
         for (int64_t b = 0; b < bn; b++) total += partial[b];
     }
     return total;

@@ -12,7 +12,10 @@
 tb_contact_params tb_forces_params(const tb_sim *s);
 void tb_forces_compute(tb_sim *s);
 
-/* Deterministic sum: fixed blocks whatever the thread count. */
+/* Deterministic sum: fixed blocks of TB_DET_BLOCK, each summed in order,
+ * the block sums in order, whatever the thread count. */
+#define TB_DET_BLOCK 4096
+static inline int64_t tb_det_blocks(int64_t n) { return (n + TB_DET_BLOCK - 1) / TB_DET_BLOCK; }
 double tb_det_sum(const double *x, int64_t n);
 
 #endif

@@ -38,8 +38,9 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     int rc = tb_sim_check_clock(s, err);
     if (rc) return rc;
     size_t n = (size_t)s->n + 1;
-    free(s->pair_sum); free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    free(s->pair_sum); free(s->block_sums); free(s->p_diss); free(s->p_work); free(s->p_overlap);
     s->pair_sum = NULL;
+    s->block_sums = NULL;
     s->p_diss = s->p_work = s->p_overlap = NULL;
     free(s->vel_damp); free(s->omega_damp);
     s->vel_damp = s->omega_damp = NULL;
@@ -54,10 +55,11 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     if (posix_memalign(&sums, 64, n * sizeof *s->pair_sum) != 0)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     s->pair_sum = sums;
+    s->block_sums = calloc(2 * (size_t)tb_det_blocks(s->n) + 2, sizeof(double));
     s->p_diss = calloc(n, sizeof(double));
     s->p_work = calloc(n, sizeof(double));
     s->p_overlap = calloc(n, sizeof(double));
-    if (!s->p_diss || !s->p_work || !s->p_overlap)
+    if (!s->block_sums || !s->p_diss || !s->p_work || !s->p_overlap)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     set_contact_diameters(s);
     rc = tb_neighbor_init(s, TB_SKIN, err);

@@ -113,6 +113,8 @@ typedef struct tb_sim {
     /* the force pass's thread shares: first particle, entries listed in
      * pairs.beyond (forces.c) */
     int64_t share_start[TB_MAX_SHARES], beyond_n[TB_MAX_SHARES];
+    double share_over[TB_MAX_SHARES];   /* the largest overlap in each share */
+    double *block_sums;           /* tb_det_sum's blocks of p_diss and p_work */
     double *p_diss, *p_work, *p_overlap;
     double dmax;                  /* largest final diameter */
     int nthreads_used;            /* threads that really ran the last parallel pass */
