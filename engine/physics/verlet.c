@@ -9,13 +9,18 @@
 #include "neighbor.h"
 #include "pair_contact.h"
 
-/* [choice] skin 0.3 (about a quarter of a small diameter): rebuilds every
- * ~17 steps at the paper's speeds. The trajectory does not depend on it
- * (same bits for 0.1 to 0.6); the cost is flat from 0.15 to 0.3
- * (docs/performance.md). -DTB_SKIN=... for that measurement. */
+/* [choice] skin 0.4 for Verlet (about a third of a small diameter):
+ * rebuilds every ~20 steps at the paper's speeds. The trajectory does not
+ * depend on it (the list holds every touching pair for any skin: same
+ * bits); since the force pass got cheaper the build weighs more, and run
+ * A is 3-4 % faster at 0.35-0.5 than at 0.3 (docs/performance.md).
+ * ARKODE keeps 0.3: its rebuilds and the refusal of an interval that
+ * moves a particle more than skin/4 (0.075, docs/scene.md) are its
+ * contract. -DTB_SKIN=... for the measurement. */
 #ifndef TB_SKIN
-#define TB_SKIN 0.3
+#define TB_SKIN 0.4
 #endif
+#define TB_ARKODE_SKIN 0.3
 
 double tb_growth_scale(const tb_sim *s, int64_t step)
 {
@@ -62,7 +67,7 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     if (!s->block_sums || !s->p_diss || !s->p_work || !s->p_overlap)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     set_contact_diameters(s);
-    rc = tb_neighbor_init(s, TB_SKIN, err);
+    rc = tb_neighbor_init(s, s->scene.integrator == TB_INTEGRATOR_ARKODE ? TB_ARKODE_SKIN : TB_SKIN, err);
     if (rc) return rc;
     return tb_neighbor_build(s, err);
 }
