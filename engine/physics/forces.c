@@ -127,7 +127,9 @@ static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t 
  * then its boundaries and gravity. A share's pairs reaching into later
  * shares (a few per cent: the ids follow the drum's axis) go first,
  * through their slots; one barrier. At most TB_MAX_SHARES threads. */
-void tb_forces_compute(tb_sim *s)
+void tb_forces_compute(tb_sim *s) { tb_forces_compute_then(s, NULL, NULL); }
+
+void tb_forces_compute_then(tb_sim *s, tb_share_fn fn, void *ctx)
 {
     tb_contact_params cp = tb_forces_params(s);
     int nt = omp_get_max_threads() < TB_MAX_SHARES ? omp_get_max_threads() : TB_MAX_SHARES;
@@ -148,6 +150,7 @@ void tb_forces_compute(tb_sim *s)
         open_sums(s, t, p0, p1);
         tb_pair_pass_inside(s, &cp, p0, p1);
         s->share_over[t] = close_sums(s, &cp, t, p0, p1);
+        if (fn) fn(s, t, p0, p1, ctx);
 #pragma omp barrier
         /* the step's dissipation and wall work: tb_det_sum's blocks */
 #pragma omp for schedule(static)

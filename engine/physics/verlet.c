@@ -129,20 +129,25 @@ static double open_step(tb_sim *s)
     return m;
 }
 
-/* Closing: the half kick to v(n+1) with the new forces, and the guard's
- * look for the first particle not finite or out of the drum (returned; n
- * for none). */
-static int64_t close_step(tb_sim *s)
+/* Closing, on each share of the force pass as soon as its forces are
+ * final: the half kick to v(n+1) with the new forces, and the guard's
+ * look for the first particle not finite or out of the drum (per share;
+ * n for none). */
+typedef struct closing {
+    int64_t bad[TB_MAX_SHARES];
+} closing;
+
+static void close_share(tb_sim *s, int t, int64_t p0, int64_t p1, void *ctx)
 {
+    closing *c = ctx;
     double h = 0.5 * s->dt, R = 0.5 * s->scene.diameter, L = s->scene.length;
     int64_t bad = s->n;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (s->n > TB_PARALLEL_MIN)
-    for (int64_t p = 0; p < s->n; p++) {
+    for (int64_t p = p0; p < p1; p++) {
         double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
         half_kick(s, p, hm, hi);
         if (tb_guard_particle_bad(s, p, R, L) && p < bad) bad = p;
     }
-    return bad;
+    c->bad[t] = bad;
 }
 
 /* The settling growth: new contact diameters at this step, and the elastic
@@ -166,8 +171,9 @@ int tb_verlet_step(tb_sim *s, tb_error *err)
         if (rc) return rc;
     }
     if (s->step <= s->grow_steps) grow(s);
-    tb_forces_compute(s);
-    double step_overlap = s->step_overlap;
-    int64_t bad = close_step(s);
-    return tb_guard_check_found(s, bad, step_overlap, err);
+    closing c;
+    tb_forces_compute_then(s, close_share, &c);
+    int64_t bad = s->n;
+    for (int t = 0; t < s->nthreads_used; t++) bad = c.bad[t] < bad ? c.bad[t] : bad;
+    return tb_guard_check_found(s, bad, s->step_overlap, err);
 }
