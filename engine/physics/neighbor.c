@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contact.h"
 #include "pairlist.h"
 
 /* Partners kept per particle in the build's first scan; more are found by a
@@ -314,7 +315,12 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
                 while (o < oe && old->j[o] < pl->j[k]) o++;
                 if (o < oe && old->j[o] == pl->j[k] && old->u) pl->u[k] = old->u[o];
                 else pl->u[k] = (tb_vec3){0.0, 0.0, 0.0};
+                /* the force pass looks for a history to reset only where
+                 * the last pass found a contact: a held history marks one */
+                pl->contact[k] = tb_history_held(pl->u[k]) ? TB_TOUCH : TB_APART;
             }
+        } else {
+            memset(pl->contact + b, TB_APART, (size_t)m);
         }
     }
     for (int64_t i = 0; i < n; i++) pl->istart[i] = count[i];

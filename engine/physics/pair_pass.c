@@ -65,18 +65,20 @@ TB_INLINE int touching_entries(tb_sim *s, const tb_contact_params *cp, int64_t e
         int touching = tb_pair_touching(v3_sub(pos[i], pos[j]), tb_pair_dij(dc[i], dc[j]));
         touch[nt] = k;
         nt += touching;
+        /* a history is held only where the last pass found a contact (or
+         * the list build found one held: contact[k] = TB_TOUCH), so only
+         * a contact that ended looks at u. The two tests as integers, one
+         * rarely taken branch: GCC turns boolean forms back into a branch
+         * on touching, a coin flip mispredicted at every other entry. */
+        uint32_t ended = ((uint32_t)contact[k] & (uint32_t)TB_TOUCH) & ((uint32_t)touching ^ 1u);
         contact[k] = touching ? TB_TOUCH : TB_APART;
-        /* the history read and tested for every entry, the two tests
-         * combined as integers into one rarely taken branch: GCC turns
-         * boolean forms back into a branch on touching or on held, coin
-         * flips mispredicted at every other entry */
-        uint64_t held = history ? tb_history_held_bits(&u[k]) : 0;
-        if (__builtin_expect((held & ((uint64_t)touching - 1)) != 0, 0)) {
+        if (__builtin_expect(history && ended, 0)) {
             double d = 0.0;
-            tb_history_separate(&u[k], cp->kg, &d);
-            contact[k] = TB_SEPARATED;
-            if (listed) s->pairs.out[k].diss = d;
-            else { sp->at[sp->n] = k; sp->diss[sp->n++] = d; }
+            if (tb_history_separate(&u[k], cp->kg, &d)) {
+                contact[k] = TB_SEPARATED;
+                if (listed) s->pairs.out[k].diss = d;
+                else { sp->at[sp->n] = k; sp->diss[sp->n++] = d; }
+            }
         }
     }
     return nt;

@@ -30,7 +30,9 @@ typedef struct tb_pairlist {
     int64_t n, cap;
     int32_t *i, *j;
     tb_vec3 *u;          /* transverse history u_ij (NULL when not kept) */
-    /* what each entry was in the last force pass (contact[k]); the slot
+    /* what each entry was in the last force pass (contact[k]; TB_TOUCH
+     * wherever u[k] is held: the list build sets it so, the force pass
+     * keeps it so and looks for a history to reset only there); the slot
      * out[k] holds the results of a pair whose particles lie in two
      * threads' shares (forces.c), added by the second after a barrier */
     uint8_t *contact;    /* TB_APART, TB_TOUCH, TB_SEPARATED */
