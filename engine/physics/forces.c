@@ -17,6 +17,29 @@ static double det_block(const double *x, int64_t n, int64_t b)
     return acc;
 }
 
+/* Block b of the step's dissipation and wall work into block_sums. */
+static void det_blocks_of(tb_sim *s, int64_t b)
+{
+    s->block_sums[2 * b] = det_block(s->p_diss, s->n, b);
+    s->block_sums[2 * b + 1] = det_block(s->p_work, s->n, b);
+}
+
+/* Whether tb_det_sum's block b lies inside the share p0 .. p1-1. */
+static int block_inside(const tb_sim *s, int64_t b, int64_t p0, int64_t p1)
+{
+    int64_t lo = b * TB_DET_BLOCK, hi = lo + TB_DET_BLOCK < s->n ? lo + TB_DET_BLOCK : s->n;
+    return lo >= p0 && hi <= p1;
+}
+
+/* Whether block b straddles two of the last force pass's shares. */
+static int block_straddles(const tb_sim *s, int64_t b)
+{
+    int64_t lo = b * TB_DET_BLOCK, hi = lo + TB_DET_BLOCK < s->n ? lo + TB_DET_BLOCK : s->n;
+    for (int t = 1; t < s->nthreads_used; t++)
+        if (s->share_start[t] > lo && s->share_start[t] < hi) return 1;
+    return 0;
+}
+
 /* Where thread t of T's share of the particles starts: the particles are
  * cut into contiguous shares where the list's entries (most of a pass's
  * work) split evenly. */
@@ -151,16 +174,15 @@ void tb_forces_compute_then(tb_sim *s, tb_share_fn fn, void *ctx)
         tb_pair_pass_inside(s, &cp, p0, p1);
         s->share_over[t] = close_sums(s, &cp, t, p0, p1);
         if (fn) fn(s, t, p0, p1, ctx);
-#pragma omp barrier
-        /* the step's dissipation and wall work: tb_det_sum's blocks */
-#pragma omp for schedule(static)
-        for (int64_t b = 0; b < nb; b++) {
-            s->block_sums[2 * b] = det_block(s->p_diss, s->n, b);
-            s->block_sums[2 * b + 1] = det_block(s->p_work, s->n, b);
-        }
+        /* the step's dissipation and wall work: tb_det_sum's blocks that
+         * lie inside the share, at once (no barrier); the few that
+         * straddle two shares after the join */
+        for (int64_t b = (p0 + TB_DET_BLOCK - 1) / TB_DET_BLOCK; b < nb && block_inside(s, b, p0, p1); b++)
+            det_blocks_of(s, b);
     }
     double diss = 0.0, work = 0.0, over = 0.0;
     for (int64_t b = 0; b < nb; b++) {
+        if (block_straddles(s, b)) det_blocks_of(s, b);
         diss += s->block_sums[2 * b];
         work += s->block_sums[2 * b + 1];
     }
