@@ -8,9 +8,9 @@
 #include "contact.h"
 #include "pairlist.h"
 
-/* Partners kept per particle in the build's first scan; more are found by a
- * second scan of that particle only. A big sphere among small ones has
- * about 25 partners with j > i within d_ij + skin. */
+/* Partners a particle's scan may find before the build grows its scratch
+ * (doubling it and scanning again). A small sphere finds about 12 (half
+ * its neighbours within d_ij + skin, and the big ones). */
 #define TB_NB_STRIDE 48   /* 47 partners and the scan's spare slot */
 #define TB_NB_INLINE static inline __attribute__((always_inline))
 
@@ -138,10 +138,14 @@ int tb_neighbor_init(tb_sim *s, double skin, tb_error *err)
         for (int c = 0; c < s->ngrids; c++)
             s->grid[g].reach[c] = grid_reach(dgrid[c], dgrid[g], skin, s->grid[g].size);
 
-    free(s->pair_count); free(s->nb_scratch);
+    free(s->pair_count); free(s->nb_scratch); free(s->nb_qpos); free(s->nb_found); free(s->nb_fill);
+    s->nb_stride = TB_NB_STRIDE;
     s->nb_scratch = malloc(((size_t)s->n + 1) * TB_NB_STRIDE * sizeof *s->nb_scratch);
     s->pair_count = calloc((size_t)s->n + 1, sizeof *s->pair_count);
-    if (!s->pair_count || !s->nb_scratch)
+    s->nb_qpos = calloc((size_t)s->n + 1, sizeof *s->nb_qpos);
+    s->nb_found = calloc((size_t)s->n + 1, sizeof *s->nb_found);
+    s->nb_fill = calloc((size_t)s->n + 1, sizeof *s->nb_fill);
+    if (!s->pair_count || !s->nb_scratch || !s->nb_qpos || !s->nb_found || !s->nb_fill)
         return tb_fail(err, TB_ENOMEM, "out of memory for the neighbour scan of %lld particles",
                        (long long)s->n);
     return TB_OK;
@@ -170,7 +174,8 @@ static int32_t cell_index(const tb_cell_grid *g, tb_vec3 r)
 
 /* Counting sort of the particles of grid gi's class into its cells, each
  * cell in index order; their coordinates and diameters copied beside, in
- * that order, for the scan. cell_of: per-particle scratch. */
+ * that order, for the scan; each particle's place there in nb_qpos.
+ * cell_of: per-particle scratch. */
 static void bin_particles(tb_sim *s, int gi, int32_t *cell_of)
 {
     tb_cell_grid *g = &s->grid[gi];
@@ -185,7 +190,10 @@ static void bin_particles(tb_sim *s, int gi, int32_t *cell_of)
     for (int64_t c = 0; c < ncells; c++) g->start[c + 1] += g->start[c];
     int32_t *fillp = g->start;  /* reuse: shift back afterwards */
     for (int64_t p = 0; p < s->n; p++)
-        if (cell_of[p] >= 0) g->items[fillp[cell_of[p]]++] = (int32_t)p;
+        if (cell_of[p] >= 0) {
+            s->nb_qpos[p] = fillp[cell_of[p]];
+            g->items[fillp[cell_of[p]]++] = (int32_t)p;
+        }
     for (int64_t c = ncells; c > 0; c--) g->start[c] = g->start[c - 1];
     g->start[0] = 0;
 #pragma omp parallel for schedule(static) if (s->n > TB_PARALLEL_MIN)
@@ -198,24 +206,26 @@ static void bin_particles(tb_sim *s, int gi, int32_t *cell_of)
     }
 }
 
-/* Visits the partners j > i of particle i within d_ij + skin, in every
- * grid, storing the first `cap` of them in out. Returns the count. Which
- * grid finds a pair changes only the order in which it is found: the list
- * is sorted afterwards, so it does not change a bit.
- *
- * spare = 1: out has a slot more than cap, and every candidate is written
- * there before the count decides whether it stays: no branch on j > i,
- * which is a coin flip (ids are random in space) that the predictor loses
- * at every second candidate. spare = 0: the exact form, for a list slice
- * whose next slot belongs to another particle. */
-TB_NB_INLINE int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int64_t cap, int spare)
+/* The pairs particle i finds within d_ij + skin, each pair of the list
+ * found once, by one of its two particles: in i's own grid only the items
+ * after i's place (the stencil of cells is symmetric, so the pair of two
+ * same-class particles is found by the one placed first: half the
+ * candidates), in the big class's grid every item when i is small, in the
+ * small class's grid none when i is big (its small partners find it).
+ * The first `cap` partners (of any index) go to out, which has a spare
+ * slot beyond: every candidate is written before the distance test
+ * decides whether it stays, without a branch. Returns the count. Which
+ * particle finds a pair changes only the order of the list's rows before
+ * they are sorted: not a bit. */
+TB_NB_INLINE int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int64_t cap)
 {
     tb_vec3 ri = s->pos[i];
     double di = s->diameter[i];
     int ci = s->ngrids == 2 ? class_of(s, i) : 0;
     int64_t count = 0;
-    for (int gi = 0; gi < s->ngrids; gi++) {
+    for (int gi = ci; gi < s->ngrids; gi++) {
         const tb_cell_grid *g = &s->grid[gi];
+        int32_t qmin = gi == ci ? s->nb_qpos[i] + 1 : 0;
         int nx = g->n[0], ny = g->n[1], nz = g->n[2], k = g->reach[ci];
         int cx = cell_coord(g, ri.x, 0), cy = cell_coord(g, ri.y, 1), cz = cell_coord(g, ri.z, 2);
         for (int z = cz - k > 0 ? cz - k : 0; z <= cz + k && z < nz; z++)
@@ -223,19 +233,13 @@ TB_NB_INLINE int64_t scan_partners(const tb_sim *s, int64_t i, int32_t *out, int
                 /* the cells x - k .. x + k of one row are contiguous */
                 int x0 = cx - k > 0 ? cx - k : 0, x1 = cx + k < nx - 1 ? cx + k : nx - 1;
                 int32_t row = (z * ny + y) * nx;
-                for (int32_t q = g->start[row + x0]; q < g->start[row + x1 + 1]; q++) {
-                    int32_t j = g->items[q];
+                int32_t q0 = g->start[row + x0], q1 = g->start[row + x1 + 1];
+                for (int32_t q = q0 > qmin ? q0 : qmin; q < q1; q++) {
                     const double *c4 = g->xyzd + 4 * (int64_t)q;
                     double ddx = ri.x - c4[0], ddy = ri.y - c4[1], ddz = ri.z - c4[2];
                     double cut = 0.5 * (di + c4[3]) + s->skin;
-                    int near = ddx * ddx + ddy * ddy + ddz * ddz < cut * cut;
-                    if (spare) {
-                        out[count < cap ? count : cap] = j;
-                        count += near & (j > i);
-                    } else if (near && j > i) {
-                        if (count < cap) out[count] = j;
-                        count++;
-                    }
+                    out[count < cap ? count : cap] = g->items[q];
+                    count += ddx * ddx + ddy * ddy + ddz * ddz < cut * cut;
                 }
             }
     }
@@ -273,13 +277,42 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     s->pairs = tmp;
     tb_pairlist *old = &s->pairs_prev, *pl = &s->pairs;
 
-    /* one scan into a fixed-stride scratch (partners of i at i * stride);
-     * only a particle with more partners than that is scanned again */
+    /* one scan into a scratch of a fixed stride (the partners particle p
+     * found at p * stride), grown and scanned again when some particle
+     * found more; then each pair counted in its row, the row of its lower
+     * index, and written there (rows are sorted below, so the order in
+     * which threads write them does not matter) */
     int64_t *count = s->pair_count;
-    int32_t *scratch = s->nb_scratch;
-    const int64_t stride = TB_NB_STRIDE;
-#pragma omp parallel for schedule(static) if (n > TB_PARALLEL_MIN)
-    for (int64_t i = 0; i < n; i++) count[i] = scan_partners(s, i, scratch + i * stride, stride - 1, 1);
+    int32_t *found = s->nb_found, *fill = s->nb_fill;
+    int par = n > TB_PARALLEL_MIN;
+    for (;;) {
+        int64_t stride = s->nb_stride, most = 0;
+        int32_t *scratch = s->nb_scratch;
+#pragma omp parallel for schedule(static) if (par) reduction(max : most)
+        for (int64_t p = 0; p < n; p++) {
+            int64_t c = scan_partners(s, p, scratch + p * stride, stride - 1);
+            found[p] = (int32_t)(c < stride - 1 ? c : stride - 1);
+            if (c > most) most = c;
+        }
+        if (most <= stride - 1) break;
+        int64_t want = stride;
+        while (want - 1 < most) want *= 2;
+        int32_t *grown = realloc(s->nb_scratch, ((size_t)n + 1) * (size_t)want * sizeof *grown);
+        if (!grown) return tb_fail(err, TB_ENOMEM, "out of memory for the neighbour scan of %lld particles", (long long)n);
+        s->nb_scratch = grown;
+        s->nb_stride = want;
+    }
+    const int64_t stride = s->nb_stride;
+    const int32_t *scratch = s->nb_scratch;
+    memset(count, 0, ((size_t)n + 1) * sizeof *count);
+#pragma omp parallel for schedule(static) if (par)
+    for (int64_t p = 0; p < n; p++)
+        for (int32_t e = 0; e < found[p]; e++) {
+            int32_t q = scratch[p * stride + e];
+            int64_t *c = &count[q < p ? q : p];
+            if (par) __atomic_fetch_add(c, 1, __ATOMIC_RELAXED);
+            else (*c)++;
+        }
     int64_t total = 0;
     for (int64_t i = 0; i < n; i++) { int64_t c = count[i]; count[i] = total; total += c; }
     /* a quarter more room only when the list no longer fits: asking for it
@@ -289,6 +322,15 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
         tb_pairlist_reserve(pl, total + total / 4 + 16, s->has_history) != TB_OK)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld neighbour pairs", (long long)total);
     pl->n = total;
+    memset(fill, 0, (size_t)n * sizeof *fill);
+#pragma omp parallel for schedule(static) if (par)
+    for (int64_t p = 0; p < n; p++)
+        for (int32_t e = 0; e < found[p]; e++) {
+            int32_t q = scratch[p * stride + e];
+            int64_t row = q < p ? q : p;
+            int32_t at = par ? __atomic_fetch_add(&fill[row], 1, __ATOMIC_RELAXED) : fill[row]++;
+            pl->j[count[row] + at] = (int32_t)(q < p ? p : q);
+        }
 
     /* the old list's per-i starts: kept by the build that made it, else
      * (a list read from a checkpoint) counted now */
@@ -302,10 +344,6 @@ int tb_neighbor_build(tb_sim *s, tb_error *err)
     for (int64_t i = 0; i < n; i++) {
         int64_t b = count[i];
         int64_t m = (i + 1 < n ? count[i + 1] : total) - b;
-        if (m <= stride - 1)
-            memcpy(pl->j + b, scratch + i * stride, (size_t)m * sizeof *pl->j);
-        else
-            scan_partners(s, i, pl->j + b, m, 0);
         sort_ints(pl->j + b, m);
         for (int64_t k = b; k < b + m; k++) pl->i[k] = (int32_t)i;
         if (pl->u) {

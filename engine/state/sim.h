@@ -108,7 +108,10 @@ typedef struct tb_sim {
     double class_split;           /* with 2 grids: diameters above it are in grid 1 */
     tb_cell_grid grid[2];
     int64_t *pair_count;          /* per-particle scratch for list builds */
-    int32_t *nb_scratch;          /* partners found by the build's scan */
+    int32_t *nb_scratch;          /* partners found by the build's scan, nb_stride each */
+    int64_t nb_stride;
+    int32_t *nb_qpos;             /* each particle's place among its grid's items */
+    int32_t *nb_found, *nb_fill;  /* per particle: partners its scan found; a row's entries written */
     /* per-particle sums of the force pass's pairs (physics/pair_contact.h)
      * and its diagnostics */
     struct tb_pair_sum *pair_sum;
