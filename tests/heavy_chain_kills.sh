@@ -11,8 +11,13 @@
 . "$SRC/tests/lib.sh"
 
 chain="$SRC/workflow/tumbler-chain"
-target=30
-sed -e 's/^omega = .*/omega = 2.0/' -e "s/^revolutions = .*/revolutions = $target/" \
+target=40
+# omega sets how long one call's engine runs (a revolution of 2 pi / omega):
+# long enough that most of the plan's kills (0.02 to 1.2 s in) land while
+# it runs. At omega = 2 and 30 revolutions they did until the engine
+# became twice as fast (25 December): then only 7 engine kills landed in
+# 39 calls (at least 10 of each kind are asked for below).
+sed -e 's/^omega = .*/omega = 1.0/' -e "s/^revolutions = .*/revolutions = $target/" \
     "$SRC/runs/demo.scene" > "$WORK/small.scene"
 "$TUMBLER" init "$WORK/small.scene" "$WORK/ref" > /dev/null
 cp -r "$WORK/ref" "$WORK/run"
