@@ -17,10 +17,12 @@
 #include <stdint.h>
 
 #define TB_THREADS_MAX 256
-/* windows of a quarter of a second of stepping: long enough to see the
- * factor of 1.5-2 between counts through the list builds' noise, short
- * enough that a try that loses costs little */
-#define TB_THREADS_WINDOW 0.25
+/* windows of an eighth of a second of stepping: long enough to see the
+ * factor of 1.5-2 between counts through the list builds' noise (run A:
+ * ~60 steps, 3 builds, as many as a quarter second held before the step
+ * became twice as fast), short enough that a try that loses costs little
+ * (docs/performance.md, "Threads beside a busy core") */
+#define TB_THREADS_WINDOW 0.125
 #define TB_THREADS_MIN_INTERVAL 4
 #define TB_THREADS_MAX_INTERVAL 1024
 
