@@ -8,10 +8,16 @@
 
 tb_contact_params tb_forces_params(const tb_sim *s) { return tb_contact_params_of(&s->scene, s->dt); }
 
+/* The end of tb_det_sum's block b of n values (it starts at b TB_DET_BLOCK). */
+static int64_t det_block_end(int64_t n, int64_t b)
+{
+    return (b + 1) * TB_DET_BLOCK < n ? (b + 1) * TB_DET_BLOCK : n;
+}
+
 /* Block b of x[0 .. n-1], summed in order. */
 static double det_block(const double *x, int64_t n, int64_t b)
 {
-    int64_t lo = b * TB_DET_BLOCK, hi = lo + TB_DET_BLOCK < n ? lo + TB_DET_BLOCK : n;
+    int64_t lo = b * TB_DET_BLOCK, hi = det_block_end(n, b);
     double acc = 0.0;
     for (int64_t q = lo; q < hi; q++) acc += x[q];
     return acc;
@@ -27,14 +33,14 @@ static void det_blocks_of(tb_sim *s, int64_t b)
 /* Whether tb_det_sum's block b lies inside the share p0 .. p1-1. */
 static int block_inside(const tb_sim *s, int64_t b, int64_t p0, int64_t p1)
 {
-    int64_t lo = b * TB_DET_BLOCK, hi = lo + TB_DET_BLOCK < s->n ? lo + TB_DET_BLOCK : s->n;
+    int64_t lo = b * TB_DET_BLOCK, hi = det_block_end(s->n, b);
     return lo >= p0 && hi <= p1;
 }
 
 /* Whether block b straddles two of the last force pass's shares. */
 static int block_straddles(const tb_sim *s, int64_t b)
 {
-    int64_t lo = b * TB_DET_BLOCK, hi = lo + TB_DET_BLOCK < s->n ? lo + TB_DET_BLOCK : s->n;
+    int64_t lo = b * TB_DET_BLOCK, hi = det_block_end(s->n, b);
     for (int t = 1; t < s->nthreads_used; t++)
         if (s->share_start[t] > lo && s->share_start[t] < hi) return 1;
     return 0;
