@@ -5,7 +5,7 @@
 
 target=6000
 "$TUMBLER" init "$SRC/runs/demo.scene" "$WORK/ref" > /dev/null
-for sig in TERM INT USR1 WALL; do cp -r "$WORK/ref" "$WORK/$sig"; done
+for sig in TERM INT USR1 WALL WALLREF; do cp -r "$WORK/ref" "$WORK/$sig"; done
 expect_status 0 "$TUMBLER" advance "$WORK/ref" --to-step $target
 want=$(state_hash "$WORK/ref")
 
@@ -24,15 +24,20 @@ for sig in TERM INT USR1; do
     ok; [ "$(state_hash "$run")" = "$want" ] || fail "SIG$sig: resumed run differs from the uninterrupted one"
 done
 
-# --max-wall 2.5: stops well before the 6000 steps, within the limit
+# --max-wall 2.5: stops within the limit, well before the 400000 steps;
+# the comparison goes 500 steps past wherever it stopped (how far 2.5 s
+# reach depends on the machine and the engine's speed), against an
+# uninterrupted run to the same step
 start=$(date +%s)
 expect_status 5 "$TUMBLER" advance "$WORK/WALL" --to-step 400000 --max-wall 2.5
 elapsed=$(( $(date +%s) - start ))
 ok; [ $elapsed -le 4 ] || fail "--max-wall 2.5 took $elapsed s"
 step=$("$TUMBLER" info "$WORK/WALL" | sed -n 's/^step: //p')
-ok; [ "$step" -lt $target ] || fail "--max-wall: ran to step $step, past $target; cannot compare"
-expect_status 0 "$TUMBLER" advance "$WORK/WALL" --to-step $target
-ok; [ "$(state_hash "$WORK/WALL")" = "$want" ] || fail "--max-wall: resumed run differs"
+ok; [ "$step" -gt 0 ] && [ "$step" -lt 400000 ] || fail "--max-wall: stopped at step $step"
+wall_to=$((step + 500))
+expect_status 0 "$TUMBLER" advance "$WORK/WALLREF" --to-step $wall_to
+expect_status 0 "$TUMBLER" advance "$WORK/WALL" --to-step $wall_to
+ok; [ "$(state_hash "$WORK/WALL")" = "$(state_hash "$WORK/WALLREF")" ] || fail "--max-wall: resumed run differs"
 
 # --checkpoint-every: intermediate checkpoints change nothing either
 cp -r "$WORK/ref" "$WORK/every" 2>/dev/null || true
