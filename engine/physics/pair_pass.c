@@ -101,6 +101,41 @@ TB_INLINE void load_lanes(const tb_sim *s, const tb_pair_view *pv, tb_lanes *L,
     for (int l = nl; l < TB_LANES; l++) tb_lane_put(L, l, &tb_lane_pad, v3(0.0, 0.0, 0.0));
 }
 
+/* [choice] The particles TB_PREFETCH_AHEAD ids beyond a block's last i
+ * are asked for before the block. A row's partners lie up to a few
+ * hundred ids ahead (the ids follow the drum's axis), and a particle's
+ * lines are first needed at whichever earlier row meets it first: an order
+ * the hardware's stride prefetchers do not follow, so beyond the caches
+ * (drums of 100 000 particles and more) the pass waited on memory. 1024
+ * ids is about 200 kB of these arrays, well inside a core's L2. Pair pass
+ * at 200 000 particles, 1 thread: ~140 -> ~105 ns per particle
+ * (docs/performance.md); no effect on the bits. */
+#define TB_PREFETCH_AHEAD 1024
+
+/* The cache lines of bytes a .. b-1 asked for (rw: to be written). */
+TB_INLINE void prefetch_bytes(const void *a, const void *b, int rw)
+{
+    for (const char *c = (const char *)((uintptr_t)a & ~(uintptr_t)63); c < (const char *)b; c += 64) {
+        if (rw) __builtin_prefetch(c, 1, 3);
+        else __builtin_prefetch(c, 0, 3);
+    }
+}
+
+/* What the pass reads of particles q0 .. q1-1, and their sums. */
+TB_INLINE void prefetch_particles(const tb_sim *s, int64_t q0, int64_t q1)
+{
+    prefetch_bytes(s->pos + q0, s->pos + q1, 0);
+    prefetch_bytes(s->vel + q0, s->vel + q1, 0);
+    prefetch_bytes(s->omega + q0, s->omega + q1, 0);
+    prefetch_bytes(s->dcontact + q0, s->dcontact + q1, 0);
+    prefetch_bytes(s->species + q0, s->species + q1, 0);
+    if (s->vel_damp) {
+        prefetch_bytes(s->vel_damp + q0, s->vel_damp + q1, 0);
+        prefetch_bytes(s->omega_damp + q0, s->omega_damp + q1, 0);
+    }
+    prefetch_bytes(s->pair_sum + q0, s->pair_sum + q1, 1);
+}
+
 /* The entries e0 .. e1-1 (or ks[e0 .. e1-1]) of this pass, block by
  * block. listed, lanes, transverse, history, predicted are constants at
  * each call site, so that the compiler drops what a scene does not need.
@@ -112,8 +147,15 @@ TB_INLINE void pass_blocks(tb_sim *s, const tb_contact_params *cp, int64_t e0, i
 {
     tb_pairlist *pl = &s->pairs;
     tb_pair_view pv = tb_pair_view_of(s);
+    int64_t asked = -1;   /* particles asked for up to here (in the share) */
     for (int64_t lo = e0; lo < e1; lo += BLOCK) {
         int64_t hi = lo + BLOCK < e1 ? lo + BLOCK : e1;
+        if (!listed) {
+            int64_t ahead = pl->i[hi - 1] + TB_PREFETCH_AHEAD < p1 ? pl->i[hi - 1] + TB_PREFETCH_AHEAD : p1;
+            if (asked < 0) asked = pl->i[lo] + TB_PREFETCH_AHEAD < ahead ? pl->i[lo] + TB_PREFETCH_AHEAD : ahead;
+            if (ahead > asked) prefetch_particles(s, asked, ahead);
+            asked = ahead > asked ? ahead : asked;
+        }
         int64_t touch[BLOCK];
         separated sp;
         int nt = touching_entries(s, cp, lo, hi, ks, p1, listed, history, touch, &sp);
