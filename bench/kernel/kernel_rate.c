@@ -15,6 +15,7 @@
 #include "checkpoint.h"
 #include "forces.h"
 #include "neighbor.h"
+#include "pair_contact.h"
 #include "pair_pass.h"
 #include "scene.h"
 #include "sim.h"
@@ -78,6 +79,8 @@ int main(int argc, char **argv)
         }
     }
     double t_kernel = (now() - t0) / reps;
+    /* a force pass expects the sums cleared (its close leaves them so) */
+    for (int64_t p = 0; p < s.n; p++) s.pair_sum[p] = tb_pair_sum_zero;
 
     t0 = now();
     for (int r = 0; r < reps; r++) tb_forces_compute(&s);

@@ -79,15 +79,14 @@ static int64_t list_beyond(const tb_sim *s, int64_t p0, int64_t p1, int64_t *ks)
     return n;
 }
 
-/* The sums of the share's particles opened with the pairs whose i lies in
+/* The sums of the share's particles (zero: the last pass's close_sums
+ * cleared them once read) opened with the pairs whose i lies in
  * an earlier share (the listed pairs of threads 0 .. t-1, written before
  * the barrier): these partners have the lowest ids, so they come first,
  * and the lists in thread order are in i order. */
 static void open_sums(tb_sim *s, int t, int64_t p0, int64_t p1)
 {
     const tb_pairlist *pl = &s->pairs;
-    for (int64_t p = p0; p < p1; p++)
-        s->pair_sum[p] = (tb_pair_sum){{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0, 0.0};
     for (int u = 0; u < t; u++) {
         const int64_t *ks = pl->beyond + pl->istart[s->share_start[u]];
         for (int64_t c = 0; c < s->beyond_n[u]; c++) {
@@ -104,8 +103,11 @@ static void open_sums(tb_sim *s, int t, int64_t p0, int64_t p1)
  * order), then the boundaries, then gravity; the same order whatever the
  * threads or the list. In chunks: every particle as if no boundary acted
  * (a boundary that does not act adds exact zeros), the few that a
- * boundary may act on listed without a branch and redone with theirs. */
-static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0, int64_t p1)
+ * boundary may act on listed without a branch and redone with theirs;
+ * then the chunk's sums cleared for the next pass and fn on the chunk,
+ * while its lines are in cache. */
+static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0, int64_t p1,
+                         tb_share_fn fn, void *ctx)
 {
     enum { CHUNK = 256 };
     const tb_pairlist *pl = &s->pairs;
@@ -146,6 +148,8 @@ static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t 
             s->p_work[p] = wr.work;
             s->p_overlap[p] = q.over > wr.overlap ? q.over : wr.overlap;
         }
+        for (int64_t p = c0; p < c1; p++) s->pair_sum[p] = tb_pair_sum_zero;
+        if (fn) fn(s, t, c0, c1, ctx);
     }
     double over = 0.0;
     for (int64_t p = p0; p < p1; p++) over = s->p_overlap[p] > over ? s->p_overlap[p] : over;
@@ -178,8 +182,7 @@ void tb_forces_compute_then(tb_sim *s, tb_share_fn fn, void *ctx)
         }
         open_sums(s, t, p0, p1);
         tb_pair_pass_inside(s, &cp, p0, p1);
-        s->share_over[t] = close_sums(s, &cp, t, p0, p1);
-        if (fn) fn(s, t, p0, p1, ctx);
+        s->share_over[t] = close_sums(s, &cp, t, p0, p1, fn, ctx);
         /* the step's dissipation and wall work: tb_det_sum's blocks that
          * lie inside the share, at once (no barrier); the few that
          * straddle two shares after the join */

@@ -13,11 +13,12 @@ tb_contact_params tb_forces_params(const tb_sim *s);
 void tb_forces_compute(tb_sim *s);
 
 /* What an integrator does with a share's particles once their forces are
- * final (p0 .. p1-1, thread t of the force pass), inside its parallel
- * region: Verlet's closing half kick, in cache, without a pass of its own. */
+ * final (p0 .. p1-1, a chunk of thread t's share, called for each chunk
+ * in order), inside the force pass's parallel region: Verlet's closing
+ * half kick, in cache, without a pass of its own. */
 typedef void (*tb_share_fn)(tb_sim *s, int t, int64_t p0, int64_t p1, void *ctx);
 
-/* tb_forces_compute, then fn on each share (NULL: none). */
+/* tb_forces_compute, then fn on each chunk of each share (NULL: none). */
 void tb_forces_compute_then(tb_sim *s, tb_share_fn fn, void *ctx);
 
 /* Deterministic sum: fixed blocks of TB_DET_BLOCK, each summed in order,

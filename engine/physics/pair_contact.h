@@ -134,6 +134,9 @@ typedef struct tb_pair_sum {
     double diss, over;
 } tb_pair_sum;
 
+/* Sums before any pair: the force pass leaves every particle's so. */
+static const tb_pair_sum tb_pair_sum_zero = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0, 0.0};
+
 /* A touching pair's slot o added to the sums q of its i (contact radius
  * a): each pair's dissipation and overlap are counted once, at its i. */
 TB_INLINE void tb_pair_add_to_i(tb_pair_sum *q, double a, const tb_pair_out *o)

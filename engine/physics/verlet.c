@@ -60,6 +60,7 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     if (posix_memalign(&sums, 64, n * sizeof *s->pair_sum) != 0)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     s->pair_sum = sums;
+    for (size_t p = 0; p < n; p++) s->pair_sum[p] = tb_pair_sum_zero;
     s->block_sums = calloc(2 * (size_t)tb_det_blocks(s->n) + 2, sizeof(double));
     s->p_diss = calloc(n, sizeof(double));
     s->p_work = calloc(n, sizeof(double));
@@ -129,10 +130,10 @@ static double open_step(tb_sim *s)
     return m;
 }
 
-/* Closing, on each share of the force pass as soon as its forces are
- * final: the half kick to v(n+1) with the new forces, and the guard's
- * look for the first particle not finite or out of the drum (per share;
- * n for none). */
+/* Closing, on each chunk of the force pass's shares as soon as its forces
+ * are final: the half kick to v(n+1) with the new forces, and the guard's
+ * look for the first particle not finite or out of the drum (per share,
+ * the lowest; n for none). */
 typedef struct closing {
     int64_t bad[TB_MAX_SHARES];
 } closing;
@@ -141,7 +142,7 @@ static void close_share(tb_sim *s, int t, int64_t p0, int64_t p1, void *ctx)
 {
     closing *c = ctx;
     double h = 0.5 * s->dt, R = 0.5 * s->scene.diameter, L = s->scene.length;
-    int64_t bad = s->n;
+    int64_t bad = c->bad[t];
     for (int64_t p = p0; p < p1; p++) {
         double hm = h * s->inv_mass[p], hi = h * s->inv_inertia[p];
         half_kick(s, p, hm, hi);
@@ -172,6 +173,7 @@ int tb_verlet_step(tb_sim *s, tb_error *err)
     }
     if (s->step <= s->grow_steps) grow(s);
     closing c;
+    for (int t = 0; t < TB_MAX_SHARES; t++) c.bad[t] = s->n;
     tb_forces_compute_then(s, close_share, &c);
     int64_t bad = s->n;
     for (int t = 0; t < s->nthreads_used; t++) bad = c.bad[t] < bad ? c.bad[t] : bad;
