@@ -391,11 +391,14 @@ static void end_forces(tb_arkode *a)
     copy3(s->force, a->f, s->n);
     copy3(s->torque, a->tq, s->n);
     double over = 0.0;
-    for (int64_t p = 0; p < s->n; p++) {
-        if (s->p_overlap) s->p_overlap[p] = a->overlap[p];
-        if (a->overlap[p] > over) over = a->overlap[p];
-    }
+    int64_t over_at = 0;
+    for (int64_t p = 0; p < s->n; p++)
+        if (a->overlap[p] > over) {
+            over = a->overlap[p];
+            over_at = p;
+        }
     s->step_overlap = over;
+    s->step_overlap_at = over_at;
     if (over > s->max_overlap) s->max_overlap = over;
 }
 

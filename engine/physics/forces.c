@@ -30,13 +30,6 @@ static void det_blocks_of(tb_sim *s, int64_t b)
     s->block_sums[2 * b + 1] = det_block(s->p_work, s->n, b);
 }
 
-/* Whether tb_det_sum's block b lies inside the share p0 .. p1-1. */
-static int block_inside(const tb_sim *s, int64_t b, int64_t p0, int64_t p1)
-{
-    int64_t lo = b * TB_DET_BLOCK, hi = det_block_end(s->n, b);
-    return lo >= p0 && hi <= p1;
-}
-
 /* Whether block b straddles two of the last force pass's shares. */
 static int block_straddles(const tb_sim *s, int64_t b)
 {
@@ -98,16 +91,59 @@ static void open_sums(tb_sim *s, int t, int64_t p0, int64_t p1)
     }
 }
 
+/* The share's tb_det_sum blocks of the step's dissipation and wall work
+ * that lie inside it, summed as close_sums comes to their particles (in
+ * order, from 0.0, as det_block sums); the particles of the blocks that
+ * straddle two shares go to p_diss, p_work for the sum after the join. */
+typedef struct block_acc {
+    int64_t lo, hi;       /* the particles of the inside blocks */
+    int64_t b;            /* the block being summed (-1: none yet) */
+    double diss, work;
+} block_acc;
+
+static block_acc block_acc_of(const tb_sim *s, int64_t p0, int64_t p1)
+{
+    int64_t lo = (p0 + TB_DET_BLOCK - 1) / TB_DET_BLOCK * TB_DET_BLOCK;
+    int64_t hi = p1 == s->n ? p1 : p1 / TB_DET_BLOCK * TB_DET_BLOCK;
+    block_acc a = {lo, hi > lo ? hi : lo, -1, 0.0, 0.0};
+    return a;
+}
+
+static void block_acc_flush(tb_sim *s, block_acc *a)
+{
+    if (a->b < 0) return;
+    s->block_sums[2 * a->b] = a->diss;
+    s->block_sums[2 * a->b + 1] = a->work;
+}
+
+TB_INLINE void block_acc_add(tb_sim *s, block_acc *a, int64_t p, double diss, double work)
+{
+    if (p < a->lo || p >= a->hi) {
+        s->p_diss[p] = diss;
+        s->p_work[p] = work;
+        return;
+    }
+    if (p % TB_DET_BLOCK == 0) {
+        block_acc_flush(s, a);
+        a->b = p / TB_DET_BLOCK;
+        a->diss = a->work = 0.0;
+    }
+    a->diss += diss;
+    a->work += work;
+}
+
 /* The share's particles closed: their pairs whose j lies in a later share
  * (their slots; the highest partner ids, so last; the list is in (i, j)
  * order), then the boundaries, then gravity; the same order whatever the
  * threads or the list. In chunks: every particle as if no boundary acted
  * (a boundary that does not act adds exact zeros), the few that a
  * boundary may act on listed without a branch and redone with theirs;
- * then the chunk's sums cleared for the next pass and fn on the chunk,
- * while its lines are in cache. */
+ * then the chunk's dissipation, wall work and largest overlap taken (in
+ * particle order), its sums cleared for the next pass and fn on the
+ * chunk, while its lines are in cache. Returns the share's largest
+ * overlap, and in *over_at its first particle with it (p0 if none). */
 static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t p0, int64_t p1,
-                         tb_share_fn fn, void *ctx)
+                         tb_share_fn fn, void *ctx, int64_t *over_at)
 {
     enum { CHUNK = 256 };
     const tb_pairlist *pl = &s->pairs;
@@ -119,10 +155,13 @@ static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t 
         if (state == TB_TOUCH) tb_pair_add_to_i(&s->pair_sum[i], 0.5 * s->dcontact[i], &pl->out[k]);
         else if (state == TB_SEPARATED) s->pair_sum[i].diss += pl->out[k].diss;
     }
-    double g = s->scene.gravity;
+    double g = s->scene.gravity, over = 0.0;
+    *over_at = p0;
+    block_acc acc = block_acc_of(s, p0, p1);
     for (int64_t c0 = p0; c0 < p1; c0 += CHUNK) {
         int64_t c1 = c0 + CHUNK < p1 ? c0 + CHUNK : p1;
         int32_t at_wall[CHUNK];
+        double diss[CHUNK], work[CHUNK], overlap[CHUNK];
         int nw = 0;
         for (int64_t p = c0; p < c1; p++) {
             tb_pair_sum q = s->pair_sum[p];
@@ -132,9 +171,9 @@ static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t 
             f.y -= s->mass[p] * g;
             s->force[p] = f;
             s->torque[p] = q.t;
-            s->p_diss[p] = q.diss;
-            s->p_work[p] = 0.0;
-            s->p_overlap[p] = q.over;
+            diss[p - c0] = q.diss;
+            work[p - c0] = 0.0;
+            overlap[p - c0] = q.over;
         }
         for (int w = 0; w < nw; w++) {
             int64_t p = c0 + at_wall[w];
@@ -144,15 +183,21 @@ static double close_sums(tb_sim *s, const tb_contact_params *cp, int t, int64_t 
             f.y -= s->mass[p] * g;
             s->force[p] = f;
             s->torque[p] = v3_add(q.t, wr.torque);
-            s->p_diss[p] = q.diss + wr.diss;
-            s->p_work[p] = wr.work;
-            s->p_overlap[p] = q.over > wr.overlap ? q.over : wr.overlap;
+            diss[at_wall[w]] = q.diss + wr.diss;
+            work[at_wall[w]] = wr.work;
+            overlap[at_wall[w]] = q.over > wr.overlap ? q.over : wr.overlap;
         }
-        for (int64_t p = c0; p < c1; p++) s->pair_sum[p] = tb_pair_sum_zero;
+        for (int64_t p = c0; p < c1; p++) {
+            block_acc_add(s, &acc, p, diss[p - c0], work[p - c0]);
+            if (overlap[p - c0] > over) {
+                over = overlap[p - c0];
+                *over_at = p;
+            }
+            s->pair_sum[p] = tb_pair_sum_zero;
+        }
         if (fn) fn(s, t, c0, c1, ctx);
     }
-    double over = 0.0;
-    for (int64_t p = p0; p < p1; p++) over = s->p_overlap[p] > over ? s->p_overlap[p] : over;
+    block_acc_flush(s, &acc);
     return over;
 }
 
@@ -182,12 +227,10 @@ void tb_forces_compute_then(tb_sim *s, tb_share_fn fn, void *ctx)
         }
         open_sums(s, t, p0, p1);
         tb_pair_pass_inside(s, &cp, p0, p1);
-        s->share_over[t] = close_sums(s, &cp, t, p0, p1, fn, ctx);
         /* the step's dissipation and wall work: tb_det_sum's blocks that
-         * lie inside the share, at once (no barrier); the few that
+         * lie inside the share summed there (no barrier); the few that
          * straddle two shares after the join */
-        for (int64_t b = (p0 + TB_DET_BLOCK - 1) / TB_DET_BLOCK; b < nb && block_inside(s, b, p0, p1); b++)
-            det_blocks_of(s, b);
+        s->share_over[t] = close_sums(s, &cp, t, p0, p1, fn, ctx, &s->share_over_at[t]);
     }
     double diss = 0.0, work = 0.0, over = 0.0;
     for (int64_t b = 0; b < nb; b++) {
@@ -197,8 +240,14 @@ void tb_forces_compute_then(tb_sim *s, tb_share_fn fn, void *ctx)
     }
     s->dissipated += diss;
     s->work_wall += work;
-    for (int t = 0; t < s->nthreads_used; t++) over = s->share_over[t] > over ? s->share_over[t] : over;
+    int64_t over_at = 0;
+    for (int t = 0; t < s->nthreads_used; t++)
+        if (s->share_over[t] > over) {
+            over = s->share_over[t];
+            over_at = s->share_over_at[t];
+        }
     s->step_overlap = over;
+    s->step_overlap_at = over_at;
     if (over > s->max_overlap) s->max_overlap = over;
 }
 

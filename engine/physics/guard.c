@@ -90,9 +90,7 @@ int tb_guard_check_found(tb_sim *s, int64_t bad, double step_overlap, tb_error *
                        "(x %.6g %.6g %.6g)", (long long)s->step, s->id[bad], what, r.x, r.y, r.z);
     }
     if (step_overlap > TB_BLOWUP_OVERLAP) {
-        int64_t worst = 0;
-        for (int64_t p = 1; p < s->n; p++)
-            if (s->p_overlap[p] > s->p_overlap[worst]) worst = p;
+        int64_t worst = s->step_overlap_at;
         return tb_fail(err, TB_EBLOWUP, "numerical blow-up at step %lld: overlap %.3g of the "
                        "diameter at particle id %d (limit %.2g)", (long long)s->step,
                        step_overlap, s->id[worst], TB_BLOWUP_OVERLAP);

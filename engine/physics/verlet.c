@@ -43,10 +43,10 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     int rc = tb_sim_check_clock(s, err);
     if (rc) return rc;
     size_t n = (size_t)s->n + 1;
-    free(s->pair_sum); free(s->block_sums); free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    free(s->pair_sum); free(s->block_sums); free(s->p_diss); free(s->p_work);
     s->pair_sum = NULL;
     s->block_sums = NULL;
-    s->p_diss = s->p_work = s->p_overlap = NULL;
+    s->p_diss = s->p_work = NULL;
     free(s->vel_damp); free(s->omega_damp);
     s->vel_damp = s->omega_damp = NULL;
     if (s->scene.damping_predicted) {
@@ -64,8 +64,7 @@ int tb_verlet_prepare(tb_sim *s, tb_error *err)
     s->block_sums = calloc(2 * (size_t)tb_det_blocks(s->n) + 2, sizeof(double));
     s->p_diss = calloc(n, sizeof(double));
     s->p_work = calloc(n, sizeof(double));
-    s->p_overlap = calloc(n, sizeof(double));
-    if (!s->block_sums || !s->p_diss || !s->p_work || !s->p_overlap)
+    if (!s->block_sums || !s->p_diss || !s->p_work)
         return tb_fail(err, TB_ENOMEM, "out of memory for %lld particles", (long long)s->n);
     set_contact_diameters(s);
     rc = tb_neighbor_init(s, s->scene.integrator == TB_INTEGRATOR_ARKODE ? TB_ARKODE_SKIN : TB_SKIN, err);

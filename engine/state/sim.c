@@ -89,7 +89,7 @@ void tb_sim_free(tb_sim *s)
     }
     free(s->pair_count);
     free(s->nb_scratch); free(s->nb_qpos); free(s->nb_found); free(s->nb_fill);
-    free(s->pair_sum); free(s->block_sums); free(s->p_diss); free(s->p_work); free(s->p_overlap);
+    free(s->pair_sum); free(s->block_sums); free(s->p_diss); free(s->p_work);
     free(s->segments);
     tb_pairlist_free(&s->pairs);
     tb_pairlist_free(&s->pairs_prev);

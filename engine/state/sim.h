@@ -119,8 +119,9 @@ typedef struct tb_sim {
      * pairs.beyond (forces.c) */
     int64_t share_start[TB_MAX_SHARES], beyond_n[TB_MAX_SHARES];
     double share_over[TB_MAX_SHARES];   /* the largest overlap in each share */
+    int64_t share_over_at[TB_MAX_SHARES]; /* the share's first particle with it */
     double *block_sums;           /* tb_det_sum's blocks of p_diss and p_work */
-    double *p_diss, *p_work, *p_overlap;
+    double *p_diss, *p_work;       /* of the particles in tb_det_sum blocks that straddle two shares */
     double dmax;                  /* largest final diameter */
     int nthreads_used;            /* threads that really ran the last parallel pass */
 
@@ -132,6 +133,7 @@ typedef struct tb_sim {
     double max_overlap;   /* largest overlap / d_ij since the output's last per-revolution
                            * sample (output.c resets it there; checkpointed) */
     double step_overlap;  /* largest overlap / d_ij of the last step */
+    int64_t step_overlap_at;  /* the first particle (index) with it */
 
     /* the per-revolution series' reference (output.c): the energy total and
      * the accumulators at the previous revolution end, so that the residual
