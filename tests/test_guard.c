@@ -2,7 +2,9 @@
  * a still drum conserves its energy balance; kinetic energy put in by hand
  * between two checks is energy from nothing, and the next check reports it
  * as a residual of exactly that size (in units of N m g D), tripping the
- * guard when it exceeds TB_GUARD_RESIDUAL and not when it stays below. */
+ * guard when it exceeds TB_GUARD_RESIDUAL and not when it stays below.
+ * An overlap beyond TB_BLOWUP_OVERLAP stops the step naming the particle
+ * with the largest one (not the first beyond the limit). */
 #include <stdio.h>
 #include <string.h>
 
@@ -34,8 +36,30 @@ static int run_with_injection(double inject, tb_error *err, int64_t *step)
     return rc;
 }
 
+/* Eight spheres on the axis of a still drum, 2 apart; pairs (1, 2) and
+ * (5, 6) pressed together to overlaps of 0.92 and 0.96 of a diameter
+ * (both beyond the limit; a pair's overlap counts at its lower id). */
+static void overlap_report(void)
+{
+    tb_scene sc = fixture_scene(20.0, 10.0, 0.0, 0.0, 0.0005);
+    tb_sim s;
+    tb_error err;
+    CHECK(fixture_sim(&s, &sc, 8, 1.0) == 0, "sim");
+    for (int p = 0; p < 8; p++) s.pos[p] = (tb_vec3){0.0, 0.0, 2.0 + 2.0 * p};
+    s.pos[2].z = s.pos[1].z + (1.0 - 0.92);
+    s.pos[6].z = s.pos[5].z + (1.0 - 0.96);
+    CHECK(fixture_start(&s) == 0, "prepare");
+    int rc = tb_verlet_step(&s, &err);
+    CHECK(rc == TB_EBLOWUP, "an overlap of 0.96 d must stop the step (status %d)", rc);
+    CHECK(strstr(err.msg, "overlap 0.9") != NULL, "quantity: %s", err.msg);
+    CHECK(strstr(err.msg, "particle id 5 ") != NULL, "the largest overlap is at id 5: %s", err.msg);
+    printf("%s\n", err.msg);
+    tb_sim_free(&s);
+}
+
 int main(void)
 {
+    overlap_report();
     tb_error err;
     int64_t step;
     int rc = run_with_injection(0.0, &err, &step);
