@@ -9,6 +9,14 @@
 /* Below max threads the tries upward come at most this many windows apart,
  * so that a core that comes free is used again within half a minute. */
 #define TB_THREADS_MAX_INTERVAL_REDUCED 128
+/* A try running below this fraction of its home's rate after this fraction
+ * of its window has lost: it ends there. Beside a busy core a try of one
+ * thread more runs at a third to a half of the speed, and the rest of the
+ * window would cost three times as much again; a try that wins (1.5-2x)
+ * stays above the bar even with a list build (a few steps' time) in its
+ * first quarter. */
+#define TB_THREADS_EARLY_FRACTION 0.25
+#define TB_THREADS_EARLY_LOSS 0.7
 
 static void apply(tb_threads *g, int count)
 {
@@ -88,7 +96,9 @@ void tb_threads_step(tb_threads *g, double seconds)
     if (!g->adaptive) return;
     g->win_seconds += seconds;
     g->win_steps++;
-    if (g->win_seconds < g->window) return;
+    int lost_early = g->probing && g->win_seconds >= TB_THREADS_EARLY_FRACTION * g->window &&
+                     (double)g->win_steps < TB_THREADS_EARLY_LOSS * g->home_rate * g->win_seconds;
+    if (g->win_seconds < g->window && !lost_early) return;
     double rate = (double)g->win_steps / g->win_seconds;
     g->win_seconds = 0.0;
     g->win_steps = 0;
