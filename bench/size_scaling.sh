@@ -7,13 +7,16 @@
 # `tumbler advance --to-rev 1` when missing). Longer drums are copies of its
 # bed laid end to end (bench/tile_drum.py), warmed up WARM (300) steps; each
 # timed run is about 2e7 particle-steps (at least 200 steps). Wrap it in
-# bench/quiet.sh on a shared machine. Environment: TUMBLER, WARM.
+# bench/quiet.sh on a shared machine. Environment: TUMBLER, WARM, WAIT (the
+# OpenMP wait policy of the timed runs: passive unless set, as in the other
+# benchmarks; WAIT= empty leaves libgomp's default, what a user gets).
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 settled=${1:-"$top/bench/out/A-settled"}
 rounds=${2:-3}
 lengths=${3:-"40 80 160 240 480 960 1520"}
 warm=${WARM:-300}
+wait_policy=${WAIT-passive}
 tumbler=${TUMBLER:-"$top/build/tumbler"}
 # --fixed-threads (binaries that have a thread governor, engine/threads.h):
 # timed runs keep the threads they are given
@@ -39,7 +42,7 @@ for L in $lengths; do
 done
 
 echo "machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)"
-echo "drums: run A's cross-section from $settled, tiled; $warm warm-up steps; median of $rounds"
+echo "drums: run A's cross-section from $settled, tiled; $warm warm-up steps; median of $rounds; OMP_WAIT_POLICY ${wait_policy:-(unset)}"
 : > "$work/rates"
 for r in $(seq "$rounds"); do
     for L in $lengths; do
@@ -48,7 +51,7 @@ for r in $(seq "$rounds"); do
         steps=$((20000000 / n)); [ "$steps" -ge 200 ] || steps=200
         for t in 1 2; do
             rm -rf "$d/copy" && cp -r "$d/run" "$d/copy"
-            x=$(OMP_WAIT_POLICY=passive "$tumbler" advance "$d/copy" --steps "$steps" --threads "$t" $fixed --json | tail -n 1 | rate)
+            x=$(env ${wait_policy:+OMP_WAIT_POLICY=$wait_policy} "$tumbler" advance "$d/copy" --steps "$steps" --threads "$t" $fixed --json | tail -n 1 | rate)
             echo "$L $n $t $x" >> "$work/rates"
         done
         rm -rf "$d/copy"
