@@ -6,8 +6,9 @@
  * writes each particle's or pair's result by itself and sums in a fixed
  * order), so the count may change between any two steps: the governor
  * measures the steps' rate over windows of TB_THREADS_WINDOW seconds of
- * stepping and now and then tries a neighbouring count for one window,
- * keeping the faster. On a quiet machine the tries back off (after a confirmed count
+ * stepping and now and then tries a neighbouring count for one window
+ * (a quarter of one when it is clearly losing, threads.c), keeping the
+ * faster. On a quiet machine the tries back off (after a confirmed count
  * the interval doubles, up to TB_THREADS_MAX_INTERVAL windows) so that they
  * cost a fraction of a percent; a drop of the rate below 80 % of the count's
  * reference brings the next try forward. */

@@ -137,7 +137,7 @@ typedef struct closing {
     int64_t bad[TB_MAX_SHARES];
 } closing;
 
-static void close_share(tb_sim *s, int t, int64_t p0, int64_t p1, void *ctx)
+static void close_chunk(tb_sim *s, int t, int64_t p0, int64_t p1, void *ctx)
 {
     closing *c = ctx;
     double h = 0.5 * s->dt, R = 0.5 * s->scene.diameter, L = s->scene.length;
@@ -173,7 +173,7 @@ int tb_verlet_step(tb_sim *s, tb_error *err)
     if (s->step <= s->grow_steps) grow(s);
     closing c;
     for (int t = 0; t < TB_MAX_SHARES; t++) c.bad[t] = s->n;
-    tb_forces_compute_then(s, close_share, &c);
+    tb_forces_compute_then(s, close_chunk, &c);
     int64_t bad = s->n;
     for (int t = 0; t < s->nthreads_used; t++) bad = c.bad[t] < bad ? c.bad[t] : bad;
     return tb_guard_check_found(s, bad, s->step_overlap, err);
